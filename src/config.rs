@@ -1,0 +1,114 @@
+//! Numerical configuration of a simulation: kernel, density method,
+//! smoothing-length rule, viscosity, time step. The defaults are the most
+//! accurate configuration measured on the seed's shock tube (see README).
+
+use crate::kernel::KernelKind;
+use crate::scheme::Viscosity;
+use serde::{Deserialize, Serialize};
+
+/// How density is obtained.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DensityMethod {
+    /// ρ_i = Σ_j m_j W(r_ij, h_i), recomputed from the positions every stage.
+    #[default]
+    Summation,
+    /// The seed's choice: ρ integrated with the continuity equation (7).
+    Continuity,
+}
+
+/// How the smoothing length is chosen. In both rules h = η (m/ρ)^(1/D): once
+/// from the initial state (`fixed`) or at every evaluation (`adaptive`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SmoothingRule {
+    Fixed,
+    #[default]
+    Adaptive,
+}
+
+/// Time integrator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// The seed's two-stage Runge–Kutta (eqs. 13–21).
+    #[default]
+    Rk2,
+}
+
+/// Everything numerical about a run (the physics is γ plus the boundaries).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SchemeConfig {
+    pub kernel: KernelKind,
+    pub density: DensityMethod,
+    pub smoothing: SmoothingRule,
+    /// η in h = η (m/ρ)^(1/D); `None` means the default for the dimension.
+    pub eta: Option<f64>,
+    pub viscosity: Viscosity,
+    /// Courant number K of eq. 22.
+    pub courant: f64,
+    pub integrator: Integrator,
+}
+
+impl Default for SchemeConfig {
+    fn default() -> Self {
+        SchemeConfig {
+            kernel: KernelKind::CubicSpline,
+            density: DensityMethod::Summation,
+            smoothing: SmoothingRule::Adaptive,
+            eta: None,
+            viscosity: Viscosity::default(),
+            courant: 0.3,
+            integrator: Integrator::Rk2,
+        }
+    }
+}
+
+impl SchemeConfig {
+    /// η for dimension `dim`: the configured one, else the default
+    /// (2.0 in 1D, 1.5 in 2D, 1.2 in 3D — see README for the measurements).
+    pub fn eta_for(&self, dim: usize) -> f64 {
+        self.eta.unwrap_or(match dim {
+            1 => 2.0,
+            2 => 1.5,
+            _ => 1.2,
+        })
+    }
+
+    /// The seed paper's scheme: continuity density, fixed h.
+    pub fn seed() -> Self {
+        SchemeConfig {
+            density: DensityMethod::Continuity,
+            smoothing: SmoothingRule::Fixed,
+            ..Default::default()
+        }
+    }
+
+    /// Check the values; `prefix` is the scene key of this table.
+    pub fn validate(&self, prefix: &str) -> crate::Result<()> {
+        use crate::Error;
+        let pos = |v: f64| v.is_finite() && v > 0.0;
+        if let Some(eta) = self.eta {
+            if !pos(eta) {
+                return Err(Error::scene(format!("{prefix}.eta"), "must be a positive number"));
+            }
+        }
+        if !(self.courant.is_finite() && self.courant > 0.0 && self.courant <= 1.0) {
+            return Err(Error::scene(format!("{prefix}.courant"), "must be in (0, 1]"));
+        }
+        let v = &self.viscosity;
+        for (name, val) in [("alpha", v.alpha), ("beta", v.beta)] {
+            if !(val.is_finite() && val >= 0.0) {
+                return Err(Error::scene(
+                    format!("{prefix}.viscosity.{name}"),
+                    "must be a finite number >= 0",
+                ));
+            }
+        }
+        if !pos(v.epsilon) {
+            return Err(Error::scene(format!("{prefix}.viscosity.epsilon"), "must be a positive number"));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,129 @@
+//! What a run is judged by: snapshots of the gas, conserved totals, and L1
+//! errors against an exact solution.
+
+use crate::exact::RiemannSolution;
+use crate::particles::Particles;
+
+/// The gas particles at one time, sorted by id, columns flattened
+/// (`position` and `velocity` interleaved, `dimension` values per particle).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Snapshot {
+    pub dimension: usize,
+    pub time: f64,
+    pub id: Vec<u64>,
+    pub position: Vec<f64>,
+    pub velocity: Vec<f64>,
+    pub density: Vec<f64>,
+    pub pressure: Vec<f64>,
+    pub internal_energy: Vec<f64>,
+    pub mass: Vec<f64>,
+    pub smoothing_length: Vec<f64>,
+    pub sound_speed: Vec<f64>,
+}
+
+impl Snapshot {
+    pub fn from_particles<const D: usize>(p: &Particles<D>, time: f64) -> Self {
+        let mut rows: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i].is_gas()).collect();
+        rows.sort_unstable_by_key(|&i| p.id[i]);
+        let scalar = |col: &[f64]| rows.iter().map(|&i| col[i]).collect::<Vec<f64>>();
+        Snapshot {
+            dimension: D,
+            time,
+            id: rows.iter().map(|&i| p.id[i]).collect(),
+            position: rows.iter().flat_map(|&i| p.position[i].iter().copied()).collect(),
+            velocity: rows.iter().flat_map(|&i| p.velocity[i].iter().copied()).collect(),
+            density: scalar(&p.density),
+            pressure: scalar(&p.pressure),
+            internal_energy: scalar(&p.internal_energy),
+            mass: scalar(&p.mass),
+            smoothing_length: scalar(&p.smoothing_length),
+            sound_speed: scalar(&p.sound_speed),
+        }
+    }
+    pub fn len(&self) -> usize {
+        self.id.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.id.is_empty()
+    }
+    /// Coordinate `axis` of particle `k`.
+    pub fn x(&self, k: usize, axis: usize) -> f64 {
+        self.position[k * self.dimension + axis]
+    }
+    /// Velocity component `axis` of particle `k`.
+    pub fn v(&self, k: usize, axis: usize) -> f64 {
+        self.velocity[k * self.dimension + axis]
+    }
+}
+
+/// Conserved totals. Mass and momentum are the gas's; energy includes the
+/// internal energy of wall particles, which exchange energy with the gas.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Totals {
+    pub mass: f64,
+    pub momentum: [f64; 3],
+    pub kinetic_energy: f64,
+    pub internal_energy: f64,
+    pub wall_energy: f64,
+}
+
+impl Totals {
+    pub fn of<const D: usize>(p: &Particles<D>) -> Self {
+        let mut t = Totals::default();
+        for i in 0..p.len() {
+            let m = p.mass[i];
+            if p.kind[i].is_gas() {
+                t.mass += m;
+                for a in 0..D {
+                    t.momentum[a] += m * p.velocity[i][a];
+                }
+                t.kinetic_energy += 0.5 * m * p.velocity[i].norm_squared();
+                t.internal_energy += m * p.internal_energy[i];
+            } else {
+                t.wall_energy += m * p.internal_energy[i];
+            }
+        }
+        t
+    }
+    pub fn energy(&self) -> f64 {
+        self.kinetic_energy + self.internal_energy + self.wall_energy
+    }
+}
+
+/// L1 errors of density, pressure and x-velocity.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct L1Errors {
+    pub density: f64,
+    pub pressure: f64,
+    pub velocity: f64,
+    /// Particles in the window.
+    pub count: usize,
+}
+
+/// The window of x over which L1 errors are taken: [−0.4, 0.4] keeps the
+/// walls of the seed tube out.
+pub const L1_WINDOW: (f64, f64) = (-0.4, 0.4);
+
+/// L1 = mean over gas particles with x in [−0.4, 0.4] of |f_i − f_exact(x_i, t)|,
+/// the definition used everywhere in this project.
+pub fn riemann_l1(snapshot: &Snapshot, exact: &RiemannSolution) -> L1Errors {
+    let mut e = L1Errors::default();
+    for k in 0..snapshot.len() {
+        let x = snapshot.x(k, 0);
+        if x < L1_WINDOW.0 || x > L1_WINDOW.1 {
+            continue;
+        }
+        let s = exact.sample(x, snapshot.time);
+        e.density += (snapshot.density[k] - s.density).abs();
+        e.pressure += (snapshot.pressure[k] - s.pressure).abs();
+        e.velocity += (snapshot.v(k, 0) - s.velocity).abs();
+        e.count += 1;
+    }
+    if e.count > 0 {
+        let n = e.count as f64;
+        e.density /= n;
+        e.pressure /= n;
+        e.velocity /= n;
+    }
+    e
+}

@@ -1,0 +1,231 @@
+//! Smoothing kernels W(r, h) = σ_D / h^D · f(q), q = r/h.
+//!
+//! A kernel is a zero-sized type implementing [`Kernel`]; the engine is
+//! monomorphised over it, so the kernel costs no dispatch in the pair loop.
+
+use crate::math::Vector;
+
+/// A radially symmetric smoothing kernel with compact support `SUPPORT · h`.
+pub trait Kernel: Copy + Send + Sync + 'static {
+    /// Name used in scene files.
+    const NAME: &'static str;
+    /// Support radius in units of h.
+    const SUPPORT: f64;
+    /// Normalisation σ_D in dimension `dim` (1, 2 or 3).
+    fn sigma(dim: usize) -> f64;
+    /// Shape function f(q) (dimension enters only through `dim` for kernels whose
+    /// shape differs between 1D and 2D/3D).
+    fn f(q: f64, dim: usize) -> f64;
+    /// df/dq.
+    fn df(q: f64, dim: usize) -> f64;
+
+    /// W(r, h).
+    #[inline(always)]
+    fn w<const D: usize>(r: f64, h: f64) -> f64 {
+        Self::sigma(D) / h.powi(D as i32) * Self::f(r / h, D)
+    }
+    /// ∇_i W(r_ij, h) for dx = r_i − r_j, r = |dx|.
+    #[inline(always)]
+    fn grad_w<const D: usize>(dx: &Vector<D>, r: f64, h: f64) -> Vector<D> {
+        if r <= 0.0 {
+            return Vector::<D>::zeros();
+        }
+        let scale = Self::sigma(D) / h.powi(D as i32 + 1) * Self::df(r / h, D) / r;
+        dx * scale
+    }
+    /// ∂W/∂h at fixed r, used by the adaptive smoothing-length solve.
+    #[inline(always)]
+    fn dw_dh<const D: usize>(r: f64, h: f64) -> f64 {
+        let q = r / h;
+        -Self::sigma(D) / h.powi(D as i32 + 1) * (D as f64 * Self::f(q, D) + q * Self::df(q, D))
+    }
+}
+
+/// The seed's cubic spline (eq. 6): f = 1 − 1.5q² + 0.75q³ (q < 1),
+/// 0.25(2 − q)³ (1 ≤ q < 2); σ = 2/3, 10/(7π), 1/π.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CubicSpline;
+
+impl Kernel for CubicSpline {
+    const NAME: &'static str = "cubic_spline";
+    const SUPPORT: f64 = 2.0;
+    #[inline(always)]
+    fn sigma(dim: usize) -> f64 {
+        match dim {
+            1 => 2.0 / 3.0,
+            2 => 10.0 / (7.0 * std::f64::consts::PI),
+            _ => 1.0 / std::f64::consts::PI,
+        }
+    }
+    #[inline(always)]
+    fn f(q: f64, _dim: usize) -> f64 {
+        if q < 1.0 {
+            1.0 - 1.5 * q * q + 0.75 * q * q * q
+        } else if q < 2.0 {
+            let t = 2.0 - q;
+            0.25 * t * t * t
+        } else {
+            0.0
+        }
+    }
+    #[inline(always)]
+    fn df(q: f64, _dim: usize) -> f64 {
+        if q < 1.0 {
+            -3.0 * q + 2.25 * q * q
+        } else if q < 2.0 {
+            let t = 2.0 - q;
+            -0.75 * t * t
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Wendland C2 (Wendland 1995; Dehnen & Aly 2012) with support 2h:
+/// 1D f = (1 − q/2)³(1 + 3q/2), 2D/3D f = (1 − q/2)⁴(1 + 2q).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct WendlandC2;
+
+impl Kernel for WendlandC2 {
+    const NAME: &'static str = "wendland_c2";
+    const SUPPORT: f64 = 2.0;
+    #[inline(always)]
+    fn sigma(dim: usize) -> f64 {
+        match dim {
+            1 => 5.0 / 8.0,
+            2 => 7.0 / (4.0 * std::f64::consts::PI),
+            _ => 21.0 / (16.0 * std::f64::consts::PI),
+        }
+    }
+    #[inline(always)]
+    fn f(q: f64, dim: usize) -> f64 {
+        if q >= 2.0 {
+            return 0.0;
+        }
+        let t = 1.0 - 0.5 * q;
+        if dim == 1 {
+            t * t * t * (1.0 + 1.5 * q)
+        } else {
+            let t2 = t * t;
+            t2 * t2 * (1.0 + 2.0 * q)
+        }
+    }
+    #[inline(always)]
+    fn df(q: f64, dim: usize) -> f64 {
+        if q >= 2.0 {
+            return 0.0;
+        }
+        let t = 1.0 - 0.5 * q;
+        if dim == 1 {
+            // d/dq [t³(1 + 1.5q)] = −1.5t²(1 + 1.5q) + 1.5t³ = −3.75 q t²
+            -3.75 * q * t * t
+        } else {
+            // d/dq [t⁴(1 + 2q)] = −2t³(1 + 2q) + 2t⁴ = −5 q t³
+            -5.0 * q * t * t * t
+        }
+    }
+}
+
+/// The kernels a scene can name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum KernelKind {
+    #[default]
+    CubicSpline,
+    WendlandC2,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// ∫W dV and ∫∇W dV by a midpoint rule on a Cartesian grid over [−2h, 2h]^D.
+    fn integrals<K: Kernel, const D: usize>(h: f64, n: usize) -> (f64, Vector<D>) {
+        let cell = 4.0 * h / n as f64;
+        let vol = cell.powi(D as i32);
+        let mut sum = 0.0;
+        let mut grad = Vector::<D>::zeros();
+        let total = n.pow(D as u32);
+        for idx in 0..total {
+            let mut x = Vector::<D>::zeros();
+            let mut rem = idx;
+            for a in 0..D {
+                x[a] = -2.0 * h + (rem % n) as f64 * cell + 0.5 * cell;
+                rem /= n;
+            }
+            let r = x.norm();
+            sum += K::w::<D>(r, h) * vol;
+            grad += K::grad_w::<D>(&x, r, h) * vol;
+        }
+        (sum, grad)
+    }
+
+    fn check<K: Kernel>() {
+        let h = 0.7;
+        let (s1, g1) = integrals::<K, 1>(h, 4000);
+        assert!((s1 - 1.0).abs() < 1e-6, "{} 1D ∫W = {s1}", K::NAME);
+        assert!(g1.norm() < 1e-12);
+        let (s2, g2) = integrals::<K, 2>(h, 800);
+        assert!((s2 - 1.0).abs() < 2e-5, "{} 2D ∫W = {s2}", K::NAME);
+        assert!(g2.norm() < 1e-10);
+        let (s3, g3) = integrals::<K, 3>(h, 160);
+        assert!((s3 - 1.0).abs() < 5e-4, "{} 3D ∫W = {s3}", K::NAME);
+        assert!(g3.norm() < 1e-10);
+    }
+
+    #[test]
+    fn cubic_spline_is_normalised_with_zero_mean_gradient() {
+        check::<CubicSpline>();
+    }
+
+    #[test]
+    fn wendland_c2_is_normalised_with_zero_mean_gradient() {
+        check::<WendlandC2>();
+    }
+
+    /// Radial quadrature is far more precise than the Cartesian grid: 1e-10.
+    #[test]
+    fn radial_normalisation_is_exact() {
+        fn radial<K: Kernel>(dim: usize) -> f64 {
+            let n = 200_000;
+            let dq = 2.0 / n as f64;
+            let shell = |q: f64| match dim {
+                1 => 2.0,
+                2 => 2.0 * std::f64::consts::PI * q,
+                _ => 4.0 * std::f64::consts::PI * q * q,
+            };
+            (0..n)
+                .map(|i| {
+                    let q = (i as f64 + 0.5) * dq;
+                    K::sigma(dim) * K::f(q, dim) * shell(q) * dq
+                })
+                .sum()
+        }
+        for dim in 1..=3 {
+            assert!((radial::<CubicSpline>(dim) - 1.0).abs() < 1e-9);
+            assert!((radial::<WendlandC2>(dim) - 1.0).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn derivatives_match_finite_differences() {
+        fn check<K: Kernel>() {
+            for dim in 1..=3 {
+                for i in 1..200 {
+                    let q = i as f64 * 0.01 + 0.0031;
+                    let e = 1e-6;
+                    let fd = (K::f(q + e, dim) - K::f(q - e, dim)) / (2.0 * e);
+                    assert!((fd - K::df(q, dim)).abs() < 1e-7, "{} q={q}", K::NAME);
+                    let h = 0.9;
+                    let r = q * h;
+                    let fdh = (K::w::<2>(r, h + e) - K::w::<2>(r, h - e)) / (2.0 * e);
+                    assert!((fdh - K::dw_dh::<2>(r, h)).abs() < 1e-6);
+                }
+                assert_eq!(K::f(2.0, dim), 0.0);
+                assert_eq!(K::df(2.0, dim), 0.0);
+            }
+        }
+        check::<CubicSpline>();
+        check::<WendlandC2>();
+    }
+}

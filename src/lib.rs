@@ -1,0 +1,39 @@
+//! # sphgas
+//!
+//! Compressible-gas smoothed particle hydrodynamics after the seed paper on
+//! boundary conditions for SPH gas dynamics: cubic-spline kernel (eq. 6),
+//! continuity or summation density (eq. 7), energy and momentum with Monaghan
+//! artificial viscosity (eqs. 8–12), the two-stage Runge–Kutta of eqs. 13–21
+//! and the time step of eqs. 22–24; Morris walls, periodic and free boundaries;
+//! and an exact Riemann solver to measure errors against.
+//!
+//! ```no_run
+//! let scene = sphgas::Scene::from_file("examples/scenes/sod_seed_1d.toml".as_ref()).unwrap();
+//! let mut sim = scene.build().unwrap();
+//! sim.advance_to(scene.t_end).unwrap();
+//! println!("{} gas particles at t = {}", sim.gas_count(), sim.time());
+//! ```
+
+pub mod boundary;
+pub mod config;
+pub mod diagnostics;
+pub mod eos;
+pub mod error;
+pub mod exact;
+pub mod io;
+pub mod kernel;
+pub mod math;
+pub mod neighbours;
+pub mod particles;
+pub mod scene;
+pub mod scheme;
+pub mod sim;
+
+pub use boundary::{BoundaryKind, Boundaries, Side};
+pub use config::{DensityMethod, Integrator, SchemeConfig, SmoothingRule};
+pub use diagnostics::{riemann_l1, L1Errors, Snapshot, Totals};
+pub use error::{Error, Result};
+pub use kernel::{CubicSpline, Kernel, KernelKind, WendlandC2};
+pub use math::Vector;
+pub use scene::Scene;
+pub use sim::{Sim, Simulation, StepInfo, TimestepLimiter};

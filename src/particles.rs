@@ -1,0 +1,111 @@
+//! Particle storage: one column (Vec) per field, structure of arrays.
+
+use crate::math::Vector;
+
+/// What a particle is. Wall particles are boundary particles that take part in
+/// the sums but do not move.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum Kind {
+    Gas = 0,
+    /// Morris virtual particle: fixed, zero velocity, density and energy evolve.
+    MorrisWall = 1,
+}
+
+impl Kind {
+    #[inline(always)]
+    pub fn is_gas(self) -> bool {
+        self == Kind::Gas
+    }
+}
+
+/// Column-wise particle data. All columns have the same length; particle `i`
+/// is row `i` of every column. Rows may be reordered (by the engine, for cache
+/// locality); `id` is the stable identity.
+#[derive(Clone, Debug, Default)]
+pub struct Particles<const D: usize> {
+    pub id: Vec<u64>,
+    pub kind: Vec<Kind>,
+    pub position: Vec<Vector<D>>,
+    pub velocity: Vec<Vector<D>>,
+    pub mass: Vec<f64>,
+    pub density: Vec<f64>,
+    /// Specific internal energy E.
+    pub internal_energy: Vec<f64>,
+    pub pressure: Vec<f64>,
+    pub sound_speed: Vec<f64>,
+    pub smoothing_length: Vec<f64>,
+}
+
+/// One particle's initial data, for [`Particles::push`].
+#[derive(Clone, Copy, Debug)]
+pub struct NewParticle<const D: usize> {
+    pub kind: Kind,
+    pub position: Vector<D>,
+    pub velocity: Vector<D>,
+    pub mass: f64,
+    pub density: f64,
+    pub internal_energy: f64,
+    pub smoothing_length: f64,
+}
+
+impl<const D: usize> Particles<D> {
+    pub fn len(&self) -> usize {
+        self.id.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.id.is_empty()
+    }
+    pub fn gas_count(&self) -> usize {
+        self.kind.iter().filter(|k| k.is_gas()).count()
+    }
+
+    /// Append a particle with identity `id`; pressure and sound speed are
+    /// filled in by the engine.
+    pub fn push(&mut self, id: u64, p: NewParticle<D>) {
+        self.id.push(id);
+        self.kind.push(p.kind);
+        self.position.push(p.position);
+        self.velocity.push(p.velocity);
+        self.mass.push(p.mass);
+        self.density.push(p.density);
+        self.internal_energy.push(p.internal_energy);
+        self.pressure.push(0.0);
+        self.sound_speed.push(0.0);
+        self.smoothing_length.push(p.smoothing_length);
+    }
+
+    /// Reorder every column so that new row k is old row `order[k]`.
+    /// `scratch` is reused between calls so that this does not allocate once warm.
+    pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch<D>) {
+        debug_assert_eq!(order.len(), self.len());
+        fn apply<T: Copy>(col: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
+            tmp.clear();
+            tmp.extend(order.iter().map(|&o| col[o as usize]));
+            std::mem::swap(col, tmp);
+        }
+        apply(&mut self.id, order, &mut scratch.u64s);
+        apply(&mut self.kind, order, &mut scratch.kinds);
+        apply(&mut self.position, order, &mut scratch.vectors);
+        apply(&mut self.velocity, order, &mut scratch.vectors);
+        for col in [
+            &mut self.mass,
+            &mut self.density,
+            &mut self.internal_energy,
+            &mut self.pressure,
+            &mut self.sound_speed,
+            &mut self.smoothing_length,
+        ] {
+            apply(col, order, &mut scratch.scalars);
+        }
+    }
+}
+
+/// Reusable buffers for [`Particles::permute`].
+#[derive(Clone, Debug, Default)]
+pub struct PermuteScratch<const D: usize> {
+    u64s: Vec<u64>,
+    kinds: Vec<Kind>,
+    vectors: Vec<Vector<D>>,
+    scalars: Vec<f64>,
+}

@@ -1,0 +1,393 @@
+//! Scene files (TOML): everything a run needs. Unknown keys and bad values
+//! are refused with an error that names the key.
+//!
+//! ```toml
+//! dimension = 1
+//! t_end = 0.3
+//! output_times = [0.1, 0.2]      # optional; t = 0 and t_end are always written
+//! reference = "riemann"          # optional: L1 errors against the exact solution
+//! [domain]
+//! lo = [-0.5]
+//! hi = [0.5]
+//! [gas]
+//! gamma = 1.6666666666666667
+//! [scheme]                       # optional; see SchemeConfig for keys and defaults
+//! density = "summation"
+//! [boundary.x]
+//! low = "morris_wall"
+//! high = "morris_wall"
+//! [[region]]                     # a lattice of gas particles
+//! lo = [-0.5]
+//! hi = [0.0]
+//! spacing = 0.001                # or: particles = 500
+//! density = 1.0
+//! pressure = 1.0
+//! velocity = [0.0]               # optional, default 0
+//! ```
+
+use crate::boundary::{BoundaryKind, Boundaries};
+use crate::config::SchemeConfig;
+use crate::eos::IdealGas;
+use crate::exact::{RiemannProblem, State};
+use crate::math::{Vector, AXIS_NAMES};
+use crate::sim::{Sim, Simulation};
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    #[serde(default)]
+    pub name: Option<String>,
+    pub dimension: usize,
+    pub t_end: f64,
+    #[serde(default)]
+    pub output_times: Vec<f64>,
+    #[serde(default)]
+    pub reference: Option<Reference>,
+    pub domain: DomainSpec,
+    pub gas: GasSpec,
+    #[serde(default)]
+    pub scheme: SchemeConfig,
+    pub boundary: BTreeMap<String, AxisBoundary>,
+    #[serde(rename = "region")]
+    pub regions: Vec<RegionSpec>,
+}
+
+/// Which exact solution errors are measured against.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Reference {
+    /// Two regions meeting at x = x0 make a Riemann problem along x.
+    Riemann,
+}
+
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainSpec {
+    pub lo: Vec<f64>,
+    pub hi: Vec<f64>,
+}
+
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct GasSpec {
+    pub gamma: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisBoundary {
+    pub low: BoundaryKind,
+    pub high: BoundaryKind,
+}
+
+/// A box filled with a regular lattice of equal-mass gas particles.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegionSpec {
+    pub lo: Vec<f64>,
+    pub hi: Vec<f64>,
+    #[serde(default)]
+    pub spacing: Option<f64>,
+    #[serde(default)]
+    pub particles: Option<u64>,
+    pub density: f64,
+    pub pressure: f64,
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+}
+
+/// A region turned into lattice parameters.
+#[derive(Clone, Debug)]
+struct Lattice {
+    counts: Vec<usize>,
+    spacing: Vec<f64>,
+}
+
+impl Lattice {
+    fn len(&self) -> usize {
+        self.counts.iter().product()
+    }
+}
+
+impl Scene {
+    /// Parse and validate a scene.
+    pub fn from_toml(text: &str) -> Result<Scene> {
+        let scene: Scene = toml::from_str(text).map_err(|e| {
+            let msg = e.message().to_string();
+            let key = msg
+                .split('`')
+                .nth(1)
+                .map(str::to_string)
+                .or_else(|| e.span().map(|s| format!("at byte {}", s.start)))
+                .unwrap_or_else(|| "scene".into());
+            Error::scene(key, e.to_string().trim().replace('\n', " "))
+        })?;
+        scene.validate()?;
+        Ok(scene)
+    }
+
+    /// Read and parse a scene file.
+    pub fn from_file(path: &std::path::Path) -> Result<Scene> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
+        Scene::from_toml(&text)
+    }
+
+    pub fn validate(&self) -> Result<()> {
+        let d = self.dimension;
+        if !(1..=3).contains(&d) {
+            return Err(Error::scene("dimension", format!("must be 1, 2 or 3, got {d}")));
+        }
+        if !(self.t_end.is_finite() && self.t_end > 0.0) {
+            return Err(Error::scene("t_end", "must be a positive number"));
+        }
+        let mut prev = 0.0;
+        for (k, &t) in self.output_times.iter().enumerate() {
+            if !(t.is_finite() && t > prev && t <= self.t_end) {
+                return Err(Error::scene(
+                    format!("output_times[{k}]"),
+                    "must increase, be > 0 and <= t_end",
+                ));
+            }
+            prev = t;
+        }
+        if !(self.gas.gamma.is_finite() && self.gas.gamma > 1.0) {
+            return Err(Error::scene("gas.gamma", format!("must be > 1, got {}", self.gas.gamma)));
+        }
+        check_len("domain.lo", &self.domain.lo, d)?;
+        check_len("domain.hi", &self.domain.hi, d)?;
+        for a in 0..d {
+            let (lo, hi) = (self.domain.lo[a], self.domain.hi[a]);
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                return Err(Error::scene(
+                    "domain",
+                    format!("axis {}: need finite lo < hi, got [{lo}, {hi}]", AXIS_NAMES[a]),
+                ));
+            }
+        }
+        self.scheme.validate("scheme")?;
+        for key in self.boundary.keys() {
+            match AXIS_NAMES[..d].iter().position(|n| n == key) {
+                Some(_) => {}
+                None => {
+                    return Err(Error::scene(
+                        format!("boundary.{key}"),
+                        format!("not an axis of a {d}D scene (axes: {})", AXIS_NAMES[..d].join(", ")),
+                    ))
+                }
+            }
+        }
+        for name in &AXIS_NAMES[..d] {
+            if !self.boundary.contains_key(*name) {
+                return Err(Error::scene(format!("boundary.{name}"), "missing: say low and high kinds"));
+            }
+        }
+        self.boundaries::<3>()?.validate()?;
+        if self.regions.is_empty() {
+            return Err(Error::scene("region", "at least one [[region]] is needed"));
+        }
+        for (k, r) in self.regions.iter().enumerate() {
+            self.lattice(k, r)?;
+            let key = |f: &str| format!("region[{k}].{f}");
+            if !(r.density.is_finite() && r.density > 0.0) {
+                return Err(Error::scene(key("density"), format!("must be positive, got {}", r.density)));
+            }
+            if !(r.pressure.is_finite() && r.pressure > 0.0) {
+                return Err(Error::scene(key("pressure"), format!("must be positive, got {}", r.pressure)));
+            }
+            if let Some(v) = &r.velocity {
+                check_len(&key("velocity"), v, d)?;
+            }
+            for a in 0..d {
+                let tol = 1e-12 * (self.domain.hi[a] - self.domain.lo[a]);
+                if r.lo[a] < self.domain.lo[a] - tol || r.hi[a] > self.domain.hi[a] + tol {
+                    return Err(Error::scene(key("lo/hi"), "region extends outside the domain"));
+                }
+            }
+            for (k2, r2) in self.regions[..k].iter().enumerate() {
+                if (0..d).all(|a| r.lo[a] < r2.hi[a] && r2.lo[a] < r.hi[a]) {
+                    return Err(Error::scene(key("lo/hi"), format!("overlaps region[{k2}]")));
+                }
+            }
+        }
+        if self.reference.is_some() {
+            self.riemann_problem()?;
+        }
+        Ok(())
+    }
+
+    /// Boundaries, for dimension D (axes beyond the scene's are free).
+    fn boundaries<const D: usize>(&self) -> Result<Boundaries<D>> {
+        let mut b = Boundaries::<D>::default();
+        for (a, name) in AXIS_NAMES[..self.dimension.min(D)].iter().enumerate() {
+            if let Some(ab) = self.boundary.get(*name) {
+                b.low[a] = ab.low;
+                b.high[a] = ab.high;
+            }
+        }
+        Ok(b)
+    }
+
+    fn lattice(&self, k: usize, r: &RegionSpec) -> Result<Lattice> {
+        let d = self.dimension;
+        let key = |f: &str| format!("region[{k}].{f}");
+        check_len(&key("lo"), &r.lo, d)?;
+        check_len(&key("hi"), &r.hi, d)?;
+        let mut volume = 1.0;
+        for a in 0..d {
+            if !(r.lo[a].is_finite() && r.hi[a].is_finite() && r.hi[a] > r.lo[a]) {
+                return Err(Error::scene(
+                    key("hi"),
+                    format!("empty region: axis {} has [{}, {}]", AXIS_NAMES[a], r.lo[a], r.hi[a]),
+                ));
+            }
+            volume *= r.hi[a] - r.lo[a];
+        }
+        let spacing = match (r.spacing, r.particles) {
+            (Some(_), Some(_)) => return Err(Error::scene(key("spacing"), "give spacing or particles, not both")),
+            (None, None) => return Err(Error::scene(key("spacing"), "missing: give spacing or particles")),
+            (Some(s), None) => {
+                if !(s.is_finite() && s > 0.0) {
+                    return Err(Error::scene(key("spacing"), format!("must be positive, got {s}")));
+                }
+                s
+            }
+            (None, Some(n)) => {
+                if n == 0 {
+                    return Err(Error::scene(key("particles"), "empty region: 0 particles"));
+                }
+                (volume / n as f64).powf(1.0 / d as f64)
+            }
+        };
+        let mut counts = Vec::with_capacity(d);
+        let mut spacings = Vec::with_capacity(d);
+        for a in 0..d {
+            let len = r.hi[a] - r.lo[a];
+            let n = (len / spacing).round().max(1.0);
+            if n > 1e9 {
+                return Err(Error::scene(key("spacing"), "too many particles"));
+            }
+            counts.push(n as usize);
+            spacings.push(len / n);
+        }
+        let lattice = Lattice {
+            counts,
+            spacing: spacings,
+        };
+        if lattice.len() > 500_000_000 {
+            return Err(Error::scene(key("spacing"), "too many particles"));
+        }
+        Ok(lattice)
+    }
+
+    /// Number of gas particles the scene creates.
+    pub fn gas_particle_count(&self) -> usize {
+        self.regions
+            .iter()
+            .enumerate()
+            .filter_map(|(k, r)| self.lattice(k, r).ok())
+            .map(|l| l.len())
+            .sum()
+    }
+
+    /// Rescale every region's lattice so that the scene has about `n` gas particles.
+    pub fn set_particle_count(&mut self, n: usize) -> Result<()> {
+        if n == 0 {
+            return Err(Error::arg("particles", "must be at least 1"));
+        }
+        let current = self.gas_particle_count() as f64;
+        let factor = (current / n as f64).powf(1.0 / self.dimension as f64);
+        let spacings: Vec<f64> = self
+            .regions
+            .iter()
+            .enumerate()
+            .map(|(k, r)| self.lattice(k, r).map(|l| geometric_mean(&l.spacing)))
+            .collect::<Result<_>>()?;
+        for (r, s) in self.regions.iter_mut().zip(spacings) {
+            r.particles = None;
+            r.spacing = Some(s * factor);
+        }
+        self.validate()
+    }
+
+    /// The exact Riemann problem of a `reference = "riemann"` scene: the two
+    /// regions, ordered along x, meeting at x0.
+    pub fn riemann_problem(&self) -> Result<Option<RiemannProblem>> {
+        if self.reference != Some(Reference::Riemann) {
+            return Ok(None);
+        }
+        if self.regions.len() != 2 {
+            return Err(Error::scene("reference", "a Riemann reference needs exactly two regions"));
+        }
+        let (mut l, mut r) = (&self.regions[0], &self.regions[1]);
+        if l.lo[0] > r.lo[0] {
+            std::mem::swap(&mut l, &mut r);
+        }
+        if (l.hi[0] - r.lo[0]).abs() > 1e-12 {
+            return Err(Error::scene("reference", "the two regions must meet at one x"));
+        }
+        let vx = |s: &RegionSpec| s.velocity.as_ref().map_or(0.0, |v| v[0]);
+        let state = |s: &RegionSpec| State {
+            density: s.density,
+            velocity: vx(s),
+            pressure: s.pressure,
+        };
+        Ok(Some(RiemannProblem::new(state(l), state(r), self.gas.gamma, l.hi[0])))
+    }
+
+    /// Build the simulation the scene describes.
+    pub fn build(&self) -> Result<Box<dyn Simulation>> {
+        Ok(match self.dimension {
+            1 => Box::new(self.build_sim::<1>()?),
+            2 => Box::new(self.build_sim::<2>()?),
+            3 => Box::new(self.build_sim::<3>()?),
+            d => return Err(Error::scene("dimension", format!("must be 1, 2 or 3, got {d}"))),
+        })
+    }
+
+    /// Build the simulation in a dimension known at compile time.
+    pub fn build_sim<const D: usize>(&self) -> Result<Sim<D>> {
+        if self.dimension != D {
+            return Err(Error::scene("dimension", format!("scene is {}D, asked for {D}D", self.dimension)));
+        }
+        self.validate()?;
+        let lo = Vector::<D>::from_fn(|a, _| self.domain.lo[a]);
+        let hi = Vector::<D>::from_fn(|a, _| self.domain.hi[a]);
+        let mut sim = Sim::<D>::new(self.gas.gamma, lo, hi, self.boundaries::<D>()?, self.scheme)?;
+        let eos = IdealGas { gamma: self.gas.gamma };
+        for (k, r) in self.regions.iter().enumerate() {
+            let lat = self.lattice(k, r)?;
+            let cell_volume: f64 = lat.spacing.iter().product();
+            let mass = r.density * cell_volume;
+            let e = eos.internal_energy(r.density, r.pressure);
+            let v = Vector::<D>::from_fn(|a, _| r.velocity.as_ref().map_or(0.0, |v| v[a]));
+            for idx in 0..lat.len() {
+                let mut rem = idx;
+                let mut x = Vector::<D>::zeros();
+                for a in 0..D {
+                    let i = rem % lat.counts[a];
+                    rem /= lat.counts[a];
+                    x[a] = r.lo[a] + (i as f64 + 0.5) * lat.spacing[a];
+                }
+                sim.add_gas(x, v, mass, r.density, e)?;
+            }
+        }
+        Ok(sim)
+    }
+}
+
+fn geometric_mean(v: &[f64]) -> f64 {
+    v.iter().product::<f64>().powf(1.0 / v.len() as f64)
+}
+
+fn check_len(key: &str, v: &[f64], d: usize) -> Result<()> {
+    if v.len() != d {
+        return Err(Error::scene(key, format!("needs {d} values (dimension {d}), got {}", v.len())));
+    }
+    if !v.iter().all(|x| x.is_finite()) {
+        return Err(Error::scene(key, "values must be finite"));
+    }
+    Ok(())
+}

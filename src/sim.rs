@@ -1,0 +1,667 @@
+//! `Sim<D>`: owns the particles, the cell list, scratch buffers and a thread
+//! pool, and advances the state with the seed's scheme. `step` reads as the
+//! paper: rates at state n → Δt (eqs. 22–24) → predicted state → rates again
+//! → average (RK2, eqs. 13–21) → boundaries act.
+
+use crate::boundary::{create_morris_walls, Boundaries};
+use crate::config::{DensityMethod, SchemeConfig, SmoothingRule};
+use crate::diagnostics::{Snapshot, Totals};
+use crate::eos::IdealGas;
+use crate::kernel::{CubicSpline, Kernel, KernelKind, WendlandC2};
+use crate::math::{Vector, AXIS_NAMES};
+use crate::neighbours::CellList;
+use crate::particles::{Kind, NewParticle, Particles, PermuteScratch};
+use crate::scheme::{self, Rates};
+use crate::{Error, Result};
+use rayon::prelude::*;
+
+/// Which criterion of eqs. 22–24 limited a time step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TimestepLimiter {
+    /// Δt1 = min (h/|a|)^½ (eq. 23).
+    Force,
+    /// Δt2 = min h / (c + 1.2αc + 1.2β max|μ|) (eq. 24).
+    Courant,
+    /// Shortened to land exactly on a requested time.
+    Output,
+}
+
+impl TimestepLimiter {
+    pub fn name(self) -> &'static str {
+        match self {
+            TimestepLimiter::Force => "force",
+            TimestepLimiter::Courant => "courant",
+            TimestepLimiter::Output => "output",
+        }
+    }
+}
+
+/// What one step did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepInfo {
+    /// Time after the step.
+    pub time: f64,
+    pub dt: f64,
+    /// Steps taken so far (this one included).
+    pub step: u64,
+    pub limiter: TimestepLimiter,
+    /// Gas particles after the step.
+    pub particle_count: usize,
+    pub created: usize,
+    pub removed: usize,
+    /// max_ij |μ_ij| at the start of the step.
+    pub max_mu: f64,
+    /// Largest c_i + 1.2(α c_i + β max_j|μ_ij|), the signal speed of eq. 24.
+    pub max_signal_speed: f64,
+    /// Δt1 and Δt2 before the Courant factor.
+    pub dt_force: f64,
+    pub dt_courant: f64,
+}
+
+/// Copy of the evolving columns at the start of a step (RK2 needs it, and a
+/// failed step restores it).
+#[derive(Clone, Debug, Default)]
+struct Saved<const D: usize> {
+    position: Vec<Vector<D>>,
+    velocity: Vec<Vector<D>>,
+    density: Vec<f64>,
+    internal_energy: Vec<f64>,
+    smoothing_length: Vec<f64>,
+    pressure: Vec<f64>,
+    sound_speed: Vec<f64>,
+}
+
+/// How often (in steps) the particle arrays are reordered by cell.
+const REORDER_EVERY: u64 = 16;
+
+/// A simulation in D dimensions.
+pub struct Sim<const D: usize> {
+    scheme: SchemeConfig,
+    eta: f64,
+    eos: IdealGas,
+    lo: Vector<D>,
+    hi: Vector<D>,
+    boundaries: Boundaries<D>,
+    particles: Particles<D>,
+    time: f64,
+    steps: u64,
+    next_id: u64,
+    prepared: bool,
+    uniform_h: bool,
+    cells: CellList<D>,
+    cell_size: f64,
+    rates: Vec<Rates<D>>,
+    k1: Vec<Rates<D>>,
+    saved: Saved<D>,
+    permute: PermuteScratch<D>,
+    pool: rayon::ThreadPool,
+    threads: usize,
+    wall_count: usize,
+}
+
+impl<const D: usize> Sim<D> {
+    /// A simulation of an ideal gas with adiabatic index `gamma` in the box
+    /// [lo, hi] with the given boundaries and scheme.
+    pub fn new(
+        gamma: f64,
+        lo: Vector<D>,
+        hi: Vector<D>,
+        boundaries: Boundaries<D>,
+        scheme: SchemeConfig,
+    ) -> Result<Self> {
+        if !(gamma.is_finite() && gamma > 1.0) {
+            return Err(Error::scene("gas.gamma", format!("must be > 1, got {gamma}")));
+        }
+        for a in 0..D {
+            if !(lo[a].is_finite() && hi[a].is_finite() && hi[a] > lo[a]) {
+                return Err(Error::scene(
+                    "domain",
+                    format!("axis {}: need finite lo < hi, got [{}, {}]", AXIS_NAMES[a], lo[a], hi[a]),
+                ));
+            }
+        }
+        boundaries.validate()?;
+        scheme.validate("scheme")?;
+        Ok(Sim {
+            eta: scheme.eta_for(D),
+            scheme,
+            eos: IdealGas { gamma },
+            lo,
+            hi,
+            boundaries,
+            particles: Particles::default(),
+            time: 0.0,
+            steps: 0,
+            next_id: 0,
+            prepared: false,
+            uniform_h: false,
+            cells: CellList::new(),
+            cell_size: 0.0,
+            rates: Vec::new(),
+            k1: Vec::new(),
+            saved: Saved::default(),
+            permute: PermuteScratch::default(),
+            pool: build_pool(0)?,
+            threads: 0,
+            wall_count: 0,
+        })
+    }
+
+    /// Add a gas particle with specific internal energy `internal_energy`.
+    /// Its smoothing length is η (m/ρ)^(1/D). Returns its id.
+    pub fn add_gas(
+        &mut self,
+        position: Vector<D>,
+        velocity: Vector<D>,
+        mass: f64,
+        density: f64,
+        internal_energy: f64,
+    ) -> Result<u64> {
+        let pos = |v: f64| v.is_finite() && v > 0.0;
+        if !position.iter().chain(velocity.iter()).all(|v| v.is_finite()) {
+            return Err(Error::arg("position/velocity", "must be finite"));
+        }
+        if !pos(mass) {
+            return Err(Error::arg("mass", format!("must be positive, got {mass}")));
+        }
+        if !pos(density) {
+            return Err(Error::arg("density", format!("must be positive, got {density}")));
+        }
+        if !pos(internal_energy) {
+            return Err(Error::arg(
+                "internal_energy",
+                format!("must be positive, got {internal_energy}"),
+            ));
+        }
+        let id = self.next_id;
+        self.next_id += 1;
+        self.particles.push(
+            id,
+            NewParticle {
+                kind: Kind::Gas,
+                position,
+                velocity,
+                mass,
+                density,
+                internal_energy,
+                smoothing_length: self.eta * (mass / density).powf(1.0 / D as f64),
+            },
+        );
+        self.prepared = false;
+        Ok(id)
+    }
+
+    /// Use `threads` worker threads (0: one per core). Results do not depend on it.
+    pub fn set_threads(&mut self, threads: usize) -> Result<()> {
+        self.pool = build_pool(threads)?;
+        self.threads = threads;
+        Ok(())
+    }
+
+    pub fn threads(&self) -> usize {
+        self.pool.current_num_threads()
+    }
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    pub fn gamma(&self) -> f64 {
+        self.eos.gamma
+    }
+    pub fn scheme(&self) -> &SchemeConfig {
+        &self.scheme
+    }
+    pub fn boundaries(&self) -> &Boundaries<D> {
+        &self.boundaries
+    }
+    pub fn domain(&self) -> (Vector<D>, Vector<D>) {
+        (self.lo, self.hi)
+    }
+    /// All particles, gas and wall. Rows are reordered by the engine from
+    /// time to time; `id` is stable.
+    pub fn particles(&self) -> &Particles<D> {
+        &self.particles
+    }
+    pub fn gas_count(&self) -> usize {
+        self.particles.len() - self.wall_count
+    }
+    pub fn wall_count(&self) -> usize {
+        self.wall_count
+    }
+
+    /// Create boundary particles, set smoothing lengths and compute density,
+    /// pressure and sound speed of the initial state. Called by the first step;
+    /// call it yourself to read a consistent initial state.
+    pub fn prepare(&mut self) -> Result<()> {
+        if self.prepared {
+            return Ok(());
+        }
+        if self.gas_count() == 0 {
+            return Err(Error::NotReady("the simulation has no gas particles".into()));
+        }
+        if self.boundaries.has_walls() && self.wall_count == 0 {
+            let h_max = self.max_smoothing_length();
+            // Gas sees wall particles within the kernel support; with summation
+            // density those need a full support of wall particles behind them.
+            let mut depth = match self.scheme.density {
+                DensityMethod::Summation => 2.0,
+                DensityMethod::Continuity => 1.0,
+            } * CubicSpline::SUPPORT
+                * h_max;
+            if self.scheme.smoothing == SmoothingRule::Adaptive {
+                depth *= 1.25; // room for h to grow next to the wall
+            }
+            let (lo, hi) = (self.lo, self.hi);
+            self.wall_count = create_morris_walls(
+                &mut self.particles,
+                &self.boundaries,
+                &lo,
+                &hi,
+                depth,
+                &mut self.next_id,
+            );
+        }
+        let h0 = self.particles.smoothing_length[0];
+        self.uniform_h = self.scheme.smoothing == SmoothingRule::Fixed
+            && self.particles.smoothing_length.iter().all(|&h| h == h0);
+        let n = self.particles.len();
+        self.rates.resize(n, Rates::default());
+        self.k1.resize(n, Rates::default());
+        self.boundaries.wrap(&mut self.particles.position, &self.lo, &self.hi);
+        self.derive()?;
+        self.reorder()?;
+        self.prepared = true;
+        Ok(())
+    }
+
+    fn max_smoothing_length(&self) -> f64 {
+        self.particles.smoothing_length.iter().fold(0.0f64, |a, &h| a.max(h))
+    }
+
+    fn rebuild_cells(&mut self, cell_size: f64) -> Result<()> {
+        self.cell_size = cell_size;
+        self.cells
+            .rebuild(
+                &self.particles.position,
+                &self.lo,
+                &self.hi,
+                self.boundaries.wrapping(),
+                cell_size,
+            )
+            .map_err(|e| Error::NotReady(e.to_string()))
+    }
+
+    /// Reorder the particle arrays by cell so that neighbours are close in
+    /// memory, then rebuild the cell list for the new order.
+    fn reorder(&mut self) -> Result<()> {
+        let order = self.cells.order().to_vec();
+        self.particles.permute(&order, &mut self.permute);
+        self.rebuild_cells(self.cell_size)
+    }
+
+    /// Everything that follows from positions, density and energy: the cell
+    /// list, density (summation) and smoothing length, pressure and sound speed.
+    /// Refuses a non-finite or non-positive density or energy.
+    fn derive(&mut self) -> Result<()> {
+        match self.scheme.kernel {
+            KernelKind::CubicSpline => self.derive_with::<CubicSpline>(),
+            KernelKind::WendlandC2 => self.derive_with::<WendlandC2>(),
+        }
+    }
+
+    fn derive_with<K: Kernel>(&mut self) -> Result<()> {
+        let adaptive = self.scheme.smoothing == SmoothingRule::Adaptive;
+        let eta = self.eta;
+        if adaptive && self.scheme.density == DensityMethod::Continuity {
+            let p = &mut self.particles;
+            let inv_d = 1.0 / D as f64;
+            self.pool.install(|| {
+                p.smoothing_length
+                    .par_iter_mut()
+                    .zip(p.mass.par_iter().zip(p.density.par_iter()))
+                    .for_each(|(h, (&m, &rho))| *h = eta * (m / rho).powf(inv_d));
+            });
+        }
+        self.check_state()?;
+        let h_max = self.max_smoothing_length();
+        // Adaptive summation lets h grow within one solve: leave it room.
+        let room = if adaptive && self.scheme.density == DensityMethod::Summation { 1.2 } else { 1.0 };
+        self.rebuild_cells(K::SUPPORT * h_max * room)?;
+        if self.scheme.density == DensityMethod::Summation {
+            if adaptive {
+                loop {
+                    let h_cap = self.cell_size / K::SUPPORT;
+                    let (p, cells) = (&mut self.particles, &self.cells);
+                    let pass = self.pool.install(|| scheme::adaptive_density::<K, D>(p, cells, eta, h_cap));
+                    if !pass.needs_larger_cells {
+                        break;
+                    }
+                    let size = self.cell_size * 1.5;
+                    self.rebuild_cells(size)?;
+                }
+                // h changed: the rates pass needs cells of 2 h_max.
+                let h_max = self.max_smoothing_length();
+                if K::SUPPORT * h_max > self.cell_size {
+                    self.rebuild_cells(K::SUPPORT * h_max)?;
+                }
+            } else {
+                let (p, cells) = (&mut self.particles, &self.cells);
+                self.pool.install(|| scheme::summation_density::<K, D>(p, cells));
+            }
+        }
+        let eos = self.eos;
+        let p = &mut self.particles;
+        self.pool.install(|| {
+            p.pressure
+                .par_iter_mut()
+                .zip(p.sound_speed.par_iter_mut())
+                .zip(p.density.par_iter().zip(p.internal_energy.par_iter()))
+                .for_each(|((pr, c), (&rho, &e))| {
+                    *pr = eos.pressure(rho, e);
+                    *c = eos.sound_speed(rho, *pr);
+                });
+        });
+        self.check_state()
+    }
+
+    /// The first particle (lowest row) with a non-finite or non-positive
+    /// density or energy, or a non-finite position.
+    fn check_state(&self) -> Result<()> {
+        let p = &self.particles;
+        let bad = |v: f64| !(v.is_finite() && v > 0.0);
+        let found = (0..p.len()).into_par_iter().find_first(|&i| {
+            bad(p.density[i]) || bad(p.internal_energy[i]) || !p.position[i].iter().all(|v| v.is_finite())
+        });
+        let found = self.pool.install(|| found);
+        if let Some(i) = found {
+            let (quantity, value) = if bad(p.density[i]) {
+                ("density", p.density[i])
+            } else if bad(p.internal_energy[i]) {
+                ("internal_energy", p.internal_energy[i])
+            } else {
+                ("position", p.position[i].iter().copied().find(|v| !v.is_finite()).unwrap_or(f64::NAN))
+            };
+            return Err(Error::Unstable {
+                time: self.time,
+                particle: p.id[i],
+                quantity,
+                value,
+            });
+        }
+        Ok(())
+    }
+
+    /// Rates of eqs. 7–9 at the current state into `self.rates`.
+    fn evaluate_rates(&mut self) {
+        match self.scheme.kernel {
+            KernelKind::CubicSpline => self.rates_with::<CubicSpline>(),
+            KernelKind::WendlandC2 => self.rates_with::<WendlandC2>(),
+        }
+    }
+
+    fn rates_with<K: Kernel>(&mut self) {
+        let (p, cells, visc, out) = (&self.particles, &self.cells, &self.scheme.viscosity, &mut self.rates);
+        let uniform = self.uniform_h;
+        self.pool.install(|| {
+            if uniform {
+                scheme::rates::<K, D, true>(p, cells, visc, out)
+            } else {
+                scheme::rates::<K, D, false>(p, cells, visc, out)
+            }
+        });
+    }
+
+    /// Δt = K min(Δt1, Δt2) (eqs. 22–24) from the rates at the start of the
+    /// step. Returns (Δt, limiter, max|μ|, max signal speed, Δt1, Δt2).
+    fn timestep_full(&self) -> (f64, TimestepLimiter, f64, f64, f64, f64) {
+        let p = &self.particles;
+        let (alpha, beta) = (self.scheme.viscosity.alpha, self.scheme.viscosity.beta);
+        let rates = &self.rates;
+        let (dt1, dt2, mu, signal) = self.pool.install(|| {
+            (0..p.len())
+                .into_par_iter()
+                .map(|i| {
+                    let h = p.smoothing_length[i];
+                    let c = p.sound_speed[i];
+                    let r = &rates[i];
+                    let a = r.acceleration.norm();
+                    // Wall particles do not move: only gas limits through Δt1.
+                    let dt1 = if p.kind[i].is_gas() && a > 0.0 { (h / a).sqrt() } else { f64::INFINITY };
+                    let signal = c + 1.2 * (alpha * c + beta * r.max_mu);
+                    (dt1, h / signal, r.max_mu, signal)
+                })
+                .reduce(
+                    || (f64::INFINITY, f64::INFINITY, 0.0, 0.0),
+                    |a, b| (a.0.min(b.0), a.1.min(b.1), a.2.max(b.2), a.3.max(b.3)),
+                )
+        });
+        let k = self.scheme.courant;
+        let (dt, limiter) = if dt1 < dt2 {
+            (k * dt1, TimestepLimiter::Force)
+        } else {
+            (k * dt2, TimestepLimiter::Courant)
+        };
+        (dt, limiter, mu, signal, dt1, dt2)
+    }
+
+    fn save(&mut self) {
+        let p = &self.particles;
+        let s = &mut self.saved;
+        copy_into(&mut s.position, &p.position);
+        copy_into(&mut s.velocity, &p.velocity);
+        copy_into(&mut s.density, &p.density);
+        copy_into(&mut s.internal_energy, &p.internal_energy);
+        copy_into(&mut s.smoothing_length, &p.smoothing_length);
+        copy_into(&mut s.pressure, &p.pressure);
+        copy_into(&mut s.sound_speed, &p.sound_speed);
+    }
+
+    /// Put back the state saved at the start of the step.
+    fn restore(&mut self) {
+        let p = &mut self.particles;
+        let s = &self.saved;
+        p.position.copy_from_slice(&s.position);
+        p.velocity.copy_from_slice(&s.velocity);
+        p.density.copy_from_slice(&s.density);
+        p.internal_energy.copy_from_slice(&s.internal_energy);
+        p.smoothing_length.copy_from_slice(&s.smoothing_length);
+        p.pressure.copy_from_slice(&s.pressure);
+        p.sound_speed.copy_from_slice(&s.sound_speed);
+        // The cell list must describe the restored positions.
+        let _ = self.rebuild_cells(self.cell_size);
+    }
+
+    /// One RK2 stage update from the saved state: predictor (`weight` = 1,
+    /// rates k1) or corrector (average of k1 and k2, positions with the mean of
+    /// the start and predicted velocities), eqs. 13–21.
+    fn advance_stage(&mut self, dt: f64, corrector: bool) {
+        let continuity = self.scheme.density == DensityMethod::Continuity;
+        let p = &mut self.particles;
+        let s = &self.saved;
+        let (k1, k2) = (&self.k1, &self.rates);
+        let half = 0.5 * dt;
+        self.pool.install(|| {
+            p.position
+                .par_iter_mut()
+                .zip(p.velocity.par_iter_mut())
+                .zip(p.internal_energy.par_iter_mut().zip(p.density.par_iter_mut()))
+                .enumerate()
+                .for_each(|(i, ((x, v), (e, rho)))| {
+                    let r1 = &k1[i];
+                    let moves = p.kind[i].is_gas();
+                    if corrector {
+                        let r2 = &k2[i];
+                        if moves {
+                            *x = s.position[i] + (s.velocity[i] + *v) * half;
+                            *v = s.velocity[i] + (r1.acceleration + r2.acceleration) * half;
+                        }
+                        *e = s.internal_energy[i] + (r1.energy_rate + r2.energy_rate) * half;
+                        if continuity {
+                            *rho = s.density[i] + (r1.density_rate + r2.density_rate) * half;
+                        }
+                    } else {
+                        if moves {
+                            *x = s.position[i] + s.velocity[i] * dt;
+                            *v = s.velocity[i] + r1.acceleration * dt;
+                        }
+                        *e = s.internal_energy[i] + r1.energy_rate * dt;
+                        if continuity {
+                            *rho = s.density[i] + r1.density_rate * dt;
+                        }
+                    }
+                });
+        });
+        self.boundaries.wrap(&mut self.particles.position, &self.lo, &self.hi);
+    }
+
+    /// One step of the seed's scheme (eqs. 13–24).
+    pub fn step(&mut self) -> Result<StepInfo> {
+        self.step_until(f64::INFINITY)
+    }
+
+    /// One step, shortened if needed so as not to pass `t_limit`.
+    pub fn step_until(&mut self, t_limit: f64) -> Result<StepInfo> {
+        self.prepare()?;
+        if !(t_limit > self.time) {
+            return Err(Error::arg("t_limit", format!("{t_limit} is not after t = {}", self.time)));
+        }
+        if self.steps % REORDER_EVERY == REORDER_EVERY - 1 {
+            self.reorder()?;
+        }
+        self.save();
+        self.evaluate_rates();
+        let (mut dt, mut limiter, max_mu, max_signal_speed, dt_force, dt_courant) = self.timestep_full();
+        if self.time + dt >= t_limit {
+            dt = t_limit - self.time;
+            limiter = TimestepLimiter::Output;
+        }
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(Error::Unstable {
+                time: self.time,
+                particle: u64::MAX,
+                quantity: "time_step",
+                value: dt,
+            });
+        }
+        std::mem::swap(&mut self.k1, &mut self.rates);
+        self.advance_stage(dt, false);
+        if let Err(e) = self.derive() {
+            self.restore();
+            return Err(e);
+        }
+        self.evaluate_rates();
+        self.advance_stage(dt, true);
+        if let Err(e) = self.derive() {
+            self.restore();
+            return Err(e);
+        }
+        self.time = if limiter == TimestepLimiter::Output { t_limit } else { self.time + dt };
+        self.steps += 1;
+        Ok(StepInfo {
+            time: self.time,
+            dt,
+            step: self.steps,
+            limiter,
+            particle_count: self.gas_count(),
+            created: 0,
+            removed: 0,
+            max_mu,
+            max_signal_speed,
+            dt_force,
+            dt_courant,
+        })
+    }
+
+    /// Step until t = `t_end` exactly (the last step is shortened). Returns the
+    /// last step's info, or `None` if already there.
+    pub fn advance_to(&mut self, t_end: f64) -> Result<Option<StepInfo>> {
+        let mut last = None;
+        while self.time < t_end {
+            last = Some(self.step_until(t_end)?);
+        }
+        Ok(last)
+    }
+
+    /// Gas particles' data, in id order.
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot::from_particles(&self.particles, self.time)
+    }
+
+    /// Conserved totals (wall particles' internal energy included in the energy).
+    pub fn totals(&self) -> Totals {
+        Totals::of(&self.particles)
+    }
+}
+
+fn copy_into<T: Copy>(dst: &mut Vec<T>, src: &[T]) {
+    dst.clear();
+    dst.extend_from_slice(src);
+}
+
+fn build_pool(threads: usize) -> Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name(|i| format!("sphgas-{i}"))
+        .build()
+        .map_err(|e| Error::arg("threads", e.to_string()))
+}
+
+/// A simulation of any dimension, for hosts that choose it at run time
+/// (the runner, the monitor, the C API).
+pub trait Simulation: Send {
+    fn dimension(&self) -> usize;
+    fn time(&self) -> f64;
+    fn steps(&self) -> u64;
+    fn gas_count(&self) -> usize;
+    fn wall_count(&self) -> usize;
+    /// See [`Sim::prepare`].
+    fn prepare(&mut self) -> Result<()>;
+    /// See [`Sim::step_until`].
+    fn step_until(&mut self, t_limit: f64) -> Result<StepInfo>;
+    fn step(&mut self) -> Result<StepInfo> {
+        self.step_until(f64::INFINITY)
+    }
+    /// See [`Sim::advance_to`].
+    fn advance_to(&mut self, t_end: f64) -> Result<Option<StepInfo>>;
+    fn snapshot(&self) -> Snapshot;
+    fn totals(&self) -> Totals;
+    fn set_threads(&mut self, threads: usize) -> Result<()>;
+}
+
+impl<const D: usize> Simulation for Sim<D> {
+    fn dimension(&self) -> usize {
+        D
+    }
+    fn time(&self) -> f64 {
+        Sim::time(self)
+    }
+    fn steps(&self) -> u64 {
+        Sim::steps(self)
+    }
+    fn gas_count(&self) -> usize {
+        Sim::gas_count(self)
+    }
+    fn wall_count(&self) -> usize {
+        Sim::wall_count(self)
+    }
+    fn prepare(&mut self) -> Result<()> {
+        Sim::prepare(self)
+    }
+    fn step_until(&mut self, t_limit: f64) -> Result<StepInfo> {
+        Sim::step_until(self, t_limit)
+    }
+    fn advance_to(&mut self, t_end: f64) -> Result<Option<StepInfo>> {
+        Sim::advance_to(self, t_end)
+    }
+    fn snapshot(&self) -> Snapshot {
+        Sim::snapshot(self)
+    }
+    fn totals(&self) -> Totals {
+        Sim::totals(self)
+    }
+    fn set_threads(&mut self, threads: usize) -> Result<()> {
+        Sim::set_threads(self, threads)
+    }
+}

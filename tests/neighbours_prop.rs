@@ -1,0 +1,195 @@
+//! Property test: the cell list finds exactly the brute-force neighbour sets, with the
+//! same minimum-image separations, in 1, 2 and 3 dimensions and for every combination of
+//! periodic axes (the seed's modified search across periodic boundaries, eq. 26).
+
+use proptest::collection::vec;
+use proptest::prelude::*;
+use sphgas::neighbours::{brute_force_neighbours, CellList, Vector};
+
+/// Raw random input; turned into positions once the box and radius are known.
+#[derive(Debug, Clone)]
+struct Case {
+    lo: Vec<f64>,
+    len: Vec<f64>,
+    mask: u32,
+    /// Radius as a fraction of the largest allowed one.
+    radius_frac: f64,
+    /// Cell size between the radius (0) and its largest allowed value (1).
+    cell_frac: f64,
+    /// One (kind, fraction) per particle and axis.
+    coords: Vec<(u8, f64)>,
+    /// Extra query points that are not particles.
+    queries: Vec<(u8, f64)>,
+}
+
+fn case(d: usize) -> impl Strategy<Value = Case> {
+    (
+        vec(-3.0..3.0f64, d),
+        vec(0.5..5.0f64, d),
+        0u32..(1 << d),
+        0.01..1.0f64,
+        prop_oneof![Just(0.0), Just(1.0), 0.0..1.0f64],
+        (1usize..300).prop_flat_map(move |n| vec((0u8..20, 0.0..1.0f64), n * d)),
+        vec((0u8..20, 0.0..1.0f64), 4 * d),
+    )
+        .prop_map(
+            |(lo, len, mask, radius_frac, cell_frac, coords, queries)| Case {
+                lo,
+                len,
+                mask,
+                radius_frac,
+                cell_frac,
+                coords,
+                queries,
+            },
+        )
+}
+
+/// A coordinate on one axis: edge cases, clusters at the walls, a coarse lattice (for
+/// coincident points), points outside the box on non-periodic axes, and uniform ones.
+fn coordinate(kind: u8, f: f64, lo: f64, len: f64, periodic: bool, radius: f64) -> f64 {
+    let hi = lo + len;
+    if periodic {
+        match kind {
+            0 => lo,
+            1 => hi, // x == hi: must wrap to the first cell
+            2 => lo - 1e-15 * len,
+            3 => hi - 1e-15 * len,
+            4 => lo + f * radius,
+            5 => hi - f * radius,
+            6 => lo + (f * 8.0).floor() / 8.0 * len,
+            _ => lo + f * len,
+        }
+    } else {
+        match kind {
+            0 => lo - (1.0 + f) * 40.0 * len,
+            1 => hi + (1.0 + f) * 40.0 * len,
+            2..=4 => lo + (3.0 * f - 1.0) * len,
+            5 => lo,
+            6 => lo + (f * 8.0).floor() / 8.0 * len,
+            _ => lo + f * len,
+        }
+    }
+}
+
+/// x − y through periodic axes, computed independently of the crate.
+fn min_image<const D: usize>(
+    x: &Vector<D>,
+    y: &Vector<D>,
+    len: &[f64],
+    periodic: [bool; D],
+) -> Vector<D> {
+    Vector::<D>::from_fn(|a, _| {
+        let mut d = x[a] - y[a];
+        if periodic[a] {
+            while d > 0.5 * len[a] {
+                d -= len[a];
+            }
+            while d < -0.5 * len[a] {
+                d += len[a];
+            }
+        }
+        d
+    })
+}
+
+fn check<const D: usize>(c: &Case) -> Result<(), TestCaseError> {
+    let periodic: [bool; D] = std::array::from_fn(|a| c.mask & (1 << a) != 0);
+    let lo = Vector::<D>::from_fn(|a, _| c.lo[a]);
+    let hi = Vector::<D>::from_fn(|a, _| c.lo[a] + c.len[a]);
+    let half_period = (0..D)
+        .filter(|&a| periodic[a])
+        .map(|a| 0.5 * (hi[a] - lo[a]))
+        .fold(f64::INFINITY, f64::min);
+    let radius_max = if half_period.is_finite() {
+        half_period
+    } else {
+        2.0
+    };
+    let radius = c.radius_frac * radius_max;
+    let cell_max = if half_period.is_finite() {
+        half_period
+    } else {
+        4.0 * radius
+    };
+    let cell_size = (radius + c.cell_frac * (cell_max - radius)).min(cell_max);
+
+    let point = |raw: &[(u8, f64)]| {
+        Vector::<D>::from_fn(|a, _| {
+            let (k, f) = raw[a];
+            coordinate(k, f, lo[a], hi[a] - lo[a], periodic[a], radius)
+        })
+    };
+    let pts: Vec<Vector<D>> = c.coords.chunks(D).map(point).collect();
+    let n = pts.len();
+
+    // Warm the list on a different set first, so stale buffers would show.
+    let mut cl = CellList::<D>::new();
+    cl.rebuild(&pts[..n / 2], &lo, &hi, periodic, cell_size)
+        .map_err(|e| TestCaseError::fail(e.to_string()))?;
+    cl.rebuild(&pts, &lo, &hi, periodic, cell_size)
+        .map_err(|e| TestCaseError::fail(e.to_string()))?;
+
+    let counts = cl.cell_counts();
+    prop_assert!(counts.iter().all(|&k| k >= 1));
+    prop_assert!(counts.iter().product::<usize>() <= (2 * n).max(64));
+    let mut seen = vec![false; n];
+    for &i in cl.order() {
+        prop_assert!(!std::mem::replace(&mut seen[i as usize], true));
+    }
+    prop_assert!(seen.iter().all(|&s| s) && cl.order().len() == n);
+
+    let len: Vec<f64> = (0..D).map(|a| hi[a] - lo[a]).collect();
+    let extra: Vec<Vector<D>> = c.queries.chunks(D).map(point).collect();
+    for (qi, x) in pts.iter().chain(&extra).enumerate() {
+        let mut got: Vec<(usize, Vector<D>, f64)> = Vec::new();
+        cl.for_each_neighbour(x, radius, |j, d, r2| got.push((j, d, r2)));
+        got.sort_by_key(|e| e.0);
+        let ids: Vec<usize> = got.iter().map(|e| e.0).collect();
+        let want = brute_force_neighbours(&pts, x, &lo, &hi, periodic, radius);
+        prop_assert_eq!(&ids, &want, "query {} at {:?}", qi, x);
+        if qi < n {
+            prop_assert!(ids.binary_search(&qi).is_ok(), "particle misses itself");
+        }
+        for (j, d, r2) in got {
+            let m = min_image(x, &pts[j], &len, periodic);
+            prop_assert!(
+                (d - m).amax() <= 1e-12,
+                "dx {:?} vs {:?} for j = {}",
+                d,
+                m,
+                j
+            );
+            prop_assert!((r2 - d.norm_squared()).abs() <= 1e-12);
+            prop_assert!(r2 < radius * radius);
+            if j == qi {
+                prop_assert_eq!(d, Vector::<D>::zeros());
+            }
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    // No regression files: failures print the minimal case instead.
+    #![proptest_config(ProptestConfig {
+        cases: 256,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
+
+    #[test]
+    fn matches_brute_force_1d(c in case(1)) {
+        check::<1>(&c)?;
+    }
+
+    #[test]
+    fn matches_brute_force_2d(c in case(2)) {
+        check::<2>(&c)?;
+    }
+
+    #[test]
+    fn matches_brute_force_3d(c in case(3)) {
+        check::<3>(&c)?;
+    }
+}

@@ -1,0 +1,77 @@
+//! `sphgas`: run scenes headless (`run`); the live monitor comes with `watch`.
+
+mod run;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "sphgas", version, about = "Compressible-gas SPH: run scenes and watch them")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scene headless: progress on stderr, CSV snapshots, a summary.
+    Run(run::RunArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let result = match cli.command {
+        Command::Run(args) => run::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("sphgas: error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}
+
+/// A failed command: bad input (exit 2) or a failed run (exit 1).
+#[derive(Debug)]
+pub struct Failure {
+    pub message: String,
+    pub bad_input: bool,
+}
+
+impl Failure {
+    pub fn exit_code(&self) -> u8 {
+        if self.bad_input {
+            2
+        } else {
+            1
+        }
+    }
+}
+
+impl std::fmt::Display for Failure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl From<sphgas::Error> for Failure {
+    fn from(e: sphgas::Error) -> Self {
+        let bad_input = matches!(
+            e,
+            sphgas::Error::Scene { .. } | sphgas::Error::InvalidArgument { .. } | sphgas::Error::Io(_)
+        );
+        Failure {
+            message: e.to_string(),
+            bad_input,
+        }
+    }
+}
+
