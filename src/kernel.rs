@@ -57,27 +57,20 @@ impl Kernel for CubicSpline {
             _ => 1.0 / std::f64::consts::PI,
         }
     }
+    // Written without branches (the pair loop cannot predict q < 1):
+    // with t = max(2 − q, 0) and u = max(1 − q, 0), f = t³/4 − u³,
+    // which is 1 − 1.5q² + 0.75q³ for q < 1 and (2 − q)³/4 for 1 ≤ q < 2.
     #[inline(always)]
     fn f(q: f64, _dim: usize) -> f64 {
-        if q < 1.0 {
-            1.0 - 1.5 * q * q + 0.75 * q * q * q
-        } else if q < 2.0 {
-            let t = 2.0 - q;
-            0.25 * t * t * t
-        } else {
-            0.0
-        }
+        let t = (2.0 - q).max(0.0);
+        let u = (1.0 - q).max(0.0);
+        0.25 * t * t * t - u * u * u
     }
     #[inline(always)]
     fn df(q: f64, _dim: usize) -> f64 {
-        if q < 1.0 {
-            -3.0 * q + 2.25 * q * q
-        } else if q < 2.0 {
-            let t = 2.0 - q;
-            -0.75 * t * t
-        } else {
-            0.0
-        }
+        let t = (2.0 - q).max(0.0);
+        let u = (1.0 - q).max(0.0);
+        3.0 * u * u - 0.75 * t * t
     }
 }
 
@@ -99,10 +92,7 @@ impl Kernel for WendlandC2 {
     }
     #[inline(always)]
     fn f(q: f64, dim: usize) -> f64 {
-        if q >= 2.0 {
-            return 0.0;
-        }
-        let t = 1.0 - 0.5 * q;
+        let t = (1.0 - 0.5 * q).max(0.0);
         if dim == 1 {
             t * t * t * (1.0 + 1.5 * q)
         } else {
@@ -112,10 +102,7 @@ impl Kernel for WendlandC2 {
     }
     #[inline(always)]
     fn df(q: f64, dim: usize) -> f64 {
-        if q >= 2.0 {
-            return 0.0;
-        }
-        let t = 1.0 - 0.5 * q;
+        let t = (1.0 - 0.5 * q).max(0.0);
         if dim == 1 {
             // d/dq [t³(1 + 1.5q)] = −1.5t²(1 + 1.5q) + 1.5t³ = −3.75 q t²
             -3.75 * q * t * t

@@ -14,6 +14,9 @@ use nalgebra::SVector;
 use std::fmt;
 
 /// A position or separation in `D` dimensions.
+/// Candidates tested per batch in the query loop.
+const CHUNK: usize = 64;
+
 pub type Vector<const D: usize> = SVector<f64, D>;
 
 /// Invalid input to [`CellList::rebuild`].
@@ -376,11 +379,22 @@ impl<const D: usize> CellList<D> {
                 let begin = starts[base + c0] as usize;
                 let end = starts[base + c1] as usize;
                 xs[0] = xq[0] - s;
-                for (p, &j) in self.pos[begin..end].iter().zip(&self.order[begin..end]) {
-                    let d = xs - p;
-                    let r2 = d.norm_squared();
-                    if r2 < rr {
-                        f(j as usize, d, r2);
+                // Two passes per chunk: first collect the candidates inside
+                // the radius without a branch (whether r² < radius² is
+                // unpredictable, and a mispredicted branch per candidate
+                // costs more than the test), then visit them.
+                let pos = &self.pos[begin..end];
+                let ord = &self.order[begin..end];
+                for (pc, oc) in pos.chunks(CHUNK).zip(ord.chunks(CHUNK)) {
+                    let mut inside = [0u8; CHUNK];
+                    let mut count = 0;
+                    for (k, p) in pc.iter().enumerate() {
+                        inside[count] = k as u8;
+                        count += ((xs - p).norm_squared() < rr) as usize;
+                    }
+                    for &k in &inside[..count] {
+                        let d = xs - pc[k as usize];
+                        f(oc[k as usize] as usize, d, d.norm_squared());
                     }
                 }
             }

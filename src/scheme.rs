@@ -7,7 +7,7 @@ use crate::kernel::Kernel;
 use crate::math::Vector;
 use crate::neighbours::CellList;
 use crate::particles::Particles;
-use rayon::prelude::*;
+use crate::parallel::Exec;
 
 /// Monaghan artificial viscosity parameters (eqs. 11–12).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize, serde::Serialize)]
@@ -58,24 +58,47 @@ pub struct DensityPass {
     /// Some particle's smoothing length wanted to exceed half the cell size:
     /// the caller must rebuild the cell list with larger cells and repeat.
     pub needs_larger_cells: bool,
-    /// Largest number of Newton iterations any particle needed.
-    pub max_iterations: u32,
+}
+
+/// Per-particle factors of the pair loops, computed once per evaluation so
+/// that the pair loop divides as little as possible.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PairFactor {
+    /// 1/h.
+    pub inv_h: f64,
+    /// σ_D / h^(D+1): |∇W| = grad_norm · |f'(q)|.
+    pub grad_norm: f64,
+    /// p/ρ², the pressure term of eqs. 8–9.
+    pub pressure_term: f64,
+}
+
+/// Fill `out` with the [`PairFactor`]s of the current state.
+pub fn pair_factors<K: Kernel, const D: usize>(exec: Exec, p: &Particles<D>, out: &mut Vec<PairFactor>) {
+    out.resize(p.len(), PairFactor::default());
+    let sigma = K::sigma(D);
+    exec.for_each(out, |i, f| {
+        let inv_h = 1.0 / p.smoothing_length[i];
+        *f = PairFactor {
+            inv_h,
+            grad_norm: sigma * inv_h.powi(D as i32 + 1),
+            pressure_term: p.pressure[i] / (p.density[i] * p.density[i]),
+        };
+    });
 }
 
 /// Summation density ρ_i = Σ_j m_j W(r_ij, h_i) with fixed h.
-pub fn summation_density<K: Kernel, const D: usize>(p: &mut Particles<D>, cells: &CellList<D>) {
-    let (position, mass) = (&p.position, &p.mass);
-    p.density
-        .par_iter_mut()
-        .zip(p.smoothing_length.par_iter())
-        .enumerate()
-        .for_each(|(i, (rho, &h))| {
+pub fn summation_density<K: Kernel, const D: usize>(exec: Exec, p: &mut Particles<D>, cells: &CellList<D>) {
+    let (position, mass, hs) = (&p.position, &p.mass, &p.smoothing_length);
+    let sigma = K::sigma(D);
+    exec.for_each(&mut p.density, |i, rho| {
+            let h = hs[i];
+            let inv_h = 1.0 / h;
             let mut sum = 0.0;
             cells.for_each_neighbour(&position[i], K::SUPPORT * h, |j, _dx, r2| {
-                sum += mass[j] * K::w::<D>(r2.sqrt(), h);
+                sum += mass[j] * K::f(r2.sqrt() * inv_h, D);
             });
-            *rho = sum;
-        });
+            *rho = sum * sigma * inv_h.powi(D as i32);
+    });
 }
 
 /// Summation density with the smoothing length solved consistently,
@@ -83,21 +106,20 @@ pub fn summation_density<K: Kernel, const D: usize>(p: &mut Particles<D>, cells:
 /// ρ_sum(h) − m(η/h)^D = 0, each particle on its own (gather).
 /// `h_cap` is half the cell size: h may not exceed it.
 pub fn adaptive_density<K: Kernel, const D: usize>(
+    exec: Exec,
     p: &mut Particles<D>,
     cells: &CellList<D>,
     eta: f64,
     h_cap: f64,
 ) -> DensityPass {
-    const TOLERANCE: f64 = 1e-6;
+    const TOLERANCE: f64 = 1e-3;
     const MAX_ITERATIONS: u32 = 30;
     let eta_d = eta.powi(D as i32);
+    let sigma = K::sigma(D);
+    let dim = D as f64;
     let (position, mass) = (&p.position, &p.mass);
-    let (capped, iterations) = p
-        .density
-        .par_iter_mut()
-        .zip(p.smoothing_length.par_iter_mut())
-        .enumerate()
-        .map(|(i, (rho, h_out))| {
+    let capped_flag = std::sync::atomic::AtomicBool::new(false);
+    exec.for_each2(&mut p.density, &mut p.smoothing_length, |i, rho, h_out| {
             let x = &position[i];
             let m = mass[i];
             let mut h = h_out.min(h_cap);
@@ -105,27 +127,34 @@ pub fn adaptive_density<K: Kernel, const D: usize>(
             let mut iterations = 0;
             loop {
                 iterations += 1;
+                let inv_h = 1.0 / h;
+                // Σ m_j f(q) and Σ m_j (D f + q f'), so that
+                // ρ = σ/h^D Σ m f and ∂ρ/∂h = −σ/h^(D+1) Σ m (D f + q f').
                 let (mut sum, mut dsum) = (0.0, 0.0);
                 cells.for_each_neighbour(x, K::SUPPORT * h, |j, _dx, r2| {
-                    let r = r2.sqrt();
-                    sum += mass[j] * K::w::<D>(r, h);
-                    dsum += mass[j] * K::dw_dh::<D>(r, h);
+                    let q = r2.sqrt() * inv_h;
+                    let f = K::f(q, D);
+                    sum += mass[j] * f;
+                    dsum += mass[j] * (dim * f + q * K::df(q, D));
                 });
-                let target = m * eta_d / h.powi(D as i32);
-                let f = sum - target;
-                let fp = dsum + D as f64 * target / h;
+                let norm = sigma * inv_h.powi(D as i32);
+                let density = norm * sum;
+                let drho_dh = -norm * inv_h * dsum;
+                let target = m * eta_d * inv_h.powi(D as i32);
+                let f = density - target;
+                let fp = drho_dh + dim * target * inv_h;
                 let mut h_new = if fp != 0.0 { h - f / fp } else { h * 1.2 };
                 h_new = h_new.clamp(0.7 * h, 1.3 * h);
                 let converged = (h_new - h).abs() < TOLERANCE * h;
                 if converged || iterations >= MAX_ITERATIONS {
-                    *rho = sum;
+                    *rho = density;
                     *h_out = h;
                     break;
                 }
                 if h_new > h_cap {
                     if h >= h_cap {
                         capped = true;
-                        *rho = sum;
+                        *rho = density;
                         *h_out = h;
                         break;
                     }
@@ -133,21 +162,24 @@ pub fn adaptive_density<K: Kernel, const D: usize>(
                 }
                 h = h_new;
             }
-            (capped, iterations)
-        })
-        .reduce(|| (false, 0), |a, b| (a.0 || b.0, a.1.max(b.1)));
+            if capped {
+                capped_flag.store(true, std::sync::atomic::Ordering::Relaxed);
+            }
+    });
     DensityPass {
-        needs_larger_cells: capped,
-        max_iterations: iterations,
+        needs_larger_cells: capped_flag.into_inner(),
     }
 }
 
 /// Pair sums of the continuity (7), energy (8) and momentum (9) equations with
 /// the Monaghan viscosity (11–12). With `UNIFORM_H` every particle has the
-/// same h; otherwise the kernel gradient is the mean of ∇W(h_i) and ∇W(h_j),
-/// which keeps the sums antisymmetric (momentum and energy conserved).
+/// same h; otherwise the kernel gradient is the mean of ∇W(h_i) and ∇W(h_j)
+/// and h in μ_ij is the pair mean, which keeps the sums antisymmetric
+/// (momentum and energy conserved).
 pub fn rates<K: Kernel, const D: usize, const UNIFORM_H: bool>(
+    exec: Exec,
     p: &Particles<D>,
+    factors: &[PairFactor],
     cells: &CellList<D>,
     viscosity: &Viscosity,
     out: &mut [Rates<D>],
@@ -160,13 +192,17 @@ pub fn rates<K: Kernel, const D: usize, const UNIFORM_H: bool>(
         epsilon,
     } = *viscosity;
     let eps2 = epsilon * epsilon;
-    out.par_iter_mut().enumerate().for_each(|(i, rate)| {
+    exec.for_each(out, |i, rate| {
         let xi = p.position[i];
         let vi = p.velocity[i];
         let hi = p.smoothing_length[i];
+        let PairFactor {
+            inv_h: inv_hi,
+            grad_norm: gni,
+            pressure_term: pti,
+        } = factors[i];
         let rhoi = p.density[i];
         let ci = p.sound_speed[i];
-        let pi_term = p.pressure[i] / (rhoi * rhoi);
         let mut acc = Vector::<D>::zeros();
         let (mut drho, mut de, mut max_mu) = (0.0f64, 0.0f64, 0.0f64);
         let search = if UNIFORM_H { K::SUPPORT * hi } else { radius };
@@ -174,38 +210,38 @@ pub fn rates<K: Kernel, const D: usize, const UNIFORM_H: bool>(
             if r2 == 0.0 {
                 return;
             }
-            let hj = p.smoothing_length[j];
             let r = r2.sqrt();
-            let (grad, h_pair) = if UNIFORM_H {
-                (K::grad_w::<D>(&dx, r, hi), hi)
+            // |∇W|·r (f' ≤ 0), so that ∇_i W = dx · g / r².
+            let g = if UNIFORM_H {
+                gni * K::df(r * inv_hi, D)
             } else {
-                if r >= K::SUPPORT * hi.max(hj) {
-                    return;
-                }
-                (
-                    (K::grad_w::<D>(&dx, r, hi) + K::grad_w::<D>(&dx, r, hj)) * 0.5,
-                    0.5 * (hi + hj),
-                )
+                let fj = &factors[j];
+                0.5 * (gni * K::df(r * inv_hi, D) + fj.grad_norm * K::df(r * fj.inv_h, D))
             };
-            let mj = p.mass[j];
-            let rhoj = p.density[j];
+            if g == 0.0 {
+                return;
+            }
             let vij = vi - p.velocity[j];
             let vr = vij.dot(&dx);
-            // Monaghan viscosity (eqs. 11–12): only for approaching pairs.
-            let visc = if vr < 0.0 {
-                let mu = h_pair * vr / (r2 + eps2 * h_pair * h_pair);
-                max_mu = max_mu.max(-mu);
-                let c_mean = 0.5 * (ci + p.sound_speed[j]);
-                let rho_mean = 0.5 * (rhoi + rhoj);
-                (-alpha * c_mean * mu + beta * mu * mu) / rho_mean
-            } else {
-                0.0
-            };
-            let pair = pi_term + p.pressure[j] / (rhoj * rhoj) + visc;
-            let vgrad = vij.dot(&grad);
-            acc -= grad * (mj * pair);
-            de += 0.5 * mj * pair * vgrad;
-            drho += mj * vgrad;
+            // Monaghan viscosity (eqs. 11–12), only for approaching pairs
+            // (v_ij·r_ij < 0); written without a branch: μ = 0 otherwise.
+            let h_pair = if UNIFORM_H { hi } else { 0.5 * (hi + p.smoothing_length[j]) };
+            // One division for the three reciprocals 1/r, 1/(r² + ε²h²) and
+            // 1/(ρ_i + ρ_j): divisions dominate the cost of a pair.
+            let mu_den = r2 + eps2 * h_pair * h_pair;
+            let rho_sum = rhoi + p.density[j];
+            let inv = 1.0 / (r * mu_den * rho_sum);
+            let inv_r = inv * mu_den * rho_sum;
+            let mu = h_pair * vr.min(0.0) * (inv * r * rho_sum);
+            max_mu = max_mu.max(-mu);
+            let c_mean = 0.5 * (ci + p.sound_speed[j]);
+            let visc = (beta * mu - alpha * c_mean) * mu * 2.0 * (inv * r * mu_den);
+            let g = g * inv_r;
+            let mj = p.mass[j];
+            let mpg = mj * (pti + factors[j].pressure_term + visc) * g;
+            acc -= dx * mpg;
+            de += 0.5 * mpg * vr;
+            drho += mj * g * vr;
         });
         *rate = Rates {
             acceleration: acc,

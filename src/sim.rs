@@ -11,9 +11,9 @@ use crate::kernel::{CubicSpline, Kernel, KernelKind, WendlandC2};
 use crate::math::{Vector, AXIS_NAMES};
 use crate::neighbours::CellList;
 use crate::particles::{Kind, NewParticle, Particles, PermuteScratch};
-use crate::scheme::{self, Rates};
+use crate::parallel::Exec;
+use crate::scheme::{self, PairFactor, Rates};
 use crate::{Error, Result};
-use rayon::prelude::*;
 
 /// Which criterion of eqs. 22–24 limited a time step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -90,6 +90,7 @@ pub struct Sim<const D: usize> {
     uniform_h: bool,
     cells: CellList<D>,
     cell_size: f64,
+    factors: Vec<PairFactor>,
     rates: Vec<Rates<D>>,
     k1: Vec<Rates<D>>,
     saved: Saved<D>,
@@ -137,6 +138,7 @@ impl<const D: usize> Sim<D> {
             uniform_h: false,
             cells: CellList::new(),
             cell_size: 0.0,
+            factors: Vec::new(),
             rates: Vec::new(),
             k1: Vec::new(),
             saved: Saved::default(),
@@ -281,16 +283,7 @@ impl<const D: usize> Sim<D> {
     }
 
     fn rebuild_cells(&mut self, cell_size: f64) -> Result<()> {
-        self.cell_size = cell_size;
-        self.cells
-            .rebuild(
-                &self.particles.position,
-                &self.lo,
-                &self.hi,
-                self.boundaries.wrapping(),
-                cell_size,
-            )
-            .map_err(|e| Error::NotReady(e.to_string()))
+        rebuild(&mut self.cells, &self.particles, &self.lo, &self.hi, &self.boundaries, cell_size, &mut self.cell_size)
     }
 
     /// Reorder the particle arrays by cell so that neighbours are close in
@@ -311,71 +304,71 @@ impl<const D: usize> Sim<D> {
         }
     }
 
+    fn exec(&self) -> Exec<'_> {
+        Exec::new(&self.pool, self.particles.len())
+    }
+
     fn derive_with<K: Kernel>(&mut self) -> Result<()> {
         let adaptive = self.scheme.smoothing == SmoothingRule::Adaptive;
         let eta = self.eta;
+        let exec = Exec::new(&self.pool, self.particles.len());
+        self.check_state(exec)?;
         if adaptive && self.scheme.density == DensityMethod::Continuity {
             let p = &mut self.particles;
+            let (mass, density) = (&p.mass, &p.density);
             let inv_d = 1.0 / D as f64;
-            self.pool.install(|| {
-                p.smoothing_length
-                    .par_iter_mut()
-                    .zip(p.mass.par_iter().zip(p.density.par_iter()))
-                    .for_each(|(h, (&m, &rho))| *h = eta * (m / rho).powf(inv_d));
-            });
+            exec.for_each(&mut p.smoothing_length, |i, h| *h = eta * (mass[i] / density[i]).powf(inv_d));
         }
-        self.check_state()?;
         let h_max = self.max_smoothing_length();
-        // Adaptive summation lets h grow within one solve: leave it room.
-        let room = if adaptive && self.scheme.density == DensityMethod::Summation { 1.2 } else { 1.0 };
-        self.rebuild_cells(K::SUPPORT * h_max * room)?;
+        // Cells of the current 2 h_max. An adaptive solve whose h wants to
+        // grow past that asks for larger cells and is repeated (rare: h
+        // changes little in one stage).
+        rebuild(&mut self.cells, &self.particles, &self.lo, &self.hi, &self.boundaries, K::SUPPORT * h_max, &mut self.cell_size)?;
         if self.scheme.density == DensityMethod::Summation {
             if adaptive {
                 loop {
                     let h_cap = self.cell_size / K::SUPPORT;
-                    let (p, cells) = (&mut self.particles, &self.cells);
-                    let pass = self.pool.install(|| scheme::adaptive_density::<K, D>(p, cells, eta, h_cap));
+                    let pass = scheme::adaptive_density::<K, D>(exec, &mut self.particles, &self.cells, eta, h_cap);
                     if !pass.needs_larger_cells {
                         break;
                     }
-                    let size = self.cell_size * 1.5;
-                    self.rebuild_cells(size)?;
+                    let size = self.cell_size * 1.25;
+                    rebuild(&mut self.cells, &self.particles, &self.lo, &self.hi, &self.boundaries, size, &mut self.cell_size)?;
                 }
-                // h changed: the rates pass needs cells of 2 h_max.
+                // h changed: the rates pass wants cells of exactly 2 h_max
+                // (fewer candidates than the room left for the solve).
                 let h_max = self.max_smoothing_length();
-                if K::SUPPORT * h_max > self.cell_size {
-                    self.rebuild_cells(K::SUPPORT * h_max)?;
+                if K::SUPPORT * h_max != self.cell_size {
+                    rebuild(&mut self.cells, &self.particles, &self.lo, &self.hi, &self.boundaries, K::SUPPORT * h_max, &mut self.cell_size)?;
                 }
             } else {
-                let (p, cells) = (&mut self.particles, &self.cells);
-                self.pool.install(|| scheme::summation_density::<K, D>(p, cells));
+                scheme::summation_density::<K, D>(exec, &mut self.particles, &self.cells);
             }
+            self.check_state(exec)?;
         }
-        let eos = self.eos;
-        let p = &mut self.particles;
-        self.pool.install(|| {
-            p.pressure
-                .par_iter_mut()
-                .zip(p.sound_speed.par_iter_mut())
-                .zip(p.density.par_iter().zip(p.internal_energy.par_iter()))
-                .for_each(|((pr, c), (&rho, &e))| {
-                    *pr = eos.pressure(rho, e);
-                    *c = eos.sound_speed(rho, *pr);
-                });
-        });
-        self.check_state()
+        equation_of_state(exec, &self.eos, &mut self.particles);
+        Ok(())
     }
 
     /// The first particle (lowest row) with a non-finite or non-positive
     /// density or energy, or a non-finite position.
-    fn check_state(&self) -> Result<()> {
+    fn check_state(&self, exec: Exec) -> Result<()> {
         let p = &self.particles;
         let bad = |v: f64| !(v.is_finite() && v > 0.0);
-        let found = (0..p.len()).into_par_iter().find_first(|&i| {
-            bad(p.density[i]) || bad(p.internal_energy[i]) || !p.position[i].iter().all(|v| v.is_finite())
-        });
-        let found = self.pool.install(|| found);
-        if let Some(i) = found {
+        let found = exec.map_reduce(
+            p.len(),
+            usize::MAX,
+            |i| {
+                if bad(p.density[i]) || bad(p.internal_energy[i]) || !p.position[i].iter().all(|v| v.is_finite()) {
+                    i
+                } else {
+                    usize::MAX
+                }
+            },
+            usize::min,
+        );
+        if found < p.len() {
+            let i = found;
             let (quantity, value) = if bad(p.density[i]) {
                 ("density", p.density[i])
             } else if bad(p.internal_energy[i]) {
@@ -402,15 +395,15 @@ impl<const D: usize> Sim<D> {
     }
 
     fn rates_with<K: Kernel>(&mut self) {
-        let (p, cells, visc, out) = (&self.particles, &self.cells, &self.scheme.viscosity, &mut self.rates);
-        let uniform = self.uniform_h;
-        self.pool.install(|| {
-            if uniform {
-                scheme::rates::<K, D, true>(p, cells, visc, out)
-            } else {
-                scheme::rates::<K, D, false>(p, cells, visc, out)
-            }
-        });
+        let exec = Exec::new(&self.pool, self.particles.len());
+        scheme::pair_factors::<K, D>(exec, &self.particles, &mut self.factors);
+        let (p, f, cells, visc, out) =
+            (&self.particles, &self.factors, &self.cells, &self.scheme.viscosity, &mut self.rates);
+        if self.uniform_h {
+            scheme::rates::<K, D, true>(exec, p, f, cells, visc, out)
+        } else {
+            scheme::rates::<K, D, false>(exec, p, f, cells, visc, out)
+        }
     }
 
     /// Δt = K min(Δt1, Δt2) (eqs. 22–24) from the rates at the start of the
@@ -419,10 +412,10 @@ impl<const D: usize> Sim<D> {
         let p = &self.particles;
         let (alpha, beta) = (self.scheme.viscosity.alpha, self.scheme.viscosity.beta);
         let rates = &self.rates;
-        let (dt1, dt2, mu, signal) = self.pool.install(|| {
-            (0..p.len())
-                .into_par_iter()
-                .map(|i| {
+        let (dt1, dt2, mu, signal) = self.exec().map_reduce(
+                p.len(),
+                (f64::INFINITY, f64::INFINITY, 0.0, 0.0),
+                |i| {
                     let h = p.smoothing_length[i];
                     let c = p.sound_speed[i];
                     let r = &rates[i];
@@ -431,12 +424,9 @@ impl<const D: usize> Sim<D> {
                     let dt1 = if p.kind[i].is_gas() && a > 0.0 { (h / a).sqrt() } else { f64::INFINITY };
                     let signal = c + 1.2 * (alpha * c + beta * r.max_mu);
                     (dt1, h / signal, r.max_mu, signal)
-                })
-                .reduce(
-                    || (f64::INFINITY, f64::INFINITY, 0.0, 0.0),
-                    |a, b| (a.0.min(b.0), a.1.min(b.1), a.2.max(b.2), a.3.max(b.3)),
-                )
-        });
+                },
+                |a: (f64, f64, f64, f64), b| (a.0.min(b.0), a.1.min(b.1), a.2.max(b.2), a.3.max(b.3)),
+            );
         let k = self.scheme.courant;
         let (dt, limiter) = if dt1 < dt2 {
             (k * dt1, TimestepLimiter::Force)
@@ -478,40 +468,36 @@ impl<const D: usize> Sim<D> {
     /// the start and predicted velocities), eqs. 13–21.
     fn advance_stage(&mut self, dt: f64, corrector: bool) {
         let continuity = self.scheme.density == DensityMethod::Continuity;
+        let exec = Exec::new(&self.pool, self.particles.len());
         let p = &mut self.particles;
         let s = &self.saved;
         let (k1, k2) = (&self.k1, &self.rates);
         let half = 0.5 * dt;
-        self.pool.install(|| {
-            p.position
-                .par_iter_mut()
-                .zip(p.velocity.par_iter_mut())
-                .zip(p.internal_energy.par_iter_mut().zip(p.density.par_iter_mut()))
-                .enumerate()
-                .for_each(|(i, ((x, v), (e, rho)))| {
-                    let r1 = &k1[i];
-                    let moves = p.kind[i].is_gas();
-                    if corrector {
-                        let r2 = &k2[i];
-                        if moves {
-                            *x = s.position[i] + (s.velocity[i] + *v) * half;
-                            *v = s.velocity[i] + (r1.acceleration + r2.acceleration) * half;
-                        }
-                        *e = s.internal_energy[i] + (r1.energy_rate + r2.energy_rate) * half;
-                        if continuity {
-                            *rho = s.density[i] + (r1.density_rate + r2.density_rate) * half;
-                        }
-                    } else {
-                        if moves {
-                            *x = s.position[i] + s.velocity[i] * dt;
-                            *v = s.velocity[i] + r1.acceleration * dt;
-                        }
-                        *e = s.internal_energy[i] + r1.energy_rate * dt;
-                        if continuity {
-                            *rho = s.density[i] + r1.density_rate * dt;
-                        }
-                    }
-                });
+        let kind = &p.kind;
+        exec.for_each2(&mut p.position, &mut p.velocity, |i, x, v| {
+            if !kind[i].is_gas() {
+                return;
+            }
+            if corrector {
+                *x = s.position[i] + (s.velocity[i] + *v) * half;
+                *v = s.velocity[i] + (k1[i].acceleration + k2[i].acceleration) * half;
+            } else {
+                *x = s.position[i] + s.velocity[i] * dt;
+                *v = s.velocity[i] + k1[i].acceleration * dt;
+            }
+        });
+        exec.for_each2(&mut p.internal_energy, &mut p.density, |i, e, rho| {
+            if corrector {
+                *e = s.internal_energy[i] + (k1[i].energy_rate + k2[i].energy_rate) * half;
+                if continuity {
+                    *rho = s.density[i] + (k1[i].density_rate + k2[i].density_rate) * half;
+                }
+            } else {
+                *e = s.internal_energy[i] + k1[i].energy_rate * dt;
+                if continuity {
+                    *rho = s.density[i] + k1[i].density_rate * dt;
+                }
+            }
         });
         self.boundaries.wrap(&mut self.particles.position, &self.lo, &self.hi);
     }
@@ -593,6 +579,32 @@ impl<const D: usize> Sim<D> {
     pub fn totals(&self) -> Totals {
         Totals::of(&self.particles)
     }
+}
+
+/// Pressure and sound speed from density and energy (eq. 10).
+fn equation_of_state<const D: usize>(exec: Exec, eos: &IdealGas, p: &mut Particles<D>) {
+    let (density, energy) = (&p.density, &p.internal_energy);
+    exec.for_each2(&mut p.pressure, &mut p.sound_speed, |i, pr, c| {
+        *pr = eos.pressure(density[i], energy[i]);
+        *c = eos.sound_speed(density[i], *pr);
+    });
+}
+
+/// Rebuild the cell list (a free function so that callers can keep other
+/// fields of the simulation borrowed).
+fn rebuild<const D: usize>(
+    cells: &mut CellList<D>,
+    particles: &Particles<D>,
+    lo: &Vector<D>,
+    hi: &Vector<D>,
+    boundaries: &Boundaries<D>,
+    cell_size: f64,
+    current: &mut f64,
+) -> Result<()> {
+    *current = cell_size;
+    cells
+        .rebuild(&particles.position, lo, hi, boundaries.wrapping(), cell_size)
+        .map_err(|e| Error::NotReady(e.to_string()))
 }
 
 fn copy_into<T: Copy>(dst: &mut Vec<T>, src: &[T]) {

@@ -1,0 +1,883 @@
+//! Scene files: every bad scene is refused with an `Error::Scene` whose `key`
+//! names the offending key and whose `reason` says why; the good scenes parse,
+//! validate, rescale and build.
+//!
+//! Each bad scene is the text of examples/scenes/sod_seed_1d.toml with one
+//! edit.
+
+use sphgas::exact::State;
+use sphgas::{Error, Scene};
+
+const SOD_1D: &str = include_str!("../examples/scenes/sod_seed_1d.toml");
+const SOD_2D: &str = include_str!("../examples/scenes/sod_seed_2d.toml");
+
+/// `text` with the first occurrence of `from` at the start of a line (so never
+/// in the header comment) replaced by `to`; `from` must occur.
+fn edit(text: &str, from: &str, to: &str) -> String {
+    let at = text
+        .match_indices(from)
+        .map(|(i, _)| i)
+        .find(|&i| i == 0 || text[..i].ends_with('\n'))
+        .unwrap_or_else(|| panic!("test bug: no line starts with {from:?} in the scene text"));
+    format!("{}{to}{}", &text[..at], &text[at + from.len()..])
+}
+
+/// The text of the `k`-th `[[region]]` table (0-based) of the 1D scene, so it
+/// can be edited on its own.
+fn region_block(k: usize) -> &'static str {
+    let blocks: Vec<&str> = SOD_1D.split("[[region]]").collect();
+    assert_eq!(
+        blocks.len(),
+        3,
+        "test bug: the 1D scene should have two regions"
+    );
+    blocks[k + 1]
+}
+
+/// The 1D scene with the `k`-th region's body edited.
+fn edit_region(k: usize, from: &str, to: &str) -> String {
+    let block = region_block(k);
+    let marked = format!("[[region]]{block}");
+    assert_eq!(
+        SOD_1D.matches(&marked).count(),
+        1,
+        "test bug: region {k} is not unique"
+    );
+    SOD_1D.replacen(&marked, &format!("[[region]]{}", edit(block, from, to)), 1)
+}
+
+/// Parse `text`, expecting an `Error::Scene`; returns `(key, reason)`.
+fn scene_error(text: &str) -> (String, String) {
+    match Scene::from_toml(text) {
+        Ok(scene) => panic!(
+            "scene was accepted but should have been refused: {scene:?}\n--- scene ---\n{text}"
+        ),
+        Err(Error::Scene { key, reason }) => (key, reason),
+        Err(other) => panic!("expected Error::Scene, got {other:?}"),
+    }
+}
+
+/// Assert that `text` is refused with exactly `key`, and that the reason
+/// contains every one of `words` (case-insensitive).
+#[track_caller]
+fn assert_refused(text: &str, key: &str, words: &[&str]) {
+    let (got_key, reason) = scene_error(text);
+    assert_eq!(got_key, key, "wrong key; reason was: {reason}");
+    assert!(!reason.trim().is_empty(), "empty reason for key {key}");
+    let lower = reason.to_lowercase();
+    for w in words {
+        assert!(
+            lower.contains(&w.to_lowercase()),
+            "reason for `{key}` should mention {w:?}, got: {reason}"
+        );
+    }
+}
+
+// ----------------------------------------------------------------------------
+// Missing fields
+// ----------------------------------------------------------------------------
+
+#[test]
+fn missing_gamma() {
+    let text = edit(SOD_1D, "gamma = 1.6666666666666667\n", "");
+    assert_refused(&text, "gamma", &["missing"]);
+}
+
+#[test]
+fn missing_t_end() {
+    let text = edit(SOD_1D, "t_end = 0.3\n", "");
+    assert_refused(&text, "t_end", &["missing"]);
+}
+
+#[test]
+fn missing_boundary_x_in_1d() {
+    // The only boundary table of a 1D scene: the whole `boundary` key is gone.
+    let text = edit(
+        SOD_1D,
+        "[boundary.x]\nlow = \"morris_wall\"\nhigh = \"morris_wall\"\n",
+        "",
+    );
+    let (key, reason) = scene_error(&text);
+    assert!(
+        key == "boundary" || key == "boundary.x",
+        "key {key:?}, reason {reason}"
+    );
+    assert!(
+        reason.to_lowercase().contains("missing"),
+        "reason: {reason}"
+    );
+}
+
+#[test]
+fn missing_boundary_y_in_2d() {
+    let text = edit(
+        SOD_2D,
+        "[boundary.y]\nlow = \"periodic\"\nhigh = \"periodic\"\n",
+        "",
+    );
+    assert_refused(&text, "boundary.y", &["missing"]);
+}
+
+#[test]
+fn missing_boundary_side() {
+    let text = edit(SOD_1D, "high = \"morris_wall\"\n", "");
+    assert_refused(&text, "high", &["missing"]);
+}
+
+#[test]
+fn missing_region_density() {
+    let text = edit_region(1, "density = 1.0\n", "");
+    assert_refused(&text, "density", &["missing"]);
+}
+
+#[test]
+fn missing_region_spacing_and_particles() {
+    let text = edit_region(0, "particles = 500\n", "");
+    assert_refused(&text, "region[0].spacing", &["missing"]);
+}
+
+#[test]
+fn region_with_spacing_and_particles() {
+    let text = edit_region(0, "particles = 500\n", "particles = 500\nspacing = 0.001\n");
+    assert_refused(&text, "region[0].spacing", &["not both"]);
+}
+
+#[test]
+fn no_regions() {
+    let text = SOD_1D.split("[[region]]").next().unwrap().to_string();
+    assert_refused(&text, "region", &["missing"]);
+}
+
+// ----------------------------------------------------------------------------
+// Unknown keys
+// ----------------------------------------------------------------------------
+
+#[test]
+fn unknown_key_in_gas() {
+    let text = edit(SOD_1D, "gamma = 1.6666666666666667", "gama = 1.4");
+    // Refused for the unknown key (deny_unknown_fields) rather than for the
+    // missing `gamma`; either way the message must name `gama`.
+    let (key, reason) = scene_error(&text);
+    assert_eq!(key, "gama", "reason: {reason}");
+    assert!(reason.contains("unknown field"), "reason: {reason}");
+}
+
+#[test]
+fn unknown_key_at_top_level() {
+    let text = edit(SOD_1D, "t_end = 0.3\n", "t_end = 0.3\nt_stop = 0.3\n");
+    assert_refused(&text, "t_stop", &["unknown field"]);
+}
+
+#[test]
+fn unknown_key_in_region() {
+    let text = edit_region(
+        1,
+        "pressure = 0.1\n",
+        "pressure = 0.1\ntemperature = 300.0\n",
+    );
+    assert_refused(&text, "temperature", &["unknown field"]);
+}
+
+#[test]
+fn unknown_key_in_scheme() {
+    let text = edit(
+        SOD_1D,
+        "[boundary.x]",
+        "[scheme]\ncourrant = 0.3\n\n[boundary.x]",
+    );
+    assert_refused(&text, "courrant", &["unknown field"]);
+}
+
+#[test]
+fn unknown_key_in_viscosity() {
+    let text = edit(
+        SOD_1D,
+        "[boundary.x]",
+        "[scheme.viscosity]\nalfa = 1.0\n\n[boundary.x]",
+    );
+    assert_refused(&text, "alfa", &["unknown field"]);
+}
+
+#[test]
+fn unknown_key_in_boundary() {
+    let text = edit(
+        SOD_1D,
+        "high = \"morris_wall\"\n",
+        "high = \"morris_wall\"\nmiddle = \"free\"\n",
+    );
+    assert_refused(&text, "middle", &["unknown field"]);
+}
+
+// ----------------------------------------------------------------------------
+// Bad values
+// ----------------------------------------------------------------------------
+
+#[test]
+fn gamma_one_or_less() {
+    for g in ["1.0", "0.5", "1", "-2.0"] {
+        let text = edit(
+            SOD_1D,
+            "gamma = 1.6666666666666667",
+            &format!("gamma = {g}"),
+        );
+        assert_refused(&text, "gas.gamma", &["> 1"]);
+    }
+}
+
+#[test]
+fn gamma_nan_or_inf() {
+    for g in ["nan", "inf", "-inf"] {
+        let text = edit(
+            SOD_1D,
+            "gamma = 1.6666666666666667",
+            &format!("gamma = {g}"),
+        );
+        assert_refused(&text, "gas.gamma", &["> 1"]);
+    }
+}
+
+#[test]
+fn t_end_not_positive_or_not_finite() {
+    for t in ["0.0", "-0.3", "nan", "inf"] {
+        let text = edit(SOD_1D, "t_end = 0.3", &format!("t_end = {t}"));
+        assert_refused(&text, "t_end", &["positive"]);
+    }
+}
+
+#[test]
+fn empty_region_hi_equals_lo() {
+    let text = edit_region(0, "hi = [0.0]", "hi = [-0.5]");
+    assert_refused(&text, "region[0].hi", &["empty"]);
+}
+
+#[test]
+fn empty_region_hi_below_lo() {
+    let text = edit_region(0, "hi = [0.0]", "hi = [-0.6]");
+    assert_refused(&text, "region[0].hi", &["empty"]);
+}
+
+#[test]
+fn empty_region_zero_particles() {
+    let text = edit_region(0, "particles = 500", "particles = 0");
+    assert_refused(&text, "region[0].particles", &["0 particles"]);
+}
+
+#[test]
+fn negative_particles_is_refused() {
+    // `particles` is unsigned; a negative count must not parse.
+    let text = edit_region(0, "particles = 500", "particles = -5");
+    let (key, reason) = scene_error(&text);
+    assert!(!key.is_empty(), "reason: {reason}");
+}
+
+#[test]
+fn bad_spacing() {
+    let block = |s: &str| edit_region(0, "particles = 500", &format!("spacing = {s}"));
+    for s in ["0.0", "-0.001", "nan", "inf"] {
+        assert_refused(&block(s), "region[0].spacing", &["positive"]);
+    }
+}
+
+#[test]
+fn negative_density() {
+    let text = edit_region(1, "density = 1.0", "density = -1.0");
+    assert_refused(&text, "region[1].density", &["positive", "-1"]);
+}
+
+#[test]
+fn zero_density() {
+    let text = edit_region(1, "density = 1.0", "density = 0.0");
+    assert_refused(&text, "region[1].density", &["positive"]);
+}
+
+#[test]
+fn negative_pressure() {
+    let text = edit_region(1, "pressure = 0.1", "pressure = -0.1");
+    assert_refused(&text, "region[1].pressure", &["positive", "-0.1"]);
+}
+
+#[test]
+fn nan_and_inf_values() {
+    for v in ["nan", "+nan", "-nan", "inf", "+inf"] {
+        let text = edit_region(1, "density = 1.0", &format!("density = {v}"));
+        assert_refused(&text, "region[1].density", &["positive"]);
+        let text = edit_region(0, "pressure = 1.0", &format!("pressure = {v}"));
+        assert_refused(&text, "region[0].pressure", &["positive"]);
+    }
+    let text = edit(SOD_1D, "lo = [-0.5]", "lo = [nan]");
+    assert_refused(&text, "domain.lo", &["finite"]);
+    let text = edit(SOD_1D, "hi = [0.5]", "hi = [inf]");
+    assert_refused(&text, "domain.hi", &["finite"]);
+    let text = edit_region(0, "lo = [-0.5]", "lo = [-inf]");
+    assert_refused(&text, "region[0].lo", &["finite"]);
+    let text = edit_region(1, "pressure = 0.1\n", "pressure = 0.1\nvelocity = [nan]\n");
+    assert_refused(&text, "region[1].velocity", &["finite"]);
+}
+
+#[test]
+fn domain_wrong_vector_length() {
+    let text = edit(SOD_1D, "lo = [-0.5]", "lo = [-0.5, 0.0]");
+    assert_refused(&text, "domain.lo", &["needs 1 values", "got 2"]);
+    let text = edit(SOD_1D, "hi = [0.5]", "hi = []");
+    assert_refused(&text, "domain.hi", &["needs 1 values", "got 0"]);
+}
+
+#[test]
+fn region_wrong_vector_length() {
+    let text = edit_region(1, "lo = [0.0]", "lo = [0.0, 0.0]");
+    assert_refused(&text, "region[1].lo", &["got 2"]);
+    let text = edit_region(0, "hi = [0.0]", "hi = [0.0, 0.1, 0.2]");
+    assert_refused(&text, "region[0].hi", &["got 3"]);
+    let text = edit_region(
+        1,
+        "pressure = 0.1\n",
+        "pressure = 0.1\nvelocity = [0.0, 1.0]\n",
+    );
+    assert_refused(&text, "region[1].velocity", &["got 2"]);
+}
+
+#[test]
+fn empty_domain() {
+    let text = edit(SOD_1D, "hi = [0.5]", "hi = [-0.5]");
+    assert_refused(&text, "domain", &["lo < hi"]);
+}
+
+#[test]
+fn boundary_for_missing_axis() {
+    let text = edit(
+        SOD_1D,
+        "[[region]]",
+        "[boundary.y]\nlow = \"free\"\nhigh = \"free\"\n\n[[region]]",
+    );
+    assert_refused(&text, "boundary.y", &["not an axis", "1D"]);
+}
+
+#[test]
+fn boundary_for_unknown_axis_name() {
+    let text = edit(
+        SOD_1D,
+        "[[region]]",
+        "[boundary.w]\nlow = \"free\"\nhigh = \"free\"\n\n[[region]]",
+    );
+    assert_refused(&text, "boundary.w", &["not an axis"]);
+}
+
+#[test]
+fn periodic_on_one_side_only() {
+    let text = edit(SOD_1D, "low = \"morris_wall\"", "low = \"periodic\"");
+    assert_refused(&text, "boundary.x", &["periodic", "both sides"]);
+    let text = edit(SOD_1D, "high = \"morris_wall\"", "high = \"periodic\"");
+    assert_refused(&text, "boundary.x", &["periodic", "both sides"]);
+}
+
+#[test]
+fn periodic_on_both_sides_is_fine() {
+    let text = edit(SOD_1D, "low = \"morris_wall\"", "low = \"periodic\"");
+    let text = edit(&text, "high = \"morris_wall\"", "high = \"periodic\"");
+    Scene::from_toml(&text).expect("periodic on both sides is valid");
+}
+
+#[test]
+fn overlapping_regions() {
+    let text = edit_region(1, "lo = [0.0]", "lo = [-0.1]");
+    // The right region now starts at -0.1 and overlaps region[0] = [-0.5, 0].
+    assert_refused(&text, "region[1].lo/hi", &["overlaps region[0]"]);
+}
+
+#[test]
+fn touching_regions_do_not_overlap() {
+    // Sanity: the original scene's regions share the point x = 0.
+    Scene::from_toml(SOD_1D).expect("touching regions are fine");
+}
+
+#[test]
+fn region_outside_domain() {
+    let text = edit_region(1, "hi = [0.5]", "hi = [0.6]");
+    assert_refused(&text, "region[1].lo/hi", &["outside the domain"]);
+    let text = edit_region(0, "lo = [-0.5]", "lo = [-0.7]");
+    assert_refused(&text, "region[0].lo/hi", &["outside the domain"]);
+}
+
+#[test]
+fn dimension_out_of_range() {
+    for d in ["0", "4"] {
+        let text = edit(SOD_1D, "dimension = 1", &format!("dimension = {d}"));
+        assert_refused(&text, "dimension", &["1, 2 or 3", d]);
+    }
+}
+
+#[test]
+fn dimension_negative_or_fractional() {
+    for d in ["-1", "1.5", "\"one\""] {
+        let text = edit(SOD_1D, "dimension = 1", &format!("dimension = {d}"));
+        let (key, reason) = scene_error(&text);
+        assert!(
+            !key.is_empty() && !reason.is_empty(),
+            "dimension = {d}: {key:?} {reason:?}"
+        );
+    }
+}
+
+#[test]
+fn unknown_boundary_kind() {
+    let text = edit(SOD_1D, "low = \"morris_wall\"", "low = \"mirror\"");
+    let (key, reason) = scene_error(&text);
+    // The value is named, and the reason lists the valid kinds.
+    assert!(
+        key.contains("mirror") || key.contains("low"),
+        "key {key:?}, reason {reason}"
+    );
+    assert!(reason.contains("unknown variant"), "reason: {reason}");
+    for kind in ["free", "periodic", "morris_wall"] {
+        assert!(
+            reason.contains(kind),
+            "reason should list `{kind}`: {reason}"
+        );
+    }
+}
+
+#[test]
+#[ignore = "bug: for an unknown enum value Scene::from_toml puts the VALUE in Error::Scene.key \
+            (key \"mirror\" for `low = \"mirror\"`), not the key (`low` / `boundary.x.low`)"]
+fn unknown_boundary_kind_names_the_key() {
+    let text = edit(SOD_1D, "low = \"morris_wall\"", "low = \"mirror\"");
+    let (key, reason) = scene_error(&text);
+    assert!(
+        key.contains("low"),
+        "key {key:?} does not name the key `boundary.x.low`; reason: {reason}"
+    );
+}
+
+#[test]
+fn unknown_kernel() {
+    let text = edit(
+        SOD_1D,
+        "[boundary.x]",
+        "[scheme]\nkernel = \"gaussian\"\n\n[boundary.x]",
+    );
+    let (key, reason) = scene_error(&text);
+    assert!(
+        key.contains("gaussian") || key.contains("kernel"),
+        "key {key:?}, reason {reason}"
+    );
+    assert!(reason.contains("unknown variant"), "reason: {reason}");
+    for k in ["cubic_spline", "wendland_c2"] {
+        assert!(reason.contains(k), "reason should list `{k}`: {reason}");
+    }
+}
+
+#[test]
+#[ignore = "bug: for an unknown enum value Scene::from_toml puts the VALUE in Error::Scene.key \
+            (key \"gaussian\" for `kernel = \"gaussian\"`), not the key (`kernel` / `scheme.kernel`)"]
+fn unknown_kernel_names_the_key() {
+    let text = edit(
+        SOD_1D,
+        "[boundary.x]",
+        "[scheme]\nkernel = \"gaussian\"\n\n[boundary.x]",
+    );
+    let (key, reason) = scene_error(&text);
+    assert!(
+        key.contains("kernel"),
+        "key {key:?} does not name the key `scheme.kernel`; reason: {reason}"
+    );
+}
+
+#[test]
+fn known_kernels_and_methods_parse() {
+    for extra in [
+        "kernel = \"wendland_c2\"",
+        "kernel = \"cubic_spline\"",
+        "density = \"continuity\"",
+        "smoothing = \"fixed\"",
+        "eta = 1.5",
+        "courant = 1.0",
+        "integrator = \"rk2\"",
+    ] {
+        let text = edit(
+            SOD_1D,
+            "[boundary.x]",
+            &format!("[scheme]\n{extra}\n\n[boundary.x]"),
+        );
+        Scene::from_toml(&text).unwrap_or_else(|e| panic!("[scheme] {extra}: {e}"));
+    }
+}
+
+#[test]
+fn courant_out_of_range() {
+    for c in ["0.0", "1.5", "-0.3", "nan", "inf"] {
+        let text = edit(
+            SOD_1D,
+            "[boundary.x]",
+            &format!("[scheme]\ncourant = {c}\n\n[boundary.x]"),
+        );
+        assert_refused(&text, "scheme.courant", &["(0, 1]"]);
+    }
+}
+
+#[test]
+fn bad_eta() {
+    for eta in ["0.0", "-1.0", "nan"] {
+        let text = edit(
+            SOD_1D,
+            "[boundary.x]",
+            &format!("[scheme]\neta = {eta}\n\n[boundary.x]"),
+        );
+        assert_refused(&text, "scheme.eta", &["positive"]);
+    }
+}
+
+#[test]
+fn negative_viscosity() {
+    let text = edit(
+        SOD_1D,
+        "[boundary.x]",
+        "[scheme.viscosity]\nalpha = -1.0\n\n[boundary.x]",
+    );
+    assert_refused(&text, "scheme.viscosity.alpha", &[">= 0"]);
+    let text = edit(
+        SOD_1D,
+        "[boundary.x]",
+        "[scheme.viscosity]\nbeta = -2.0\n\n[boundary.x]",
+    );
+    assert_refused(&text, "scheme.viscosity.beta", &[">= 0"]);
+    let text = edit(
+        SOD_1D,
+        "[boundary.x]",
+        "[scheme.viscosity]\nepsilon = 0.0\n\n[boundary.x]",
+    );
+    assert_refused(&text, "scheme.viscosity.epsilon", &["positive"]);
+}
+
+#[test]
+fn zero_viscosity_is_fine() {
+    let text = edit(
+        SOD_1D,
+        "[boundary.x]",
+        "[scheme.viscosity]\nalpha = 0.0\nbeta = 0.0\n\n[boundary.x]",
+    );
+    Scene::from_toml(&text).expect("alpha = beta = 0 is allowed");
+}
+
+#[test]
+fn output_times_not_increasing() {
+    let text = edit(
+        SOD_1D,
+        "output_times = [0.1, 0.2]",
+        "output_times = [0.2, 0.1]",
+    );
+    assert_refused(&text, "output_times[1]", &["increase"]);
+    let text = edit(
+        SOD_1D,
+        "output_times = [0.1, 0.2]",
+        "output_times = [0.1, 0.1]",
+    );
+    assert_refused(&text, "output_times[1]", &["increase"]);
+}
+
+#[test]
+fn output_times_out_of_range() {
+    let text = edit(
+        SOD_1D,
+        "output_times = [0.1, 0.2]",
+        "output_times = [0.0, 0.2]",
+    );
+    assert_refused(&text, "output_times[0]", &["> 0"]);
+    let text = edit(
+        SOD_1D,
+        "output_times = [0.1, 0.2]",
+        "output_times = [0.1, 0.4]",
+    );
+    assert_refused(&text, "output_times[1]", &["t_end"]);
+    let text = edit(
+        SOD_1D,
+        "output_times = [0.1, 0.2]",
+        "output_times = [0.1, nan]",
+    );
+    assert_refused(&text, "output_times[1]", &["increase"]);
+}
+
+#[test]
+fn unknown_reference() {
+    let text = edit(SOD_1D, "reference = \"riemann\"", "reference = \"sedov\"");
+    let (key, reason) = scene_error(&text);
+    assert!(
+        key.contains("sedov") || key.contains("reference"),
+        "key {key:?}, reason {reason}"
+    );
+    assert!(
+        reason.contains("riemann"),
+        "reason should list `riemann`: {reason}"
+    );
+}
+
+#[test]
+fn riemann_reference_needs_two_regions_that_meet() {
+    // Move the right region away from x = 0: still inside the domain, no overlap.
+    let text = edit_region(1, "lo = [0.0]", "lo = [0.1]");
+    assert_refused(&text, "reference", &["meet"]);
+    // A single region.
+    let one = SOD_1D.rsplit_once("[[region]]").unwrap().0.to_string();
+    assert_refused(&one, "reference", &["two regions"]);
+}
+
+#[test]
+fn wrong_types_are_refused() {
+    let text = edit(SOD_1D, "t_end = 0.3", "t_end = \"0.3\"");
+    let (key, reason) = scene_error(&text);
+    assert!(
+        !key.is_empty() && reason.contains("invalid type"),
+        "{key:?}: {reason}"
+    );
+    let text = edit(SOD_1D, "lo = [-0.5]", "lo = -0.5");
+    let (key, reason) = scene_error(&text);
+    assert!(
+        !key.is_empty() && reason.contains("invalid type"),
+        "{key:?}: {reason}"
+    );
+}
+
+#[test]
+#[ignore = "bug: for a value of the wrong type Scene::from_toml puts no key in Error::Scene.key: \
+            `t_end = \"0.3\"` gives key \"at byte 489\", `dimension = -1` gives key \"-1\""]
+fn wrong_types_name_the_key() {
+    let text = edit(SOD_1D, "t_end = 0.3", "t_end = \"0.3\"");
+    let (key, reason) = scene_error(&text);
+    assert!(
+        key.contains("t_end"),
+        "key {key:?} does not name `t_end`; reason: {reason}"
+    );
+    let text = edit(SOD_1D, "dimension = 1", "dimension = -1");
+    let (key, reason) = scene_error(&text);
+    assert!(
+        key.contains("dimension"),
+        "key {key:?} does not name `dimension`; reason: {reason}"
+    );
+}
+
+#[test]
+fn not_toml() {
+    let (key, reason) = scene_error("dimension = = 1\n");
+    assert!(!key.is_empty() && !reason.is_empty());
+    let (key, reason) = scene_error("");
+    assert!(
+        !key.is_empty() && reason.contains("missing"),
+        "{key:?}: {reason}"
+    );
+}
+
+#[test]
+fn error_messages_are_one_line() {
+    let texts = [
+        edit(SOD_1D, "gamma = 1.6666666666666667\n", ""),
+        edit(SOD_1D, "gamma = 1.6666666666666667", "gama = 1.4"),
+        edit(SOD_1D, "low = \"morris_wall\"", "low = \"mirror\""),
+        edit(SOD_1D, "gamma = 1.6666666666666667", "gamma = 1.0"),
+    ];
+    for text in &texts {
+        let err = Scene::from_toml(text).unwrap_err();
+        let msg = err.to_string();
+        assert!(!msg.contains('\n'), "multi-line message: {msg}");
+    }
+}
+
+// ----------------------------------------------------------------------------
+// The good scene
+// ----------------------------------------------------------------------------
+
+#[test]
+fn good_scene_parses() {
+    let scene = Scene::from_toml(SOD_1D).expect("sod_seed_1d.toml is valid");
+    scene.validate().expect("and validates");
+    assert_eq!(scene.dimension, 1);
+    assert_eq!(scene.t_end, 0.3);
+    assert_eq!(scene.output_times, vec![0.1, 0.2]);
+    assert_eq!(scene.regions.len(), 2);
+    assert_eq!(scene.gas.gamma, 5.0 / 3.0);
+    assert_eq!(scene.gas_particle_count(), 1000);
+}
+
+#[test]
+fn set_particle_count_rescales() {
+    let base = Scene::from_toml(SOD_1D).unwrap();
+    for n in [200, 30000, 1000, 2, 1001] {
+        let mut scene = base.clone();
+        scene
+            .set_particle_count(n)
+            .unwrap_or_else(|e| panic!("set_particle_count({n}): {e}"));
+        let got = scene.gas_particle_count();
+        if n == 1001 {
+            // Two equal halves cannot make an odd count: about n is enough.
+            assert!((1000..=1002).contains(&got), "n = {n}: got {got}");
+        } else {
+            assert_eq!(got, n, "set_particle_count({n})");
+        }
+        // The regions keep their extent and states.
+        for (a, b) in scene.regions.iter().zip(&base.regions) {
+            assert_eq!(
+                (&a.lo, &a.hi, a.density, a.pressure),
+                (&b.lo, &b.hi, b.density, b.pressure)
+            );
+        }
+        scene.validate().unwrap();
+        assert_eq!(scene.build().unwrap().gas_count(), got);
+    }
+}
+
+#[test]
+fn set_particle_count_rescales_in_2d() {
+    let mut scene = Scene::from_toml(SOD_2D).unwrap();
+    // 15000 particles per 0.5 x 0.1 region round to a 274 x 55 lattice.
+    assert_eq!(scene.gas_particle_count(), 2 * 274 * 55);
+    scene.set_particle_count(2000).unwrap();
+    let got = scene.gas_particle_count() as f64;
+    assert!((got - 2000.0).abs() / 2000.0 < 0.1, "about 2000, got {got}");
+}
+
+#[test]
+fn set_particle_count_zero_is_refused() {
+    let mut scene = Scene::from_toml(SOD_1D).unwrap();
+    let before = scene.clone();
+    let err = scene.set_particle_count(0).unwrap_err();
+    assert!(
+        matches!(&err, Error::InvalidArgument { name, .. } if name == "particles"),
+        "got {err:?}"
+    );
+    assert_eq!(scene, before, "a refused rescale must not change the scene");
+}
+
+#[test]
+fn riemann_problem_of_good_scene() {
+    let scene = Scene::from_toml(SOD_1D).unwrap();
+    let rp = scene
+        .riemann_problem()
+        .unwrap()
+        .expect("reference = \"riemann\"");
+    assert_eq!(rp.x0, 0.0);
+    assert_eq!(rp.gamma, 5.0 / 3.0);
+    assert_eq!(
+        rp.left,
+        State {
+            density: 1.0,
+            velocity: 0.0,
+            pressure: 1.0
+        }
+    );
+    assert_eq!(
+        rp.right,
+        State {
+            density: 1.0,
+            velocity: 0.0,
+            pressure: 0.1
+        }
+    );
+    rp.solve().expect("the exact solution exists");
+}
+
+#[test]
+fn riemann_problem_orders_regions_along_x() {
+    // Swap the two [[region]] tables: left and right must come out the same.
+    let (head, rest) = SOD_1D.split_once("[[region]]").unwrap();
+    let (r0, r1) = rest.split_once("[[region]]").unwrap();
+    let swapped = format!("{head}[[region]]{}\n[[region]]{r0}", r1.trim_end());
+    let scene = Scene::from_toml(&swapped).unwrap();
+    assert_eq!(
+        scene.regions[0].pressure, 0.1,
+        "test bug: regions not swapped"
+    );
+    let rp = scene.riemann_problem().unwrap().unwrap();
+    assert_eq!(rp.x0, 0.0);
+    assert_eq!(rp.left.pressure, 1.0);
+    assert_eq!(rp.right.pressure, 0.1);
+}
+
+#[test]
+fn riemann_problem_with_velocity() {
+    let text = edit_region(0, "pressure = 1.0\n", "pressure = 1.0\nvelocity = [0.75]\n");
+    let scene = Scene::from_toml(&text).unwrap();
+    let rp = scene.riemann_problem().unwrap().unwrap();
+    assert_eq!(rp.left.velocity, 0.75);
+    assert_eq!(rp.right.velocity, 0.0);
+}
+
+#[test]
+fn no_reference_no_riemann_problem() {
+    let text = edit(SOD_1D, "reference = \"riemann\"\n", "");
+    let scene = Scene::from_toml(&text).unwrap();
+    assert!(scene.riemann_problem().unwrap().is_none());
+}
+
+#[test]
+fn good_scene_builds() {
+    let scene = Scene::from_toml(SOD_1D).unwrap();
+    let sim = scene.build().expect("build");
+    assert_eq!(sim.dimension(), 1);
+    assert_eq!(sim.gas_count(), 1000);
+    assert_eq!(sim.time(), 0.0);
+    assert_eq!(sim.steps(), 0);
+    let snap = sim.snapshot();
+    assert_eq!(snap.dimension, 1);
+    assert_eq!(snap.len(), 1000);
+
+    // The typed builder agrees and refuses the wrong dimension.
+    assert_eq!(scene.build_sim::<1>().unwrap().gas_count(), 1000);
+    match scene.build_sim::<2>() {
+        Err(Error::Scene { key, .. }) => assert_eq!(key, "dimension"),
+        Err(e) => panic!("expected Error::Scene for dimension, got {e:?}"),
+        Ok(_) => panic!("a 1D scene built as 2D"),
+    }
+}
+
+#[test]
+fn good_scene_builds_after_rescale() {
+    let mut scene = Scene::from_toml(SOD_1D).unwrap();
+    scene.set_particle_count(200).unwrap();
+    let mut sim = scene.build().unwrap();
+    assert_eq!(sim.gas_count(), 200);
+    sim.prepare().unwrap();
+    let info = sim.step().unwrap();
+    assert!(info.dt > 0.0 && sim.time() > 0.0);
+}
+
+#[test]
+fn example_scenes_parse_and_validate() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenes");
+    let mut seen = Vec::new();
+    for entry in std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())) {
+        let path = entry.unwrap().path();
+        if path.extension().and_then(|e| e.to_str()) != Some("toml") {
+            continue;
+        }
+        let scene = Scene::from_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        scene
+            .validate()
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert!(scene.gas_particle_count() > 0, "{}", path.display());
+        if scene.reference.is_some() {
+            scene
+                .riemann_problem()
+                .unwrap()
+                .expect("a reference scene has a Riemann problem")
+                .solve()
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        }
+        seen.push(path.file_name().unwrap().to_string_lossy().into_owned());
+    }
+    seen.sort();
+    for name in [
+        "sod_seed_1d.toml",
+        "sod_seed_1d_paper.toml",
+        "sod_seed_2d.toml",
+    ] {
+        assert!(
+            seen.iter().any(|s| s == name),
+            "{name} not found in {}: {seen:?}",
+            dir.display()
+        );
+    }
+}
+
+#[test]
+fn from_file_missing_is_io_error() {
+    let err = Scene::from_file("examples/scenes/no_such_scene.toml".as_ref()).unwrap_err();
+    assert!(matches!(err, Error::Io(_)), "got {err:?}");
+}

@@ -1,0 +1,525 @@
+//! The `sphgas` binary, run for real: output files, CSV layout, the summary,
+//! and exit code 2 with a one-line `sphgas: error: ...` for bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_sphgas"));
+    // A backtrace setting in the caller's environment must not change the output.
+    cmd.env_remove("RUST_BACKTRACE")
+        .env_remove("RUST_LIB_BACKTRACE");
+    cmd
+}
+
+/// A scene shipped in examples/scenes (paths relative to tui/).
+fn scene(name: &str) -> PathBuf {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../examples/scenes")
+        .join(name);
+    assert!(path.is_file(), "{} is missing", path.display());
+    path
+}
+
+fn run(args: &[&std::ffi::OsStr]) -> Output {
+    bin()
+        .args(args)
+        .output()
+        .expect("failed to start the sphgas binary")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+#[track_caller]
+fn assert_success(out: &Output) {
+    assert!(
+        out.status.success(),
+        "sphgas failed with {:?}\n--- stdout ---\n{}\n--- stderr ---\n{}",
+        out.status,
+        text(&out.stdout),
+        text(&out.stderr)
+    );
+}
+
+/// Header and data rows of a CSV file.
+fn read_csv(path: &Path) -> (String, Vec<Vec<f64>>) {
+    let body = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = body.lines();
+    let header = lines
+        .next()
+        .unwrap_or_else(|| panic!("{} is empty", path.display()))
+        .to_string();
+    let columns = header.split(',').count();
+    let rows: Vec<Vec<f64>> = lines
+        .enumerate()
+        .map(|(k, line)| {
+            let row: Vec<f64> = line
+                .split(',')
+                .map(|v| {
+                    v.parse::<f64>()
+                        .unwrap_or_else(|e| panic!("{} row {}: {v:?}: {e}", path.display(), k + 1))
+                })
+                .collect();
+            assert_eq!(
+                row.len(),
+                columns,
+                "{} row {}: {line}",
+                path.display(),
+                k + 1
+            );
+            row
+        })
+        .collect();
+    (header, rows)
+}
+
+/// The line of `stdout` that starts with `prefix`.
+fn summary_line<'a>(stdout: &'a str, prefix: &str) -> &'a str {
+    stdout
+        .lines()
+        .find(|l| l.starts_with(prefix))
+        .unwrap_or_else(|| panic!("no line starting with {prefix:?} in the summary:\n{stdout}"))
+}
+
+/// The number after `word` in `line`.
+fn number_after(line: &str, word: &str) -> f64 {
+    let mut tokens = line.split_whitespace();
+    tokens
+        .by_ref()
+        .find(|t| *t == word)
+        .unwrap_or_else(|| panic!("no {word:?} in {line:?}"));
+    let v = tokens
+        .next()
+        .unwrap_or_else(|| panic!("nothing after {word:?} in {line:?}"));
+    v.parse()
+        .unwrap_or_else(|e| panic!("{v:?} after {word:?} in {line:?}: {e}"))
+}
+
+/// Every row is a gas particle with finite values and positive rho, p, e, m, h
+/// (the last five columns).
+fn check_rows(path: &Path, rows: &[Vec<f64>]) {
+    for (k, row) in rows.iter().enumerate() {
+        assert!(
+            row.iter().all(|v| v.is_finite()),
+            "{} row {}: {row:?}",
+            path.display(),
+            k + 1
+        );
+        assert!(
+            row[row.len() - 5..].iter().all(|&v| v > 0.0),
+            "{} row {}: {row:?}",
+            path.display(),
+            k + 1
+        );
+    }
+    let mut ids: Vec<u64> = rows.iter().map(|r| r[0] as u64).collect();
+    ids.sort_unstable();
+    ids.dedup();
+    assert_eq!(ids.len(), rows.len(), "{}: duplicate ids", path.display());
+}
+
+#[test]
+fn run_1d_writes_snapshots_and_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("out"); // created by sphgas
+    let out = run(&[
+        "run".as_ref(),
+        scene("sod_seed_1d.toml").as_os_str(),
+        "--particles".as_ref(),
+        "200".as_ref(),
+        "--output".as_ref(),
+        out_dir.as_os_str(),
+        "--quiet".as_ref(),
+    ]);
+    assert_success(&out);
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.trim().is_empty(),
+        "--quiet run wrote to stderr: {stderr}"
+    );
+
+    // t = 0, the scene's two output times, and the final state; nothing else.
+    let mut files: Vec<String> = std::fs::read_dir(&out_dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    files.sort();
+    assert_eq!(
+        files,
+        [
+            "final.csv",
+            "snapshot_0000.csv",
+            "snapshot_0001.csv",
+            "snapshot_0002.csv"
+        ],
+        "files in the output directory"
+    );
+    let mut snapshots = Vec::new();
+    for name in &files {
+        let path = out_dir.join(name);
+        let (header, rows) = read_csv(&path);
+        assert_eq!(header, "id,x,vx,rho,p,e,m,h", "header of {name}");
+        assert_eq!(rows.len(), 200, "data rows of {name}");
+        check_rows(&path, &rows);
+        snapshots.push(rows);
+    }
+    // snapshot_0000.csv is the initial state: gas at rest inside [-0.5, 0.5],
+    // pressure 1 on the left and 0.1 on the right.
+    let initial = &snapshots[1];
+    for row in initial {
+        let (x, vx, p) = (row[1], row[2], row[4]);
+        assert!((-0.5..=0.5).contains(&x), "initial x = {x}");
+        assert_eq!(vx, 0.0, "initial vx");
+        let expected = if x < 0.0 { 1.0 } else { 0.1 };
+        assert!(
+            (p - expected).abs() < 0.05 * expected + 0.05,
+            "initial p = {p} at x = {x}"
+        );
+    }
+    // The final state has moved: the shock drives gas to +x.
+    let final_rows = &snapshots[0];
+    assert!(
+        final_rows.iter().any(|r| r[2] > 0.1),
+        "no gas moving in final.csv"
+    );
+    assert_ne!(
+        snapshots[2], snapshots[3],
+        "snapshot_0001 and snapshot_0002 are identical"
+    );
+
+    let stdout = text(&out.stdout);
+    let steps = number_after(summary_line(&stdout, "steps"), "steps");
+    assert!(steps >= 1.0 && steps.fract() == 0.0, "steps = {steps}");
+    let wall = number_after(summary_line(&stdout, "wall seconds"), "seconds");
+    assert!(wall >= 0.0 && wall.is_finite(), "wall seconds = {wall}");
+    let rate = number_after(
+        summary_line(&stdout, "particle-steps/s"),
+        "particle-steps/s",
+    );
+    assert!(rate > 0.0 && rate.is_finite(), "particle-steps/s = {rate}");
+    let l1 = summary_line(&stdout, "L1 errors");
+    let rho = number_after(l1, "rho");
+    assert!(rho > 0.0 && rho < 0.1, "L1 rho = {rho} (line {l1:?})");
+    for word in ["p", "v"] {
+        let v = number_after(l1, word);
+        assert!(v.is_finite() && v >= 0.0, "L1 {word} = {v} (line {l1:?})");
+    }
+    let t = number_after(summary_line(&stdout, "t "), "t");
+    assert!((t - 0.3).abs() < 1e-12, "final t = {t}");
+}
+
+#[test]
+fn run_1d_without_output_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = bin()
+        .current_dir(dir.path())
+        .args(["run".as_ref(), scene("sod_seed_1d.toml").as_os_str()])
+        .args([
+            "--particles",
+            "100",
+            "--t-end",
+            "0.02",
+            "--quiet",
+            "--threads",
+            "1",
+        ])
+        .output()
+        .unwrap();
+    assert_success(&out);
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "files written without --output"
+    );
+    let stdout = text(&out.stdout);
+    summary_line(&stdout, "L1 errors");
+    assert!(
+        summary_line(&stdout, "particles").contains("threads 1"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn run_2d_header() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = run(&[
+        "run".as_ref(),
+        scene("sod_seed_2d.toml").as_os_str(),
+        "--particles".as_ref(),
+        "2000".as_ref(),
+        "--t-end".as_ref(),
+        "0.05".as_ref(),
+        "--output".as_ref(),
+        dir.path().as_os_str(),
+        "--quiet".as_ref(),
+    ]);
+    assert_success(&out);
+    // --t-end 0.05 drops the scene's output times 0.1 and 0.2.
+    assert!(dir.path().join("snapshot_0000.csv").is_file());
+    assert!(!dir.path().join("snapshot_0001.csv").exists());
+    let final_csv = dir.path().join("final.csv");
+    let (header, rows) = read_csv(&final_csv);
+    assert_eq!(header, "id,x,y,vx,vy,rho,p,e,m,h");
+    let n = rows.len() as f64;
+    assert!(
+        (n - 2000.0).abs() / 2000.0 < 0.1,
+        "about 2000 gas particles, got {n}"
+    );
+    check_rows(&final_csv, &rows);
+    // Periodic in y: every particle stays inside [0, 0.1).
+    assert!(
+        rows.iter().all(|r| (0.0..0.1).contains(&r[2])),
+        "y outside the periodic strip"
+    );
+    let (header0, _) = read_csv(&dir.path().join("snapshot_0000.csv"));
+    assert_eq!(header0, header);
+    let stdout = text(&out.stdout);
+    assert!(
+        summary_line(&stdout, "particles").contains("2D"),
+        "{stdout}"
+    );
+    summary_line(&stdout, "L1 errors");
+}
+
+// ----------------------------------------------------------------------------
+// Bad input: exit 2, one line `sphgas: error: ...`, no panic.
+// ----------------------------------------------------------------------------
+
+/// Run with `args`; assert exit 2, no panic, and return stderr.
+#[track_caller]
+fn assert_exit_2(args: &[&std::ffi::OsStr]) -> String {
+    let out = run(args);
+    let stderr = text(&out.stderr);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "args {args:?}: want exit 2, got {:?}\n--- stdout ---\n{}\n--- stderr ---\n{stderr}",
+        out.status,
+        text(&out.stdout)
+    );
+    assert!(
+        !stderr.contains("panicked"),
+        "args {args:?}: panic\n{stderr}"
+    );
+    assert!(
+        !stderr.contains("RUST_BACKTRACE"),
+        "args {args:?}: backtrace hint\n{stderr}"
+    );
+    stderr
+}
+
+/// Bad input caught by sphgas itself: exit 2 and one `sphgas: error:` line.
+#[track_caller]
+fn assert_bad_input(args: &[&std::ffi::OsStr], mentions: &[&str]) -> String {
+    let stderr = assert_exit_2(args);
+    assert!(
+        stderr.starts_with("sphgas: error:"),
+        "args {args:?}: stderr {stderr:?}"
+    );
+    assert_eq!(
+        stderr.trim_end().lines().count(),
+        1,
+        "args {args:?}: not one line: {stderr:?}"
+    );
+    for m in mentions {
+        assert!(
+            stderr.contains(m),
+            "args {args:?}: stderr should mention {m:?}: {stderr:?}"
+        );
+    }
+    stderr
+}
+
+#[test]
+fn nonexistent_scene_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("no_such_scene.toml");
+    assert_bad_input(
+        &["run".as_ref(), missing.as_os_str(), "--quiet".as_ref()],
+        &["no_such_scene.toml"],
+    );
+}
+
+#[test]
+fn scene_with_typo_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("typo.toml");
+    let good = std::fs::read_to_string(scene("sod_seed_1d.toml")).unwrap();
+    // The `gamma = ` at the start of a line, not the one in the header comment.
+    assert!(good.contains("\ngamma = "));
+    std::fs::write(&path, good.replacen("\ngamma = ", "\ngama = ", 1)).unwrap();
+    let out_dir = dir.path().join("out");
+    assert_bad_input(
+        &[
+            "run".as_ref(),
+            path.as_os_str(),
+            "--output".as_ref(),
+            out_dir.as_os_str(),
+            "--quiet".as_ref(),
+        ],
+        &["gama"],
+    );
+    assert!(
+        !out_dir.exists(),
+        "output directory created for a bad scene"
+    );
+}
+
+#[test]
+fn scene_with_bad_value() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad_gamma.toml");
+    let good = std::fs::read_to_string(scene("sod_seed_1d.toml")).unwrap();
+    std::fs::write(
+        &path,
+        good.replacen("\ngamma = 1.6666666666666667", "\ngamma = 1.0", 1),
+    )
+    .unwrap();
+    assert_bad_input(
+        &["run".as_ref(), path.as_os_str(), "--quiet".as_ref()],
+        &["gas.gamma"],
+    );
+}
+
+#[test]
+fn particles_zero() {
+    let s = scene("sod_seed_1d.toml");
+    assert_bad_input(
+        &[
+            "run".as_ref(),
+            s.as_os_str(),
+            "--particles".as_ref(),
+            "0".as_ref(),
+            "--quiet".as_ref(),
+        ],
+        &["particles"],
+    );
+}
+
+#[test]
+fn t_end_negative_exits_2() {
+    // Whatever rejects it (clap or sphgas), `--t-end -1` is bad input.
+    let s = scene("sod_seed_1d.toml");
+    assert_exit_2(&[
+        "run".as_ref(),
+        s.as_os_str(),
+        "--t-end".as_ref(),
+        "-1".as_ref(),
+        "--quiet".as_ref(),
+    ]);
+}
+
+#[test]
+#[ignore = "bug: `sphgas run SCENE --t-end -1` is rejected by clap (\"error: unexpected argument '-1' \
+            found\", several lines) before sphgas can say `sphgas: error: --t-end must be a positive \
+            number, got -1`; the --t-end arg needs allow_negative_numbers"]
+fn t_end_negative() {
+    let s = scene("sod_seed_1d.toml");
+    assert_bad_input(
+        &[
+            "run".as_ref(),
+            s.as_os_str(),
+            "--t-end".as_ref(),
+            "-1".as_ref(),
+            "--quiet".as_ref(),
+        ],
+        &["t-end"],
+    );
+}
+
+#[test]
+fn t_end_negative_with_equals() {
+    let s = scene("sod_seed_1d.toml");
+    assert_bad_input(
+        &[
+            "run".as_ref(),
+            s.as_os_str(),
+            "--t-end=-1".as_ref(),
+            "--quiet".as_ref(),
+        ],
+        &["t-end"],
+    );
+}
+
+#[test]
+fn t_end_zero_nan_inf() {
+    let s = scene("sod_seed_1d.toml");
+    for t in ["0", "nan", "inf"] {
+        assert_bad_input(
+            &[
+                "run".as_ref(),
+                s.as_os_str(),
+                "--t-end".as_ref(),
+                t.as_ref(),
+                "--quiet".as_ref(),
+            ],
+            &["t-end"],
+        );
+    }
+}
+
+#[test]
+fn output_is_a_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("not_a_dir");
+    std::fs::write(&file, "x").unwrap();
+    let s = scene("sod_seed_1d.toml");
+    assert_bad_input(
+        &[
+            "run".as_ref(),
+            s.as_os_str(),
+            "--particles".as_ref(),
+            "50".as_ref(),
+            "--t-end".as_ref(),
+            "0.01".as_ref(),
+            "--output".as_ref(),
+            file.as_os_str(),
+            "--quiet".as_ref(),
+        ],
+        &["not_a_dir"],
+    );
+}
+
+#[test]
+fn unknown_subcommand() {
+    let stderr = assert_exit_2(&["frobnicate".as_ref()]);
+    assert!(stderr.contains("frobnicate"), "{stderr}");
+}
+
+#[test]
+fn missing_arguments() {
+    // No subcommand, and `run` without its scene.
+    assert_exit_2(&[]);
+    let stderr = assert_exit_2(&["run".as_ref()]);
+    assert!(stderr.to_lowercase().contains("scene"), "{stderr}");
+    // An option without its value, and a value that is not a number.
+    let s = scene("sod_seed_1d.toml");
+    assert_exit_2(&["run".as_ref(), s.as_os_str(), "--particles".as_ref()]);
+    assert_exit_2(&[
+        "run".as_ref(),
+        s.as_os_str(),
+        "--particles".as_ref(),
+        "many".as_ref(),
+    ]);
+    assert_exit_2(&[
+        "run".as_ref(),
+        s.as_os_str(),
+        "--particles".as_ref(),
+        "-5".as_ref(),
+    ]);
+    assert_exit_2(&["run".as_ref(), s.as_os_str(), "--no-such-flag".as_ref()]);
+}
+
+#[test]
+fn help_and_version_exit_0() {
+    for args in [&["--help"][..], &["--version"], &["run", "--help"]] {
+        let out = bin().args(args).output().unwrap();
+        assert_success(&out);
+        assert!(
+            !text(&out.stdout).trim().is_empty(),
+            "{args:?}: empty stdout"
+        );
+    }
+}
