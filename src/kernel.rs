@@ -104,8 +104,8 @@ impl Kernel for WendlandC2 {
     fn df(q: f64, dim: usize) -> f64 {
         let t = (1.0 - 0.5 * q).max(0.0);
         if dim == 1 {
-            // d/dq [t³(1 + 1.5q)] = −1.5t²(1 + 1.5q) + 1.5t³ = −3.75 q t²
-            -3.75 * q * t * t
+            // d/dq [t³(1 + 1.5q)] = −1.5t²(1 + 1.5q) + 1.5t³ = −3 q t²
+            -3.0 * q * t * t
         } else {
             // d/dq [t⁴(1 + 2q)] = −2t³(1 + 2q) + 2t⁴ = −5 q t³
             -5.0 * q * t * t * t

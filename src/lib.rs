@@ -24,6 +24,7 @@ pub mod io;
 pub mod kernel;
 pub mod math;
 pub mod neighbours;
+pub mod pairs;
 pub mod parallel;
 pub mod particles;
 pub mod scene;

@@ -68,6 +68,30 @@ impl<'a> Exec<'a> {
         }
     }
 
+    /// `f(i, &mut chunk_i, &mut extra[i])` where chunk_i is the i-th block of
+    /// `stride` elements of `out`.
+    pub fn for_each_chunk<T, E, F>(self, out: &mut [T], stride: usize, extra: &mut [E], f: F)
+    where
+        T: Send,
+        E: Send,
+        F: Fn(usize, &mut [T], &mut E) + Sync + Send,
+    {
+        match self.pool {
+            Some(pool) => pool.install(|| {
+                out.par_chunks_mut(stride)
+                    .zip(extra.par_iter_mut())
+                    .enumerate()
+                    .with_min_len(MIN_CHUNK)
+                    .for_each(|(i, (c, e))| f(i, c, e))
+            }),
+            None => out
+                .chunks_mut(stride)
+                .zip(extra.iter_mut())
+                .enumerate()
+                .for_each(|(i, (c, e))| f(i, c, e)),
+        }
+    }
+
     /// Reduce `map(i)` over 0..n with an associative and commutative `reduce`
     /// (min, max, or): the result does not depend on the grouping.
     pub fn map_reduce<R, M, Red>(self, n: usize, identity: R, map: M, reduce: Red) -> R

@@ -116,14 +116,12 @@ impl Scene {
     /// Parse and validate a scene.
     pub fn from_toml(text: &str) -> Result<Scene> {
         let scene: Scene = toml::from_str(text).map_err(|e| {
-            let msg = e.message().to_string();
-            let key = msg
-                .split('`')
-                .nth(1)
-                .map(str::to_string)
-                .or_else(|| e.span().map(|s| format!("at byte {}", s.start)))
-                .unwrap_or_else(|| "scene".into());
-            Error::scene(key, e.to_string().trim().replace('\n', " "))
+            let message = e.message().to_string();
+            let key = toml_error_key(text, e.span(), &message);
+            let at = e.span().map_or(0, |s| s.start.min(text.len()));
+            let line = text[..at].matches('\n').count() + 1;
+            let column = at - text[..at].rfind('\n').map_or(0, |p| p + 1) + 1;
+            Error::scene(key, format!("{message} (line {line}, column {column})"))
         })?;
         scene.validate()?;
         Ok(scene)
@@ -312,6 +310,16 @@ impl Scene {
         self.validate()
     }
 
+    /// Stop at `t_end` instead; output times after it are dropped.
+    pub fn set_t_end(&mut self, t_end: f64) -> Result<()> {
+        if !(t_end.is_finite() && t_end > 0.0) {
+            return Err(Error::arg("t_end", format!("must be a positive number, got {t_end}")));
+        }
+        self.t_end = t_end;
+        self.output_times.retain(|&t| t < t_end);
+        Ok(())
+    }
+
     /// The exact Riemann problem of a `reference = "riemann"` scene: the two
     /// regions, ordered along x, meeting at x0.
     pub fn riemann_problem(&self) -> Result<Option<RiemannProblem>> {
@@ -375,6 +383,42 @@ impl Scene {
             }
         }
         Ok(sim)
+    }
+}
+
+/// The dotted path (`gas.gamma`, `region[1].density`) of the key a TOML
+/// error points at: the key on the line of the error's span, or the field
+/// the message names, inside the table whose header precedes it.
+fn toml_error_key(text: &str, span: Option<std::ops::Range<usize>>, message: &str) -> String {
+    let named = message.split('`').nth(1).map(str::to_string);
+    let at = span.map_or(0, |s| s.start.min(text.len()));
+    let line_start = text[..at].rfind('\n').map_or(0, |p| p + 1);
+    let line_end = text[at..].find('\n').map_or(text.len(), |p| at + p);
+    let line = text[line_start..line_end].trim();
+    // The table the line belongs to; arrays of tables get their index.
+    let mut table = String::new();
+    let mut counts: BTreeMap<String, usize> = BTreeMap::new();
+    for l in text[..line_end].lines() {
+        let l = l.trim();
+        if let Some(name) = l.strip_prefix("[[").and_then(|r| r.split("]]").next()) {
+            let name = name.trim().to_string();
+            let k = counts.entry(name.clone()).or_insert(0);
+            table = format!("{name}[{k}]");
+            *k += 1;
+        } else if let Some(name) = l.strip_prefix('[').and_then(|r| r.split(']').next()) {
+            table = name.trim().to_string();
+        }
+    }
+    let key = if message.starts_with("missing field") || line.starts_with('[') || !line.contains('=') {
+        named.unwrap_or_default()
+    } else {
+        line.split('=').next().unwrap_or("").trim().trim_matches('"').to_string()
+    };
+    match (table.is_empty(), key.is_empty()) {
+        (_, true) if table.is_empty() => "scene".to_string(),
+        (_, true) => table,
+        (true, false) => key,
+        (false, false) => format!("{table}.{key}"),
     }
 }
 

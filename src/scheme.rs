@@ -5,7 +5,7 @@
 
 use crate::kernel::Kernel;
 use crate::math::Vector;
-use crate::neighbours::CellList;
+use crate::pairs::{Geometry, PairList};
 use crate::particles::Particles;
 use crate::parallel::Exec;
 
@@ -60,10 +60,17 @@ pub struct DensityPass {
     pub needs_larger_cells: bool,
 }
 
-/// Per-particle factors of the pair loops, computed once per evaluation so
-/// that the pair loop divides as little as possible.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct PairFactor {
+/// What the pair loop of the rates needs of a neighbour, packed in one row
+/// (one bounds check and one or two cache lines per neighbour), with the
+/// divisions done once per particle instead of once per pair.
+#[derive(Clone, Copy, Debug)]
+pub struct PairFactor<const D: usize> {
+    pub position: Vector<D>,
+    pub velocity: Vector<D>,
+    pub mass: f64,
+    pub density: f64,
+    pub smoothing_length: f64,
+    pub sound_speed: f64,
     /// 1/h.
     pub inv_h: f64,
     /// σ_D / h^(D+1): |∇W| = grad_norm · |f'(q)|.
@@ -72,43 +79,75 @@ pub struct PairFactor {
     pub pressure_term: f64,
 }
 
+impl<const D: usize> Default for PairFactor<D> {
+    fn default() -> Self {
+        PairFactor {
+            position: Vector::<D>::zeros(),
+            velocity: Vector::<D>::zeros(),
+            mass: 0.0,
+            density: 0.0,
+            smoothing_length: 0.0,
+            sound_speed: 0.0,
+            inv_h: 0.0,
+            grad_norm: 0.0,
+            pressure_term: 0.0,
+        }
+    }
+}
+
 /// Fill `out` with the [`PairFactor`]s of the current state.
-pub fn pair_factors<K: Kernel, const D: usize>(exec: Exec, p: &Particles<D>, out: &mut Vec<PairFactor>) {
+pub fn pair_factors<K: Kernel, const D: usize>(exec: Exec, p: &Particles<D>, out: &mut Vec<PairFactor<D>>) {
     out.resize(p.len(), PairFactor::default());
     let sigma = K::sigma(D);
     exec.for_each(out, |i, f| {
-        let inv_h = 1.0 / p.smoothing_length[i];
+        let h = p.smoothing_length[i];
+        let inv_h = 1.0 / h;
+        let rho = p.density[i];
         *f = PairFactor {
+            position: p.position[i],
+            velocity: p.velocity[i],
+            mass: p.mass[i],
+            density: rho,
+            smoothing_length: h,
+            sound_speed: p.sound_speed[i],
             inv_h,
             grad_norm: sigma * inv_h.powi(D as i32 + 1),
-            pressure_term: p.pressure[i] / (p.density[i] * p.density[i]),
+            pressure_term: p.pressure[i] / (rho * rho),
         };
     });
 }
 
 /// Summation density ρ_i = Σ_j m_j W(r_ij, h_i) with fixed h.
-pub fn summation_density<K: Kernel, const D: usize>(exec: Exec, p: &mut Particles<D>, cells: &CellList<D>) {
+pub fn summation_density<K: Kernel, const D: usize>(
+    exec: Exec,
+    p: &mut Particles<D>,
+    pairs: &PairList,
+    geometry: &Geometry<D>,
+) {
     let (position, mass, hs) = (&p.position, &p.mass, &p.smoothing_length);
     let sigma = K::sigma(D);
     exec.for_each(&mut p.density, |i, rho| {
-            let h = hs[i];
-            let inv_h = 1.0 / h;
-            let mut sum = 0.0;
-            cells.for_each_neighbour(&position[i], K::SUPPORT * h, |j, _dx, r2| {
-                sum += mass[j] * K::f(r2.sqrt() * inv_h, D);
-            });
-            *rho = sum * sigma * inv_h.powi(D as i32);
+        let inv_h = 1.0 / hs[i];
+        let xi = position[i];
+        let mut sum = 0.0;
+        for &j in pairs.of(i) {
+            let j = j as usize;
+            let r2 = geometry.separation(&xi, &position[j]).norm_squared();
+            sum += mass[j] * K::f(r2.sqrt() * inv_h, D);
+        }
+        *rho = sum * sigma * inv_h.powi(D as i32);
     });
 }
 
 /// Summation density with the smoothing length solved consistently,
 /// h_i = η (m_i/ρ_i)^(1/D), by Newton–Raphson on
 /// ρ_sum(h) − m(η/h)^D = 0, each particle on its own (gather).
-/// `h_cap` is half the cell size: h may not exceed it.
+/// `h_cap` is half the pair-list radius: h may not exceed it.
 pub fn adaptive_density<K: Kernel, const D: usize>(
     exec: Exec,
     p: &mut Particles<D>,
-    cells: &CellList<D>,
+    pairs: &PairList,
+    geometry: &Geometry<D>,
     eta: f64,
     h_cap: f64,
 ) -> DensityPass {
@@ -120,8 +159,9 @@ pub fn adaptive_density<K: Kernel, const D: usize>(
     let (position, mass) = (&p.position, &p.mass);
     let capped_flag = std::sync::atomic::AtomicBool::new(false);
     exec.for_each2(&mut p.density, &mut p.smoothing_length, |i, rho, h_out| {
-            let x = &position[i];
+            let x = position[i];
             let m = mass[i];
+            let neighbours = pairs.of(i);
             let mut h = h_out.min(h_cap);
             let mut capped = false;
             let mut iterations = 0;
@@ -131,12 +171,14 @@ pub fn adaptive_density<K: Kernel, const D: usize>(
                 // Σ m_j f(q) and Σ m_j (D f + q f'), so that
                 // ρ = σ/h^D Σ m f and ∂ρ/∂h = −σ/h^(D+1) Σ m (D f + q f').
                 let (mut sum, mut dsum) = (0.0, 0.0);
-                cells.for_each_neighbour(x, K::SUPPORT * h, |j, _dx, r2| {
+                for &j in neighbours {
+                    let j = j as usize;
+                    let r2 = geometry.separation(&x, &position[j]).norm_squared();
                     let q = r2.sqrt() * inv_h;
                     let f = K::f(q, D);
                     sum += mass[j] * f;
                     dsum += mass[j] * (dim * f + q * K::df(q, D));
-                });
+                }
                 let norm = sigma * inv_h.powi(D as i32);
                 let density = norm * sum;
                 let drho_dh = -norm * inv_h * dsum;
@@ -178,14 +220,12 @@ pub fn adaptive_density<K: Kernel, const D: usize>(
 /// (momentum and energy conserved).
 pub fn rates<K: Kernel, const D: usize, const UNIFORM_H: bool>(
     exec: Exec,
-    p: &Particles<D>,
-    factors: &[PairFactor],
-    cells: &CellList<D>,
+    factors: &[PairFactor<D>],
+    pairs: &PairList,
+    geometry: &Geometry<D>,
     viscosity: &Viscosity,
     out: &mut [Rates<D>],
 ) {
-    let h_max = p.smoothing_length.iter().fold(0.0f64, |a, &h| a.max(h));
-    let radius = K::SUPPORT * h_max;
     let Viscosity {
         alpha,
         beta,
@@ -193,56 +233,50 @@ pub fn rates<K: Kernel, const D: usize, const UNIFORM_H: bool>(
     } = *viscosity;
     let eps2 = epsilon * epsilon;
     exec.for_each(out, |i, rate| {
-        let xi = p.position[i];
-        let vi = p.velocity[i];
-        let hi = p.smoothing_length[i];
-        let PairFactor {
-            inv_h: inv_hi,
-            grad_norm: gni,
-            pressure_term: pti,
-        } = factors[i];
-        let rhoi = p.density[i];
-        let ci = p.sound_speed[i];
+        let me = &factors[i];
+        let (xi, vi, hi, inv_hi, gni) = (me.position, me.velocity, me.smoothing_length, me.inv_h, me.grad_norm);
+        let (rhoi, ci, pti) = (me.density, me.sound_speed, me.pressure_term);
         let mut acc = Vector::<D>::zeros();
         let (mut drho, mut de, mut max_mu) = (0.0f64, 0.0f64, 0.0f64);
-        let search = if UNIFORM_H { K::SUPPORT * hi } else { radius };
-        cells.for_each_neighbour(&xi, search, |j, dx, r2| {
+        for &j in pairs.of(i) {
+            let fj = &factors[j as usize];
+            let dx = geometry.separation(&xi, &fj.position);
+            let r2 = dx.norm_squared();
             if r2 == 0.0 {
-                return;
+                continue;
             }
             let r = r2.sqrt();
             // |∇W|·r (f' ≤ 0), so that ∇_i W = dx · g / r².
             let g = if UNIFORM_H {
                 gni * K::df(r * inv_hi, D)
             } else {
-                let fj = &factors[j];
                 0.5 * (gni * K::df(r * inv_hi, D) + fj.grad_norm * K::df(r * fj.inv_h, D))
             };
             if g == 0.0 {
-                return;
+                continue;
             }
-            let vij = vi - p.velocity[j];
+            let vij = vi - fj.velocity;
             let vr = vij.dot(&dx);
             // Monaghan viscosity (eqs. 11–12), only for approaching pairs
             // (v_ij·r_ij < 0); written without a branch: μ = 0 otherwise.
-            let h_pair = if UNIFORM_H { hi } else { 0.5 * (hi + p.smoothing_length[j]) };
+            let h_pair = if UNIFORM_H { hi } else { 0.5 * (hi + fj.smoothing_length) };
             // One division for the three reciprocals 1/r, 1/(r² + ε²h²) and
             // 1/(ρ_i + ρ_j): divisions dominate the cost of a pair.
             let mu_den = r2 + eps2 * h_pair * h_pair;
-            let rho_sum = rhoi + p.density[j];
+            let rho_sum = rhoi + fj.density;
             let inv = 1.0 / (r * mu_den * rho_sum);
             let inv_r = inv * mu_den * rho_sum;
             let mu = h_pair * vr.min(0.0) * (inv * r * rho_sum);
             max_mu = max_mu.max(-mu);
-            let c_mean = 0.5 * (ci + p.sound_speed[j]);
+            let c_mean = 0.5 * (ci + fj.sound_speed);
             let visc = (beta * mu - alpha * c_mean) * mu * 2.0 * (inv * r * mu_den);
             let g = g * inv_r;
-            let mj = p.mass[j];
-            let mpg = mj * (pti + factors[j].pressure_term + visc) * g;
+            let mj = fj.mass;
+            let mpg = mj * (pti + fj.pressure_term + visc) * g;
             acc -= dx * mpg;
             de += 0.5 * mpg * vr;
             drho += mj * g * vr;
-        });
+        }
         *rate = Rates {
             acceleration: acc,
             density_rate: drho,

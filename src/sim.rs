@@ -10,6 +10,7 @@ use crate::eos::IdealGas;
 use crate::kernel::{CubicSpline, Kernel, KernelKind, WendlandC2};
 use crate::math::{Vector, AXIS_NAMES};
 use crate::neighbours::CellList;
+use crate::pairs::{Geometry, PairList};
 use crate::particles::{Kind, NewParticle, Particles, PermuteScratch};
 use crate::parallel::Exec;
 use crate::scheme::{self, PairFactor, Rates};
@@ -90,11 +91,14 @@ pub struct Sim<const D: usize> {
     uniform_h: bool,
     cells: CellList<D>,
     cell_size: f64,
-    factors: Vec<PairFactor>,
+    pairs: PairList,
+    geometry: Geometry<D>,
+    factors: Vec<PairFactor<D>>,
     rates: Vec<Rates<D>>,
     k1: Vec<Rates<D>>,
     saved: Saved<D>,
     permute: PermuteScratch<D>,
+    order: Vec<u32>,
     pool: rayon::ThreadPool,
     threads: usize,
     wall_count: usize,
@@ -138,11 +142,14 @@ impl<const D: usize> Sim<D> {
             uniform_h: false,
             cells: CellList::new(),
             cell_size: 0.0,
+            pairs: PairList::default(),
+            geometry: Geometry::new(&lo, &hi, boundaries.wrapping()),
             factors: Vec::new(),
             rates: Vec::new(),
             k1: Vec::new(),
             saved: Saved::default(),
             permute: PermuteScratch::default(),
+            order: Vec::new(),
             pool: build_pool(0)?,
             threads: 0,
             wall_count: 0,
@@ -282,15 +289,22 @@ impl<const D: usize> Sim<D> {
         self.particles.smoothing_length.iter().fold(0.0f64, |a, &h| a.max(h))
     }
 
+    /// Rebuild the cell list and the pair lists (radius = cell size).
     fn rebuild_cells(&mut self, cell_size: f64) -> Result<()> {
-        rebuild(&mut self.cells, &self.particles, &self.lo, &self.hi, &self.boundaries, cell_size, &mut self.cell_size)
+        rebuild(&mut self.cells, &self.particles, &self.lo, &self.hi, &self.boundaries, cell_size, &mut self.cell_size)?;
+        let exec = Exec::new(&self.pool, self.particles.len());
+        self.pairs.build(exec, &self.cells, &self.particles.position, cell_size);
+        Ok(())
     }
 
     /// Reorder the particle arrays by cell so that neighbours are close in
     /// memory, then rebuild the cell list for the new order.
     fn reorder(&mut self) -> Result<()> {
-        let order = self.cells.order().to_vec();
+        let mut order = std::mem::take(&mut self.order);
+        order.clear();
+        order.extend_from_slice(self.cells.order());
         self.particles.permute(&order, &mut self.permute);
+        self.order = order;
         self.rebuild_cells(self.cell_size)
     }
 
@@ -312,39 +326,38 @@ impl<const D: usize> Sim<D> {
         let adaptive = self.scheme.smoothing == SmoothingRule::Adaptive;
         let eta = self.eta;
         let exec = Exec::new(&self.pool, self.particles.len());
-        self.check_state(exec)?;
-        if adaptive && self.scheme.density == DensityMethod::Continuity {
+        let summation = self.scheme.density == DensityMethod::Summation;
+        self.check_state(exec, !summation)?;
+        if adaptive && !summation {
             let p = &mut self.particles;
             let (mass, density) = (&p.mass, &p.density);
             let inv_d = 1.0 / D as f64;
             exec.for_each(&mut p.smoothing_length, |i, h| *h = eta * (mass[i] / density[i]).powf(inv_d));
         }
-        let h_max = self.max_smoothing_length();
-        // Cells of the current 2 h_max. An adaptive solve whose h wants to
-        // grow past that asks for larger cells and is repeated (rare: h
-        // changes little in one stage).
-        rebuild(&mut self.cells, &self.particles, &self.lo, &self.hi, &self.boundaries, K::SUPPORT * h_max, &mut self.cell_size)?;
-        if self.scheme.density == DensityMethod::Summation {
-            if adaptive {
-                loop {
-                    let h_cap = self.cell_size / K::SUPPORT;
-                    let pass = scheme::adaptive_density::<K, D>(exec, &mut self.particles, &self.cells, eta, h_cap);
-                    if !pass.needs_larger_cells {
-                        break;
-                    }
-                    let size = self.cell_size * 1.25;
-                    rebuild(&mut self.cells, &self.particles, &self.lo, &self.hi, &self.boundaries, size, &mut self.cell_size)?;
-                }
-                // h changed: the rates pass wants cells of exactly 2 h_max
-                // (fewer candidates than the room left for the solve).
-                let h_max = self.max_smoothing_length();
-                if K::SUPPORT * h_max != self.cell_size {
-                    rebuild(&mut self.cells, &self.particles, &self.lo, &self.hi, &self.boundaries, K::SUPPORT * h_max, &mut self.cell_size)?;
-                }
-            } else {
-                scheme::summation_density::<K, D>(exec, &mut self.particles, &self.cells);
+        // Cells and pair lists of the current 2 h_max. An adaptive solve
+        // whose h wants to grow past that asks for a larger radius and is
+        // repeated (rare: h changes little in one stage).
+        let mut radius = K::SUPPORT * self.max_smoothing_length();
+        loop {
+            rebuild(&mut self.cells, &self.particles, &self.lo, &self.hi, &self.boundaries, radius, &mut self.cell_size)?;
+            self.pairs.build(exec, &self.cells, &self.particles.position, radius);
+            if !summation {
+                break;
             }
-            self.check_state(exec)?;
+            if !adaptive {
+                scheme::summation_density::<K, D>(exec, &mut self.particles, &self.pairs, &self.geometry);
+                break;
+            }
+            let h_cap = radius / K::SUPPORT;
+            let pass =
+                scheme::adaptive_density::<K, D>(exec, &mut self.particles, &self.pairs, &self.geometry, eta, h_cap);
+            if !pass.needs_larger_cells {
+                break;
+            }
+            radius *= 1.25;
+        }
+        if summation {
+            self.check_state(exec, true)?;
         }
         equation_of_state(exec, &self.eos, &mut self.particles);
         Ok(())
@@ -352,14 +365,18 @@ impl<const D: usize> Sim<D> {
 
     /// The first particle (lowest row) with a non-finite or non-positive
     /// density or energy, or a non-finite position.
-    fn check_state(&self, exec: Exec) -> Result<()> {
+    fn check_state(&self, exec: Exec, check_density: bool) -> Result<()> {
         let p = &self.particles;
         let bad = |v: f64| !(v.is_finite() && v > 0.0);
+        let bad_density = |v: f64| check_density && bad(v);
         let found = exec.map_reduce(
             p.len(),
             usize::MAX,
             |i| {
-                if bad(p.density[i]) || bad(p.internal_energy[i]) || !p.position[i].iter().all(|v| v.is_finite()) {
+                if bad_density(p.density[i])
+                    || bad(p.internal_energy[i])
+                    || !p.position[i].iter().all(|v| v.is_finite())
+                {
                     i
                 } else {
                     usize::MAX
@@ -369,7 +386,7 @@ impl<const D: usize> Sim<D> {
         );
         if found < p.len() {
             let i = found;
-            let (quantity, value) = if bad(p.density[i]) {
+            let (quantity, value) = if bad_density(p.density[i]) {
                 ("density", p.density[i])
             } else if bad(p.internal_energy[i]) {
                 ("internal_energy", p.internal_energy[i])
@@ -397,12 +414,11 @@ impl<const D: usize> Sim<D> {
     fn rates_with<K: Kernel>(&mut self) {
         let exec = Exec::new(&self.pool, self.particles.len());
         scheme::pair_factors::<K, D>(exec, &self.particles, &mut self.factors);
-        let (p, f, cells, visc, out) =
-            (&self.particles, &self.factors, &self.cells, &self.scheme.viscosity, &mut self.rates);
+        let (f, pairs, g, visc, out) = (&self.factors, &self.pairs, &self.geometry, &self.scheme.viscosity, &mut self.rates);
         if self.uniform_h {
-            scheme::rates::<K, D, true>(exec, p, f, cells, visc, out)
+            scheme::rates::<K, D, true>(exec, f, pairs, g, visc, out)
         } else {
-            scheme::rates::<K, D, false>(exec, p, f, cells, visc, out)
+            scheme::rates::<K, D, false>(exec, f, pairs, g, visc, out)
         }
     }
 

@@ -80,7 +80,7 @@ fn assert_refused(text: &str, key: &str, words: &[&str]) {
 #[test]
 fn missing_gamma() {
     let text = edit(SOD_1D, "gamma = 1.6666666666666667\n", "");
-    assert_refused(&text, "gamma", &["missing"]);
+    assert_refused(&text, "gas.gamma", &["missing"]);
 }
 
 #[test]
@@ -121,13 +121,13 @@ fn missing_boundary_y_in_2d() {
 #[test]
 fn missing_boundary_side() {
     let text = edit(SOD_1D, "high = \"morris_wall\"\n", "");
-    assert_refused(&text, "high", &["missing"]);
+    assert_refused(&text, "boundary.x.high", &["missing"]);
 }
 
 #[test]
 fn missing_region_density() {
     let text = edit_region(1, "density = 1.0\n", "");
-    assert_refused(&text, "density", &["missing"]);
+    assert_refused(&text, "region[1].density", &["missing"]);
 }
 
 #[test]
@@ -158,7 +158,7 @@ fn unknown_key_in_gas() {
     // Refused for the unknown key (deny_unknown_fields) rather than for the
     // missing `gamma`; either way the message must name `gama`.
     let (key, reason) = scene_error(&text);
-    assert_eq!(key, "gama", "reason: {reason}");
+    assert_eq!(key, "gas.gama", "reason: {reason}");
     assert!(reason.contains("unknown field"), "reason: {reason}");
 }
 
@@ -175,7 +175,7 @@ fn unknown_key_in_region() {
         "pressure = 0.1\n",
         "pressure = 0.1\ntemperature = 300.0\n",
     );
-    assert_refused(&text, "temperature", &["unknown field"]);
+    assert_refused(&text, "region[1].temperature", &["unknown field"]);
 }
 
 #[test]
@@ -185,7 +185,7 @@ fn unknown_key_in_scheme() {
         "[boundary.x]",
         "[scheme]\ncourrant = 0.3\n\n[boundary.x]",
     );
-    assert_refused(&text, "courrant", &["unknown field"]);
+    assert_refused(&text, "scheme.courrant", &["unknown field"]);
 }
 
 #[test]
@@ -195,7 +195,7 @@ fn unknown_key_in_viscosity() {
         "[boundary.x]",
         "[scheme.viscosity]\nalfa = 1.0\n\n[boundary.x]",
     );
-    assert_refused(&text, "alfa", &["unknown field"]);
+    assert_refused(&text, "scheme.viscosity.alfa", &["unknown field"]);
 }
 
 #[test]
@@ -205,7 +205,7 @@ fn unknown_key_in_boundary() {
         "high = \"morris_wall\"\n",
         "high = \"morris_wall\"\nmiddle = \"free\"\n",
     );
-    assert_refused(&text, "middle", &["unknown field"]);
+    assert_refused(&text, "boundary.x.middle", &["unknown field"]);
 }
 
 // ----------------------------------------------------------------------------
@@ -437,8 +437,6 @@ fn unknown_boundary_kind() {
 }
 
 #[test]
-#[ignore = "bug: for an unknown enum value Scene::from_toml puts the VALUE in Error::Scene.key \
-            (key \"mirror\" for `low = \"mirror\"`), not the key (`low` / `boundary.x.low`)"]
 fn unknown_boundary_kind_names_the_key() {
     let text = edit(SOD_1D, "low = \"morris_wall\"", "low = \"mirror\"");
     let (key, reason) = scene_error(&text);
@@ -467,8 +465,6 @@ fn unknown_kernel() {
 }
 
 #[test]
-#[ignore = "bug: for an unknown enum value Scene::from_toml puts the VALUE in Error::Scene.key \
-            (key \"gaussian\" for `kernel = \"gaussian\"`), not the key (`kernel` / `scheme.kernel`)"]
 fn unknown_kernel_names_the_key() {
     let text = edit(
         SOD_1D,
@@ -637,8 +633,6 @@ fn wrong_types_are_refused() {
 }
 
 #[test]
-#[ignore = "bug: for a value of the wrong type Scene::from_toml puts no key in Error::Scene.key: \
-            `t_end = \"0.3\"` gives key \"at byte 489\", `dimension = -1` gives key \"-1\""]
 fn wrong_types_name_the_key() {
     let text = edit(SOD_1D, "t_end = 0.3", "t_end = \"0.3\"");
     let (key, reason) = scene_error(&text);

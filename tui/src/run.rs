@@ -15,7 +15,7 @@ pub struct RunArgs {
     #[arg(long, value_name = "N")]
     pub particles: Option<usize>,
     /// Stop at this time instead of the scene's t_end.
-    #[arg(long, value_name = "T")]
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
     pub t_end: Option<f64>,
     /// Directory for snapshot_NNNN.csv and final.csv (created if missing).
     /// Without it no files are written.
@@ -36,14 +36,7 @@ pub fn load_scene(path: &Path, particles: Option<usize>, t_end: Option<f64>) -> 
         scene.set_particle_count(n)?;
     }
     if let Some(t) = t_end {
-        if !(t.is_finite() && t > 0.0) {
-            return Err(Failure {
-                message: format!("--t-end must be a positive number, got {t}"),
-                bad_input: true,
-            });
-        }
-        scene.t_end = t;
-        scene.output_times.retain(|&o| o < t);
+        scene.set_t_end(t)?;
     }
     Ok(scene)
 }

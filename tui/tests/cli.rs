@@ -412,9 +412,6 @@ fn t_end_negative_exits_2() {
 }
 
 #[test]
-#[ignore = "bug: `sphgas run SCENE --t-end -1` is rejected by clap (\"error: unexpected argument '-1' \
-            found\", several lines) before sphgas can say `sphgas: error: --t-end must be a positive \
-            number, got -1`; the --t-end arg needs allow_negative_numbers"]
 fn t_end_negative() {
     let s = scene("sod_seed_1d.toml");
     assert_bad_input(
@@ -425,7 +422,7 @@ fn t_end_negative() {
             "-1".as_ref(),
             "--quiet".as_ref(),
         ],
-        &["t-end"],
+        &["t_end"],
     );
 }
 
@@ -439,7 +436,7 @@ fn t_end_negative_with_equals() {
             "--t-end=-1".as_ref(),
             "--quiet".as_ref(),
         ],
-        &["t-end"],
+        &["t_end"],
     );
 }
 
@@ -455,7 +452,7 @@ fn t_end_zero_nan_inf() {
                 t.as_ref(),
                 "--quiet".as_ref(),
             ],
-            &["t-end"],
+            &["t_end"],
         );
     }
 }

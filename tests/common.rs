@@ -1,0 +1,48 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use sphgas::{riemann_l1, L1Errors, Scene, Simulation, Totals};
+
+pub const SOD_1D: &str = include_str!("../examples/scenes/sod_seed_1d.toml");
+pub const SOD_1D_PAPER: &str = include_str!("../examples/scenes/sod_seed_1d_paper.toml");
+pub const SOD_2D: &str = include_str!("../examples/scenes/sod_seed_2d.toml");
+
+/// What a finished run is judged by.
+pub struct Outcome {
+    pub l1: Option<L1Errors>,
+    pub start: Totals,
+    pub end: Totals,
+    pub steps: u64,
+    pub sim: Box<dyn Simulation>,
+}
+
+pub fn scene(text: &str, particles: Option<usize>) -> Scene {
+    let mut s = Scene::from_toml(text).expect("scene parses");
+    if let Some(n) = particles {
+        s.set_particle_count(n).unwrap();
+    }
+    s
+}
+
+/// Run a scene to its t_end.
+pub fn run(scene: &Scene) -> Outcome {
+    let mut sim = scene.build().expect("scene builds");
+    sim.prepare().unwrap();
+    let start = sim.totals();
+    sim.advance_to(scene.t_end).expect("run is stable");
+    let l1 = scene
+        .riemann_problem()
+        .unwrap()
+        .map(|p| riemann_l1(&sim.snapshot(), &p.solve().unwrap()));
+    Outcome {
+        l1,
+        start,
+        end: sim.totals(),
+        steps: sim.steps(),
+        sim,
+    }
+}
+
+pub fn relative_energy_drift(o: &Outcome) -> f64 {
+    (o.end.energy() - o.start.energy()).abs() / o.start.energy()
+}
