@@ -56,21 +56,25 @@ pub struct PairList {
     count: Vec<u32>,
     index: Vec<u32>,
     radius: f64,
+    reach: f64,
 }
 
 impl PairList {
-    /// Record, for every particle, the particles within `radius` (≤ the cell
-    /// size of `cells`). Reuses its buffers; grows the stride when a particle
-    /// has more neighbours than fit.
+    /// Record, for every particle i, the particles j within `reach`·max(h_i, h_j)
+    /// (`reach` · max h ≤ the cell size of `cells`). Reuses its buffers; grows
+    /// the stride when a particle has more neighbours than fit.
     pub fn build<const D: usize>(
         &mut self,
         exec: Exec,
         cells: &CellList<D>,
         position: &[Vector<D>],
-        radius: f64,
+        smoothing_length: &[f64],
+        reach: f64,
     ) {
+        let radius = reach * smoothing_length.iter().fold(0.0f64, |a, &h| a.max(h));
         let n = position.len();
         self.radius = radius;
+        self.reach = reach;
         self.count.resize(n, 0);
         if self.stride == 0 {
             self.stride = 16;
@@ -80,11 +84,15 @@ impl PairList {
             self.index.resize(n * stride, 0);
             exec.for_each_chunk(&mut self.index, stride, &mut self.count, |i, slots, count| {
                 let mut k = 0usize;
-                cells.for_each_neighbour(&position[i], radius, |j, _dx, _r2| {
-                    if k < slots.len() {
-                        slots[k] = j as u32;
+                let hi = smoothing_length[i];
+                cells.for_each_neighbour(&position[i], radius, |j, _dx, r2| {
+                    let reach_ij = reach * hi.max(smoothing_length[j]);
+                    if r2 < reach_ij * reach_ij {
+                        if k < slots.len() {
+                            slots[k] = j as u32;
+                        }
+                        k += 1;
                     }
-                    k += 1;
                 });
                 *count = k as u32;
             });
@@ -103,7 +111,12 @@ impl PairList {
         &self.index[start..start + self.count[i] as usize]
     }
 
-    /// The radius the lists were built with.
+    /// The reach (in units of max(h_i, h_j)) the lists were built with.
+    pub fn reach(&self) -> f64 {
+        self.reach
+    }
+
+    /// The largest radius the lists were built with.
     pub fn radius(&self) -> f64 {
         self.radius
     }

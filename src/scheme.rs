@@ -142,14 +142,15 @@ pub fn summation_density<K: Kernel, const D: usize>(
 /// Summation density with the smoothing length solved consistently,
 /// h_i = η (m_i/ρ_i)^(1/D), by Newton–Raphson on
 /// ρ_sum(h) − m(η/h)^D = 0, each particle on its own (gather).
-/// `h_cap` is half the pair-list radius: h may not exceed it.
+/// h may grow to `growth` times its starting value (the pair lists hold the
+/// pairs within that reach); a particle that wants more flags the pass.
 pub fn adaptive_density<K: Kernel, const D: usize>(
     exec: Exec,
     p: &mut Particles<D>,
     pairs: &PairList,
     geometry: &Geometry<D>,
     eta: f64,
-    h_cap: f64,
+    growth: f64,
 ) -> DensityPass {
     const TOLERANCE: f64 = 1e-3;
     const MAX_ITERATIONS: u32 = 30;
@@ -162,7 +163,8 @@ pub fn adaptive_density<K: Kernel, const D: usize>(
             let x = position[i];
             let m = mass[i];
             let neighbours = pairs.of(i);
-            let mut h = h_out.min(h_cap);
+            let mut h = *h_out;
+            let h_cap = growth * h;
             let mut capped = false;
             let mut iterations = 0;
             loop {

@@ -293,7 +293,8 @@ impl<const D: usize> Sim<D> {
     fn rebuild_cells(&mut self, cell_size: f64) -> Result<()> {
         rebuild(&mut self.cells, &self.particles, &self.lo, &self.hi, &self.boundaries, cell_size, &mut self.cell_size)?;
         let exec = Exec::new(&self.pool, self.particles.len());
-        self.pairs.build(exec, &self.cells, &self.particles.position, cell_size);
+        let reach = self.pairs.reach();
+        self.pairs.build(exec, &self.cells, &self.particles.position, &self.particles.smoothing_length, reach);
         Ok(())
     }
 
@@ -334,13 +335,17 @@ impl<const D: usize> Sim<D> {
             let inv_d = 1.0 / D as f64;
             exec.for_each(&mut p.smoothing_length, |i, h| *h = eta * (mass[i] / density[i]).powf(inv_d));
         }
-        // Cells and pair lists of the current 2 h_max. An adaptive solve
-        // whose h wants to grow past that asks for a larger radius and is
-        // repeated (rare: h changes little in one stage).
-        let mut radius = K::SUPPORT * self.max_smoothing_length();
+        // Pair lists hold the pairs within 2·max(h_i, h_j), with room for h
+        // to grow by GROWTH in an adaptive solve; a particle that wants more
+        // makes the solve repeat with lists for the h it reached (rare: h
+        // changes little in one stage).
+        const GROWTH: f64 = 1.1;
+        let reach = K::SUPPORT * if adaptive && summation { GROWTH } else { 1.0 };
         loop {
+            let radius = reach * self.max_smoothing_length();
             rebuild(&mut self.cells, &self.particles, &self.lo, &self.hi, &self.boundaries, radius, &mut self.cell_size)?;
-            self.pairs.build(exec, &self.cells, &self.particles.position, radius);
+            let p = &self.particles;
+            self.pairs.build(exec, &self.cells, &p.position, &p.smoothing_length, reach);
             if !summation {
                 break;
             }
@@ -348,13 +353,11 @@ impl<const D: usize> Sim<D> {
                 scheme::summation_density::<K, D>(exec, &mut self.particles, &self.pairs, &self.geometry);
                 break;
             }
-            let h_cap = radius / K::SUPPORT;
             let pass =
-                scheme::adaptive_density::<K, D>(exec, &mut self.particles, &self.pairs, &self.geometry, eta, h_cap);
+                scheme::adaptive_density::<K, D>(exec, &mut self.particles, &self.pairs, &self.geometry, eta, GROWTH);
             if !pass.needs_larger_cells {
                 break;
             }
-            radius *= 1.25;
         }
         if summation {
             self.check_state(exec, true)?;
