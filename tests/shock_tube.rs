@@ -59,3 +59,24 @@ fn seed_scheme_1d_n1000() {
     assert!(e.pressure < 0.0135, "{e:?}");
     assert!(e.velocity < 0.0122, "{e:?}");
 }
+
+/// The 2D strip (30 140 gas particles, periodic in y, Morris walls at the x
+/// ends): L1(ρ) along x within 1.5× of the 1D figure at the same spacing
+/// (1D with 548 particles has Δx = 1/548, the 2D lattice 1/548 too).
+#[test]
+fn seed_tube_2d_matches_1d_at_the_same_spacing() {
+    let o = run(&scene(SOD_2D, None));
+    let e2 = o.l1.unwrap();
+    let drift = relative_energy_drift(&o);
+    let e1 = l1_1d(SOD_1D, 548);
+    println!(
+        "2D: L1 rho {:.5} p {:.5} v {:.5}, energy drift {drift:.2e}; 1D at the same spacing: rho {:.5}",
+        e2.density, e2.pressure, e2.velocity, e1.density
+    );
+    // measured: 2D rho 0.01222, p 0.00661, v 0.00525; 1D (N = 548) rho 0.01360
+    assert!(e2.density < 0.0126, "{e2:?}");
+    assert!(e2.pressure < 0.0069, "{e2:?}");
+    assert!(e2.velocity < 0.0055, "{e2:?}");
+    assert!(e2.density < 1.5 * e1.density);
+    assert!(drift < 1e-3, "energy drift {drift:e}");
+}
