@@ -14,6 +14,9 @@
 //! println!("{} gas particles at t = {}", sim.gas_count(), sim.time());
 //! ```
 
+// Index loops over axes read like the equations they implement.
+#![allow(clippy::needless_range_loop)]
+
 pub mod boundary;
 pub mod config;
 pub mod diagnostics;

@@ -529,7 +529,7 @@ impl<const D: usize> Sim<D> {
     /// One step, shortened if needed so as not to pass `t_limit`.
     pub fn step_until(&mut self, t_limit: f64) -> Result<StepInfo> {
         self.prepare()?;
-        if !(t_limit > self.time) {
+        if t_limit.is_nan() || t_limit <= self.time {
             return Err(Error::arg("t_limit", format!("{t_limit} is not after t = {}", self.time)));
         }
         if self.steps % REORDER_EVERY == REORDER_EVERY - 1 {

@@ -4,8 +4,12 @@
 mod common;
 use common::*;
 
+/// The run is large enough for the parallel path.
+const PARTICLES: usize = 8000;
+const _: () = assert!(PARTICLES > sphgas::parallel::PARALLEL_THRESHOLD);
+
 fn csv_after(threads: usize) -> Vec<u8> {
-    let mut s = scene(SOD_2D, Some(8000));
+    let mut s = scene(SOD_2D, Some(PARTICLES));
     s.set_t_end(0.03).unwrap();
     let mut sim = s.build().unwrap();
     sim.set_threads(threads).unwrap();
@@ -21,6 +25,4 @@ fn two_dimensional_run_is_bit_identical_for_one_and_two_threads() {
     let two = csv_after(2);
     assert!(one.len() > 100_000);
     assert!(one == two, "CSV output differs between 1 and 2 threads");
-    // The run is large enough for the parallel path (more than one task).
-    assert!(8000 > sphgas::parallel::PARALLEL_THRESHOLD);
 }

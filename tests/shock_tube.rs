@@ -45,8 +45,10 @@ fn seed_tube_1d_n1000() {
 #[test]
 fn seed_tube_1d_n30000() {
     let e = l1_1d(SOD_1D, 30_000);
-    // measured: rho TODO
-    assert!(e.density < 0.0005, "{e:?}");
+    // measured: rho 0.00030, p 0.00018, v 0.00013
+    assert!(e.density < 0.00032, "{e:?}");
+    assert!(e.pressure < 0.00020, "{e:?}");
+    assert!(e.velocity < 0.00014, "{e:?}");
 }
 
 /// The seed's own scheme (continuity density, fixed h = 2Δx) on the same
