@@ -1,23 +1,36 @@
 //! O(N) cell-list (linked-cell) neighbour search in 1, 2 and 3 dimensions.
 //!
-//! The list is rebuilt every step by a counting sort of the particles into cells of at
-//! least the search radius, and keeps a copy of the positions sorted by cell, so a query
-//! scans the 3^D cells around the query point through contiguous memory.
+//! The list is rebuilt every step by a counting sort of the particles into cells of a
+//! given edge, and keeps a copy of the positions sorted by cell, so a query scans the
+//! cells around the query point through contiguous memory. The cells may be smaller than
+//! the query radius: a query of radius r visits, per axis, every cell that overlaps
+//! [x − r, x + r], i.e. 2k + 1 cells with k = ⌈r / edge⌉ (fewer at non-periodic edges).
+//! Cells of r/2 (a 5^D stencil) test fewer candidates than cells of r (3^D): in 2D the
+//! scanned area drops from about 9r² towards 6.25r², for πr² of neighbours.
 //!
 //! Periodic axes implement the seed paper's *modified search across the boundary*
-//! (its eq. 26, `|x_i − x_wall| + |x_j − x_wall| < 2h`): particles in an edge cell also
-//! see the opposite edge cell, with the separation measured through the boundary. This
-//! lives in [`CellList::for_each_neighbour`]: cell indices wrap, and each wrapped cell is
-//! scanned with the query point shifted by ∓L — no ghost particles are created.
+//! (its eq. 26, `|x_i − x_wall| + |x_j − x_wall| < 2h`): particles near one wall also
+//! see the cells at the opposite wall, with the separation measured through the boundary.
+//! This lives in [`CellList::for_each_neighbour`]: the stencil runs past the edge of the
+//! grid by up to k cells, each such cell wraps to the opposite side, and it is scanned
+//! with the query point shifted by ∓L — no ghost particles are created.
 
 use nalgebra::SVector;
 use std::fmt;
 
 /// A position or separation in `D` dimensions.
+pub type Vector<const D: usize> = SVector<f64, D>;
+
 /// Candidates tested per batch in the query loop.
 const CHUNK: usize = 64;
 
-pub type Vector<const D: usize> = SVector<f64, D>;
+/// Largest stencil half-width k = ⌈radius / edge⌉ per axis served from fixed-size stack
+/// arrays. A query whose cell range spans more than `SPAN` cells on some axis takes a
+/// slower path that walks the same cells, in the same order, without the arrays.
+const K_MAX: usize = 4;
+
+/// Cells per axis the fixed arrays of a query hold.
+const SPAN: usize = 2 * K_MAX + 1;
 
 /// Invalid input to [`CellList::rebuild`].
 #[derive(Debug, Clone, PartialEq)]
@@ -45,8 +58,66 @@ struct Grid<const D: usize> {
     /// Period `hi − lo` on periodic axes, 0 elsewhere.
     period: [f64; D],
     periodic: [bool; D],
-    /// The `cell_size` given to the last rebuild (largest allowed query radius).
-    cell_size: f64,
+    /// Absolute round-off allowance added to the query radius when choosing cells: covers
+    /// the rounding of cell coordinates, of wrapped positions and of the distance test.
+    slack: [f64; D],
+    /// The smallest cell edge over the axes (see [`CellList::cell_size`]).
+    edge: f64,
+}
+
+/// The cells a query visits on one axis: `len` consecutive unwrapped cells starting at
+/// grid cell `first` of image `image` (the cell u = first + image·n is scanned with the
+/// query shifted by image·period). Non-periodic axes always have image 0 and stay on
+/// the grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct AxisSpan {
+    first: usize,
+    image: i64,
+    len: usize,
+}
+
+/// Image selection for a query whose stencil is wider than the grid on some periodic
+/// axis (more than n cells), so that a cell is scanned under two images: there a
+/// candidate is taken only under its nearest image round((x − x_j)/L). That number is
+/// computed the same way whatever image is being scanned, so exactly one scan can accept
+/// the candidate, whatever the rounding of the two separations.
+#[derive(Debug, Clone, Copy)]
+struct Wrap<const D: usize> {
+    /// Some axis needs the selection (otherwise the plain radius test suffices).
+    any: bool,
+    /// 1/L on the axes that need it, 0 elsewhere.
+    inv_period: [f64; D],
+    xq: Vector<D>,
+}
+
+impl<const D: usize> Wrap<D> {
+    #[inline(always)]
+    fn new(g: &Grid<D>, xq: &Vector<D>, span: &[AxisSpan; D]) -> Self {
+        let mut w = Wrap {
+            any: false,
+            inv_period: [0.0; D],
+            xq: *xq,
+        };
+        for a in 0..D {
+            if g.periodic[a] && span[a].len > g.n[a] {
+                w.any = true;
+                w.inv_period[a] = 1.0 / g.period[a];
+            }
+        }
+        w
+    }
+
+    /// Whether image `img` is the nearest image of `p` on every axis that needs it.
+    #[inline(always)]
+    fn nearest(&self, p: &Vector<D>, img: &[f64; D]) -> bool {
+        let mut ok = true;
+        for a in 0..D {
+            if self.inv_period[a] != 0.0 {
+                ok &= ((self.xq[a] - p[a]) * self.inv_period[a]).round() == img[a];
+            }
+        }
+        ok
+    }
 }
 
 impl<const D: usize> Grid<D> {
@@ -58,7 +129,8 @@ impl<const D: usize> Grid<D> {
             inv_w: [0.0; D],
             period: [0.0; D],
             periodic: [false; D],
-            cell_size: 0.0,
+            slack: [0.0; D],
+            edge: 0.0,
         }
     }
 
@@ -101,12 +173,49 @@ impl<const D: usize> Grid<D> {
         (c, w)
     }
 
+    /// The wrapped query coordinate on axis `a` and the cells within `radius` of it: the
+    /// unwrapped cells ⌊(x − r − origin)/w⌋ ..= ⌊(x + r − origin)/w⌋, with r widened by
+    /// the round-off slack. Non-periodic axes clip the range to the grid (keeping at
+    /// least the nearest edge cell); periodic axes keep the unwrapped range, at most
+    /// n + 2 cells — all that a radius <= period/2 can reach — so every (cell, image)
+    /// appears once.
+    #[inline(always)]
+    fn axis_span(&self, a: usize, xa: f64, radius: f64) -> (f64, AxisSpan) {
+        let n = self.n[a];
+        let (_, xw) = self.axis_cell(a, xa);
+        let reach = radius + self.slack[a] + 64.0 * f64::EPSILON * (xa.abs() + radius);
+        let t0 = ((xw - reach - self.origin[a]) * self.inv_w[a]).floor();
+        let t1 = ((xw + reach - self.origin[a]) * self.inv_w[a]).floor();
+        let span = if self.periodic[a] {
+            let (u0, u1) = (t0 as i64, t1 as i64); // saturating; NaN -> 0
+            let ni = n as i64;
+            let len = u1.saturating_sub(u0).saturating_add(1).clamp(1, ni + 2) as usize;
+            let (first, image) = if (0..ni).contains(&u0) {
+                (u0 as usize, 0)
+            } else {
+                (u0.rem_euclid(ni) as usize, u0.div_euclid(ni))
+            };
+            AxisSpan { first, image, len }
+        } else {
+            // `as usize` saturates and maps NaN to 0, so the span stays in the grid.
+            let last = (n - 1) as f64;
+            let c0 = t0.max(0.0).min(last) as usize;
+            let c1 = (t1.max(0.0).min(last) as usize).max(c0);
+            AxisSpan {
+                first: c0,
+                image: 0,
+                len: c1 - c0 + 1,
+            }
+        };
+        (xw, span)
+    }
+
     fn total_cells(&self) -> usize {
         self.n.iter().product()
     }
 }
 
-/// Cell list with cells of at least `cell_size` (usually the kernel support 2h_max).
+/// Cell list with cells of a fixed edge (at least the `cell_size` given to the rebuild).
 #[derive(Debug, Clone)]
 pub struct CellList<const D: usize> {
     grid: Grid<D>,
@@ -140,8 +249,14 @@ impl<const D: usize> CellList<D> {
     /// positions are expected in [lo, hi) (the caller wraps them; x == hi, round-off or even
     /// whole periods outside are wrapped here) and pairs wrap with period hi − lo. On other
     /// axes the grid covers the bounding box of the positions (they may be far outside
-    /// [lo, hi]). `cell_size` must be >= the largest radius later passed to the queries and,
-    /// on periodic axes, <= (hi − lo)/2 (so every query radius is too); an error otherwise.
+    /// [lo, hi]).
+    ///
+    /// `cell_size` is the cell edge: cells are at least that wide (a hair wider, against
+    /// round-off, and wider still under the cell-count cap; [`Self::cell_size`] reports the
+    /// edge used). It may be smaller than the radii later passed to the queries — a query
+    /// of radius r visits about (2⌈r / edge⌉ + 1)^D cells — or larger. On periodic axes it
+    /// must be <= (hi − lo)/2 (an error otherwise), and so must every query radius.
+    ///
     /// Allocates only when N or the cell count grows. The total cell count is capped at
     /// max(2N, 64) by enlarging cells (non-periodic axes first), so memory stays O(N).
     pub fn rebuild(
@@ -176,8 +291,8 @@ impl<const D: usize> CellList<D> {
             }
             if cell_size > 0.5 * len {
                 return Err(NeighbourError(format!(
-                    "cell_size (search radius) {cell_size} exceeds half the period \
-                     {len} of periodic axis {a}: the radius must be <= (hi - lo)/2"
+                    "cell_size {cell_size} exceeds half the period {len} of periodic \
+                     axis {a}: it must be <= (hi - lo)/2"
                 )));
             }
         }
@@ -198,13 +313,11 @@ impl<const D: usize> CellList<D> {
             }
         }
 
-        // Grid geometry. Cells are made a hair wider than `cell_size` so that round-off in
-        // the cell coordinate can never put two particles closer than the radius two cells
-        // apart.
+        // Grid geometry. Cells are made a hair wider than `cell_size`, so that a grid built
+        // for cells of exactly the radius keeps its 3-cell stencil despite round-off.
         let cap = (2 * np).max(64);
         let mut g = Grid::empty();
         g.periodic = periodic;
-        g.cell_size = cell_size;
         let mut extent = [0.0; D];
         for a in 0..D {
             let (o, ext) = if periodic[a] {
@@ -234,6 +347,12 @@ impl<const D: usize> CellList<D> {
                     1
                 };
             }
+            let far = if np == 0 {
+                0.0
+            } else {
+                mn[a].abs().max(mx[a].abs())
+            };
+            g.slack[a] = 64.0 * f64::EPSILON * (o.abs() + ext + far);
         }
         // Cap the cell count: coarsen the axis with most cells, non-periodic ones first.
         while g.n.iter().fold(1u128, |p, &v| p * v as u128) > cap as u128 {
@@ -247,8 +366,12 @@ impl<const D: usize> CellList<D> {
                 None => break,
             }
         }
+        g.edge = f64::INFINITY;
         for (a, &ext) in extent.iter().enumerate() {
             g.inv_w[a] = if ext > 0.0 { g.n[a] as f64 / ext } else { 0.0 };
+            // Only a single cell can be narrower than `cell_size` (all positions fit in
+            // it): such an axis counts as `cell_size`.
+            g.edge = g.edge.min((ext / g.n[a] as f64).max(cell_size));
             g.stride[a] = if a == 0 {
                 1
             } else {
@@ -293,16 +416,26 @@ impl<const D: usize> CellList<D> {
 
     /// Call `f(j, dx, r2)` for every particle j (including i itself if `x` is particle i,
     /// with dx = 0) with r2 = |dx|² < radius², where dx = x − x_j through periodic
-    /// boundaries (minimum image). Needs radius <= the rebuild's `cell_size`.
+    /// boundaries (minimum image). Any radius works on non-periodic axes; on periodic
+    /// axes it must be <= (hi − lo)/2 (checked by a `debug_assert`).
+    ///
+    /// Per axis the query visits the cells overlapping [x − radius, x + radius]: 2k + 1
+    /// cells with k = ⌈radius / edge⌉, clipped at non-periodic edges. Up to k = 4
+    /// (`K_MAX`) the stencil lives in fixed-size stack arrays; wider queries walk the same
+    /// cells in the same order without them. Nothing is allocated either way.
     ///
     /// This is where the seed's modified search (eq. 26) lives: on a periodic axis the
-    /// neighbouring cells c−1, c+1 of an edge cell wrap to the opposite edge, and that cell
-    /// is scanned with the query point shifted by the period, so dx is measured through
-    /// the wall. Each (cell, shift) is visited at most once, so with fewer than 3 cells on
-    /// an axis no pair is reported twice (at most one image lies within radius <= L/2).
+    /// stencil of a cell near the wall runs up to k cells past it; those cells wrap to the
+    /// opposite wall and are scanned with the query point shifted by the period, so dx is
+    /// measured through the wall. Each (cell, shift) is visited at most once. With few
+    /// cells on a periodic axis the stencil can be wider than the whole row (2k + 1 > n),
+    /// and then a cell is visited under two shifts; on such an axis a particle is taken
+    /// only through its nearest image, round((x − x_j)/L), which does not depend on the
+    /// shift, so no pair is reported twice even when the radius is L/2 and rounding
+    /// puts both images inside it.
     ///
-    /// The visiting order depends only on the rebuild's input. `&self` only: safe to call
-    /// from many threads at once.
+    /// The visiting order depends only on the rebuild's input and the query. `&self`
+    /// only: safe to call from many threads at once.
     #[inline]
     pub fn for_each_neighbour<F: FnMut(usize, Vector<D>, f64)>(
         &self,
@@ -315,88 +448,75 @@ impl<const D: usize> CellList<D> {
         }
         let g = &self.grid;
         debug_assert!(
-            radius <= g.cell_size,
-            "query radius {radius} exceeds the cell size {}",
-            g.cell_size
+            (0..D).all(|a| !g.periodic[a] || radius <= 0.5 * g.period[a]),
+            "query radius {radius} exceeds half the period {:?} of a periodic axis",
+            g.period
         );
         let rr = radius * radius;
+        let (xq, span) = self.spans(x, radius);
+        let wrap = Wrap::new(g, &xq, &span);
+        if span.iter().any(|s| s.len > SPAN) {
+            self.visit_wide(&xq, &span, rr, &wrap, &mut f);
+            return;
+        }
 
-        // Per axis >= 1: up to 3 (linear offset, shift) pairs. Axis 0: up to 3 runs of
-        // contiguous cells with one shift each (one run unless the row wraps).
-        let mut xq = *x;
+        // Axes >= 1: up to SPAN (linear offset, image) pairs. Axis 0: runs of contiguous
+        // cells with one image each (one run unless the row wraps).
         let mut cnt = [0usize; D];
-        let mut off = [[0usize; 3]; D];
-        let mut shift = [[0.0f64; 3]; D];
-        let mut runs = [(0usize, 0usize, 0.0f64); 3];
+        let mut off = [[0usize; SPAN]; D];
+        let mut image = [[0.0f64; SPAN]; D];
+        for a in 1..D {
+            let AxisSpan {
+                mut first,
+                image: mut m,
+                len,
+            } = span[a];
+            for e in 0..len {
+                off[a][e] = first * g.stride[a];
+                image[a][e] = m as f64;
+                first += 1;
+                if first == g.n[a] {
+                    first = 0;
+                    m += 1;
+                }
+            }
+            cnt[a] = len;
+        }
+        let mut runs = [(0usize, 0usize, 0.0f64); SPAN];
         let mut nruns = 0;
-        for a in 0..D {
-            let (c, xa) = g.axis_cell(a, x[a]);
-            xq[a] = xa;
-            let n = g.n[a];
-            let mut push = |cell: usize, s: f64| {
-                if a == 0 {
-                    if nruns > 0 && runs[nruns - 1].1 == cell && runs[nruns - 1].2 == s {
-                        runs[nruns - 1].1 = cell + 1;
-                    } else {
-                        runs[nruns] = (cell, cell + 1, s);
-                        nruns += 1;
-                    }
-                } else {
-                    off[a][cnt[a]] = cell * g.stride[a];
-                    shift[a][cnt[a]] = s;
-                    cnt[a] += 1;
-                }
-            };
-            if g.periodic[a] {
-                let len = g.period[a];
-                // u - 1 is the unwrapped cell (c - 1, c, c + 1); outside 0..n it wraps.
-                for u in c..c + 3 {
-                    if u == 0 {
-                        push(n - 1, -len);
-                    } else if u > n {
-                        push(u - 1 - n, len);
-                    } else {
-                        push(u - 1, 0.0);
-                    }
-                }
-            } else {
-                for cell in c.saturating_sub(1)..=(c + 1).min(n - 1) {
-                    push(cell, 0.0);
-                }
+        {
+            let AxisSpan {
+                mut first,
+                image: mut m,
+                mut len,
+            } = span[0];
+            while len > 0 {
+                let take = len.min(g.n[0] - first);
+                runs[nruns] = (first, first + take, m as f64);
+                nruns += 1;
+                len -= take;
+                first = 0;
+                m += 1;
             }
         }
 
         let starts = &self.cell_start[..];
         let mut idx = [0usize; D];
+        let mut img = [0.0; D];
         loop {
             let mut base = 0;
             let mut xs = xq;
             for a in 1..D {
                 base += off[a][idx[a]];
-                xs[a] = xq[a] - shift[a][idx[a]];
+                img[a] = image[a][idx[a]];
+                xs[a] = xq[a] - img[a] * g.period[a];
             }
-            for &(c0, c1, s) in &runs[..nruns] {
+            for &(c0, c1, m) in &runs[..nruns] {
+                img[0] = m;
+                xs[0] = xq[0] - m * g.period[0];
                 let begin = starts[base + c0] as usize;
                 let end = starts[base + c1] as usize;
-                xs[0] = xq[0] - s;
-                // Two passes per chunk: first collect the candidates inside
-                // the radius without a branch (whether r² < radius² is
-                // unpredictable, and a mispredicted branch per candidate
-                // costs more than the test), then visit them.
-                let pos = &self.pos[begin..end];
-                let ord = &self.order[begin..end];
-                for (pc, oc) in pos.chunks(CHUNK).zip(ord.chunks(CHUNK)) {
-                    let mut inside = [0u8; CHUNK];
-                    let mut count = 0;
-                    for (k, p) in pc.iter().enumerate() {
-                        inside[count] = k as u8;
-                        count += ((xs - p).norm_squared() < rr) as usize;
-                    }
-                    for &k in &inside[..count] {
-                        let d = xs - pc[k as usize];
-                        f(oc[k as usize] as usize, d, d.norm_squared());
-                    }
-                }
+                self.scan(begin, end, &xs, rr, &wrap, &img, &mut f);
             }
             // Next combination of cells on axes 1..D.
             let mut a = 1;
@@ -412,6 +532,134 @@ impl<const D: usize> CellList<D> {
                 a += 1;
             }
         }
+    }
+
+    /// The wrapped query point and its cell range on every axis.
+    #[inline(always)]
+    fn spans(&self, x: &Vector<D>, radius: f64) -> (Vector<D>, [AxisSpan; D]) {
+        let mut xq = *x;
+        let mut span = [AxisSpan {
+            first: 0,
+            image: 0,
+            len: 1,
+        }; D];
+        for a in 0..D {
+            (xq[a], span[a]) = self.grid.axis_span(a, x[a], radius);
+        }
+        (xq, span)
+    }
+
+    /// The query loop for stencils wider than the fixed arrays: the same cells in the
+    /// same order as the fast path, with the cell and image of every axis advanced in
+    /// place instead of read from a table.
+    #[inline(never)]
+    fn visit_wide<F: FnMut(usize, Vector<D>, f64)>(
+        &self,
+        xq: &Vector<D>,
+        span: &[AxisSpan; D],
+        rr: f64,
+        wrap: &Wrap<D>,
+        f: &mut F,
+    ) {
+        let g = &self.grid;
+        let starts = &self.cell_start[..];
+        // Per axis >= 1: current grid cell, image and position in the span.
+        let mut cur = [(0usize, 0i64, 0usize); D];
+        for a in 1..D {
+            cur[a] = (span[a].first, span[a].image, 0);
+        }
+        let mut img = [0.0; D];
+        loop {
+            let mut base = 0;
+            let mut xs = *xq;
+            for a in 1..D {
+                base += cur[a].0 * g.stride[a];
+                img[a] = cur[a].1 as f64;
+                xs[a] = xq[a] - img[a] * g.period[a];
+            }
+            let AxisSpan {
+                mut first,
+                image: mut m,
+                mut len,
+            } = span[0];
+            while len > 0 {
+                let take = len.min(g.n[0] - first);
+                img[0] = m as f64;
+                xs[0] = xq[0] - img[0] * g.period[0];
+                let begin = starts[base + first] as usize;
+                let end = starts[base + first + take] as usize;
+                self.scan(begin, end, &xs, rr, wrap, &img, f);
+                len -= take;
+                first = 0;
+                m += 1;
+            }
+            let mut a = 1;
+            loop {
+                if a >= D {
+                    return;
+                }
+                let c = &mut cur[a];
+                c.2 += 1;
+                if c.2 < span[a].len {
+                    c.0 += 1;
+                    if c.0 == g.n[a] {
+                        c.0 = 0;
+                        c.1 += 1;
+                    }
+                    break;
+                }
+                *c = (span[a].first, span[a].image, 0);
+                a += 1;
+            }
+        }
+    }
+
+    /// Report the particles `begin..end` (in cell order) within the radius of `xs` (the
+    /// query shifted by image `img` per axis).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn scan<F: FnMut(usize, Vector<D>, f64)>(
+        &self,
+        begin: usize,
+        end: usize,
+        xs: &Vector<D>,
+        rr: f64,
+        wrap: &Wrap<D>,
+        img: &[f64; D],
+        f: &mut F,
+    ) {
+        // Two passes per chunk: first collect the candidates inside the radius without a
+        // branch (whether r² < radius² is unpredictable, and a mispredicted branch per
+        // candidate costs more than the test), then visit them.
+        let pos = &self.pos[begin..end];
+        let ord = &self.order[begin..end];
+        for (pc, oc) in pos.chunks(CHUNK).zip(ord.chunks(CHUNK)) {
+            let mut inside = [0u8; CHUNK];
+            let mut count = 0;
+            if wrap.any {
+                for (k, p) in pc.iter().enumerate() {
+                    inside[count] = k as u8;
+                    count += (((xs - p).norm_squared() < rr) & wrap.nearest(p, img)) as usize;
+                }
+            } else {
+                for (k, p) in pc.iter().enumerate() {
+                    inside[count] = k as u8;
+                    count += ((xs - p).norm_squared() < rr) as usize;
+                }
+            }
+            for &k in &inside[..count] {
+                let d = xs - pc[k as usize];
+                f(oc[k as usize] as usize, d, d.norm_squared());
+            }
+        }
+    }
+
+    /// The cell edge in use: the smallest over the axes of extent / cells. Each axis's
+    /// edge is at least the rebuild's `cell_size` — a hair more against round-off, more
+    /// where the cell-count cap enlarged the cells; an axis whose positions all fit in one
+    /// cell counts as `cell_size`. 0 before the first rebuild.
+    pub fn cell_size(&self) -> f64 {
+        self.grid.edge
     }
 
     /// Particle indices sorted by cell (the counting-sort order), for reordering the
@@ -715,6 +963,300 @@ mod tests {
             ptrs,
             (cl.cell_start.as_ptr(), cl.order.as_ptr(), cl.pos.as_ptr())
         );
+    }
+
+    /// Deterministic pseudo-random points in the box [lo, lo + len).
+    fn scatter<const D: usize>(n: usize, lo: f64, len: f64, seed: u64) -> Vec<Vector<D>> {
+        let mut s = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..n)
+            .map(|_| Vector::<D>::from_fn(|_, _| lo + len * next()))
+            .collect()
+    }
+
+    fn masks<const D: usize>() -> impl Iterator<Item = [bool; D]> {
+        (0..1u32 << D).map(|m| std::array::from_fn(|a| m & (1 << a) != 0))
+    }
+
+    #[test]
+    fn cell_size_reports_the_edge_used() {
+        assert_eq!(CellList::<2>::new().cell_size(), 0.0);
+        let pts = scatter::<2>(400, 0.0, 1.0, 1);
+        let (lo, hi) = (Vector::zeros(), Vector2::new(1.0, 2.0));
+        let mut cl = CellList::new();
+        // 1/0.1 = 10 cells would leave no room for round-off: 9 cells of 1/9.
+        cl.rebuild(&pts, &lo, &hi, [true, true], 0.1).unwrap();
+        assert_eq!(cl.cell_counts(), [9, 19]);
+        assert_eq!(cl.cell_size(), 2.0 / 19.0); // the smaller of 1/9 and 2/19
+        cl.rebuild(&pts, &lo, &hi, [true, true], 0.13).unwrap();
+        assert_eq!(cl.cell_counts(), [7, 15]);
+        assert_eq!(cl.cell_size(), 2.0 / 15.0);
+        // The cell-count cap (max(2N, 64) = 800) enlarges the cells.
+        cl.rebuild(&pts, &lo, &hi, [true, true], 0.01).unwrap();
+        let n = cl.cell_counts();
+        assert!(n[0] * n[1] <= 800);
+        assert_eq!(cl.cell_size(), (1.0 / n[0] as f64).min(2.0 / n[1] as f64));
+        assert!(cl.cell_size() > 0.03);
+        // No extent at all: one cell, the requested size.
+        cl.rebuild(&[Vector2::new(0.3, 0.3)], &lo, &hi, [false; 2], 0.2)
+            .unwrap();
+        assert_eq!((cl.cell_counts(), cl.cell_size()), ([1, 1], 0.2));
+    }
+
+    #[test]
+    fn stencils_of_two_and_three_cells_per_side() {
+        for (per_side, ratio) in [(2usize, 0.5), (3, 1.0 / 3.0)] {
+            let r = 0.12;
+            let (lo, hi) = (Vector::zeros(), Vector::repeat(1.0));
+            let pts2 = scatter::<2>(700, 0.0, 1.0, 2);
+            let pts3 = scatter::<3>(1500, 0.0, 1.0, 3);
+            for per in masks::<2>() {
+                let cl = check_all(&pts2, &lo, &hi, per, r, r * ratio);
+                let w = cl.cell_size();
+                assert!(w >= r * ratio && (r / w).ceil() as usize == per_side);
+                // Radii smaller and larger than the cells, from one list.
+                for rq in [0.3 * w, w, 1.7 * w, 0.49] {
+                    check_all(&pts2, &lo, &hi, per, rq, r * ratio);
+                }
+                // A query at a cell centre visits 2k + 1 cells per axis.
+                let c = Vector2::new(5.5 * w, 4.5 * w);
+                let (_, span) = cl.spans(&c, r);
+                assert!(span.iter().all(|s| s.len == 2 * per_side + 1), "{span:?}");
+                // Near a non-periodic wall the stencil is clipped, on a periodic one
+                // it runs k cells past the wall.
+                let (_, span) = cl.spans(&Vector2::new(0.5 * w, 0.5), r);
+                let want = if per[0] {
+                    AxisSpan {
+                        first: cl.cell_counts()[0] - per_side,
+                        image: -1,
+                        len: 2 * per_side + 1,
+                    }
+                } else {
+                    AxisSpan {
+                        first: 0,
+                        image: 0,
+                        len: per_side + 1,
+                    }
+                };
+                assert_eq!(span[0], want);
+            }
+            for per in masks::<3>() {
+                check_all(
+                    &pts3,
+                    &Vector::zeros(),
+                    &Vector::repeat(1.0),
+                    per,
+                    r,
+                    r * ratio,
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn stencils_beyond_the_fixed_arrays_take_the_wide_path() {
+        let (lo, hi) = (Vector::zeros(), Vector::repeat(1.0));
+        let pts2 = scatter::<2>(900, 0.0, 1.0, 4);
+        let pts3 = scatter::<3>(1200, 0.0, 1.0, 5);
+        let pts1 = scatter::<1>(300, 0.0, 1.0, 6);
+        for (r, cs) in [(0.3, 0.03), (0.45, 0.04), (0.5, 0.05), (0.2, 0.035)] {
+            for per in masks::<2>() {
+                let cl = check_all(&pts2, &lo, &hi, per, r, cs);
+                let (_, span) = cl.spans(&Vector2::new(0.5, 0.5), r);
+                assert!(span.iter().any(|s| s.len > SPAN), "{span:?}");
+            }
+            for per in masks::<3>() {
+                check_all(&pts3, &Vector::zeros(), &Vector::repeat(1.0), per, r, cs);
+            }
+            for per in masks::<1>() {
+                check_all(&pts1, &Vector1::new(0.0), &Vector1::new(1.0), per, r, cs);
+            }
+        }
+        // Off-grid queries on non-periodic axes, with radii reaching into the grid.
+        let cl = check_all(&pts2, &lo, &hi, [false, true], 0.4, 0.02);
+        let far = Vector2::new(1.3, 0.1);
+        let mut got: Vec<usize> = query(&cl, &far, 0.4).iter().map(|e| e.0).collect();
+        got.sort();
+        assert!(!got.is_empty());
+        assert_eq!(
+            got,
+            brute_force_neighbours(&pts2, &far, &lo, &hi, [false, true], 0.4)
+        );
+    }
+
+    #[test]
+    fn wide_path_visits_in_the_same_order_as_the_fixed_arrays() {
+        let (lo, hi) = (Vector::zeros(), Vector::repeat(1.0));
+        let pts = scatter::<3>(2000, 0.0, 1.0, 7);
+        let mut cl = CellList::new();
+        for per in masks::<3>() {
+            cl.rebuild(&pts, &lo, &hi, per, 0.05).unwrap();
+            for (i, x) in pts.iter().enumerate().step_by(37) {
+                let r = [0.04, 0.09, 0.14, 0.19][i % 4];
+                let fast = query(&cl, x, r);
+                let (xq, span) = cl.spans(x, r);
+                assert!(span.iter().all(|s| s.len <= SPAN));
+                let wrap = Wrap::new(&cl.grid, &xq, &span);
+                let mut wide = Vec::new();
+                let mut push = |j, d, r2| wide.push((j, d, r2));
+                cl.visit_wide(&xq, &span, r * r, &wrap, &mut push);
+                assert_eq!(fast, wide);
+            }
+        }
+    }
+
+    #[test]
+    fn stencil_wider_than_a_tiny_periodic_grid() {
+        // Few cells on a periodic axis but a radius of up to half the period: the stencil
+        // covers more than the whole row (2k + 1 > n), so some cells are visited under
+        // two images. Each particle must still come once, through its nearest image.
+        let (lo, hi) = (Vector2::new(-0.5, 0.0), Vector2::new(0.5, 3.0));
+        let pts = scatter::<2>(300, -0.5, 1.0, 8)
+            .into_iter()
+            .map(|p| Vector2::new(p[0], 3.0 * (p[1] + 0.5)))
+            .collect::<Vec<_>>();
+        let mut exercised = 0;
+        for cs in [0.5, 0.4, 0.3, 0.2, 0.12, 0.1, 0.07] {
+            for r in [0.5, 0.45, 0.3, 0.26] {
+                for per in [[true, false], [true, true]] {
+                    let cl = check_all(&pts, &lo, &hi, per, r, cs);
+                    let n = cl.cell_counts()[0];
+                    // Only where the 2r-wide range can overlap more than n cells.
+                    if ((2.0 * r * n as f64).ceil() as usize) < n {
+                        continue;
+                    }
+                    exercised += 1;
+                    let mut wider = false;
+                    for x in &pts {
+                        let (_, span) = cl.spans(x, r);
+                        assert!(span[0].len <= n + 2);
+                        wider |= span[0].len > n;
+                    }
+                    assert!(wider, "cs {cs}, r {r}: no stencil wider than {n} cells");
+                }
+            }
+        }
+        assert!(exercised >= 20, "{exercised}");
+        let pts1 = scatter::<1>(50, 0.0, 1.0, 9);
+        let (lo1, hi1) = (Vector1::new(0.0), Vector1::new(1.0));
+        for cs in [0.5, 0.34, 0.25, 0.2, 0.15] {
+            check_all(&pts1, &lo1, &hi1, [true], 0.5, cs);
+            check_all(&pts1, &lo1, &hi1, [true], 0.41, cs);
+        }
+    }
+
+    #[test]
+    fn half_period_radius_never_reports_a_pair_twice() {
+        // Lattice points exactly L/2 apart and radius L/2: whether such a pair is inside
+        // is decided by rounding, and both images of it can round to inside. Only the
+        // nearest image may be reported, once.
+        let mut ambiguous = 0;
+        for t in 0..400 {
+            let lo = Vector1::new(-3.0 + 0.0031 * t as f64);
+            let hi = Vector1::new(lo[0] + 0.37 + 0.0137 * t as f64);
+            let len = hi[0] - lo[0];
+            let pts: Vec<Vector<1>> = (0..16)
+                .map(|k| Vector1::new(lo[0] + len * k as f64 / 16.0))
+                .collect();
+            for cs in [0.5 * len, 0.26 * len, 0.11 * len] {
+                let mut cl = CellList::new();
+                cl.rebuild(&pts, &lo, &hi, [true], cs).unwrap();
+                for x in &pts {
+                    let r = 0.5 * len;
+                    let mut ids: Vec<usize> = query(&cl, x, r).iter().map(|e| e.0).collect();
+                    let n = ids.len();
+                    ids.sort();
+                    ids.dedup();
+                    assert_eq!(ids.len(), n, "duplicate pair");
+                    let want = brute_force_neighbours(&pts, x, &lo, &hi, [true], r);
+                    for j in 0..pts.len() {
+                        if ids.contains(&j) != want.contains(&j) {
+                            let d = min_image(x, &pts[j], &lo, &hi, [true])[0].abs();
+                            assert!((d - r).abs() < 1e-14 * len, "{d} vs {r}");
+                            ambiguous += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(ambiguous > 0);
+    }
+
+    /// Every particle of `cl` whose stored position passes the query's own distance test
+    /// under some image (-1, 0, 1 per periodic axis; only 0 counts elsewhere), ascending.
+    fn full_scan<const D: usize>(cl: &CellList<D>, x: &Vector<D>, r: f64) -> Vec<usize> {
+        let g = &cl.grid;
+        let xq = g.locate(x).1;
+        let mut out = Vec::new();
+        for (p, &j) in cl.pos.iter().zip(&cl.order) {
+            for code in 0..3usize.pow(D as u32) {
+                let mut xs = xq;
+                let mut c = code;
+                for a in 0..D {
+                    let m = (c % 3) as f64 - 1.0;
+                    c /= 3;
+                    xs[a] -= if g.periodic[a] { m * g.period[a] } else { 0.0 };
+                }
+                if (xs - p).norm_squared() < r * r {
+                    out.push(j as usize);
+                    break;
+                }
+            }
+        }
+        out.sort();
+        out
+    }
+
+    #[test]
+    fn pairs_at_the_radius_across_cell_boundaries() {
+        // Particles within a few ulps of cell boundaries, queried from a radius away (to
+        // a few ulps): whether such a pair is inside is decided by rounding, and the cells
+        // chosen for the query must allow for it, whichever way it goes. The reference is
+        // the list's own distance test applied to every particle and image, so that only
+        // the choice of cells is under test.
+        let ulps = |v: f64, k: i64| f64::from_bits((v.to_bits() as i64 + k) as u64);
+        for (lo, len) in [(0.1, 1.0), (-7.3, 2.9), (1e3, 3.0)] {
+            for per in [[true], [false]] {
+                let (lo, hi) = (Vector1::new(lo), Vector1::new(lo + len));
+                for div in [1.0, 2.0, 3.0, 4.0, 7.0] {
+                    let r = 0.1 * len;
+                    let mut cl = CellList::new();
+                    let probe = [lo, hi];
+                    cl.rebuild(&probe, &lo, &hi, per, r / div).unwrap();
+                    let w = cl.cell_size();
+                    let mut pts = vec![lo, Vector1::new(hi[0] - 1e-9)];
+                    for j in 1..(len / w) as i64 {
+                        let b = lo[0] + j as f64 * w;
+                        pts.extend((-3..=3).map(|k| Vector1::new(ulps(b, k))));
+                        if per[0] {
+                            // Whole periods outside: wrapped by the rebuild.
+                            for m in [-5.0, 3.0, 40.0] {
+                                let b = b + m * len;
+                                pts.extend((-3..=3).map(|k| Vector1::new(ulps(b, k))));
+                            }
+                        }
+                    }
+                    cl.rebuild(&pts, &lo, &hi, per, r / div).unwrap();
+                    for p in pts.clone() {
+                        for side in [-1.0, 1.0] {
+                            for k in -4..=4 {
+                                let x = Vector1::new(ulps(p[0] + side * r, k));
+                                let mut got: Vec<usize> =
+                                    query(&cl, &x, r).iter().map(|e| e.0).collect();
+                                got.sort();
+                                let want = full_scan(&cl, &x, r);
+                                assert_eq!(got, want, "x {x}, r {r}, w {w}, {per:?}");
+                            }
+                        }
+                    }
+                }
+            }
+        }
     }
 
     #[test]

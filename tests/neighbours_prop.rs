@@ -1,6 +1,8 @@
 //! Property test: the cell list finds exactly the brute-force neighbour sets, with the
 //! same minimum-image separations, in 1, 2 and 3 dimensions and for every combination of
-//! periodic axes (the seed's modified search across periodic boundaries, eq. 26).
+//! periodic axes (the seed's modified search across periodic boundaries, eq. 26), with
+//! cells from a quarter of the query radius up to half the period — smaller or larger
+//! than the radius — and with several radii queried from one list.
 
 use proptest::collection::vec;
 use proptest::prelude::*;
@@ -14,8 +16,11 @@ struct Case {
     mask: u32,
     /// Radius as a fraction of the largest allowed one.
     radius_frac: f64,
-    /// Cell size between the radius (0) and its largest allowed value (1).
-    cell_frac: f64,
+    /// Cell size: kinds 0..4 are exactly radius / (kind + 1); otherwise log-uniform between
+    /// radius / 4 (fraction 0) and the largest allowed value (1).
+    cell: (u8, f64),
+    /// Per query, a second radius as a fraction of the first.
+    radius2_frac: f64,
     /// One (kind, fraction) per particle and axis.
     coords: Vec<(u8, f64)>,
     /// Extra query points that are not particles.
@@ -23,22 +28,41 @@ struct Case {
 }
 
 fn case(d: usize) -> impl Strategy<Value = Case> {
+    case_with(d, 0u32..(1 << d), 0.01..1.0f64)
+}
+
+/// Small periodic boxes: a radius of nearly half the (shortest) period, so a stencil of
+/// cells from r/4 to L/2 covers more than the whole row (2k + 1 > n cells).
+fn tiny_case(d: usize) -> impl Strategy<Value = Case> {
+    case_with(d, 1u32..(1 << d), 0.9..1.0f64)
+}
+
+fn case_with(
+    d: usize,
+    mask: impl Strategy<Value = u32>,
+    radius_frac: impl Strategy<Value = f64>,
+) -> impl Strategy<Value = Case> {
     (
         vec(-3.0..3.0f64, d),
         vec(0.5..5.0f64, d),
-        0u32..(1 << d),
-        0.01..1.0f64,
-        prop_oneof![Just(0.0), Just(1.0), 0.0..1.0f64],
+        mask,
+        radius_frac,
+        (
+            0u8..10,
+            prop_oneof![Just(0.0), Just(1.0), 0.0..1.0f64],
+            0.05..1.5f64,
+        ),
         (1usize..300).prop_flat_map(move |n| vec((0u8..20, 0.0..1.0f64), n * d)),
         vec((0u8..20, 0.0..1.0f64), 4 * d),
     )
         .prop_map(
-            |(lo, len, mask, radius_frac, cell_frac, coords, queries)| Case {
+            |(lo, len, mask, radius_frac, (kind, frac, radius2_frac), coords, queries)| Case {
                 lo,
                 len,
                 mask,
                 radius_frac,
-                cell_frac,
+                cell: (kind, frac),
+                radius2_frac,
                 coords,
                 queries,
             },
@@ -93,7 +117,7 @@ fn min_image<const D: usize>(
     })
 }
 
-fn check<const D: usize>(c: &Case) -> Result<(), TestCaseError> {
+fn check<const D: usize>(c: &Case, tiny: bool) -> Result<(), TestCaseError> {
     let periodic: [bool; D] = std::array::from_fn(|a| c.mask & (1 << a) != 0);
     let lo = Vector::<D>::from_fn(|a, _| c.lo[a]);
     let hi = Vector::<D>::from_fn(|a, _| c.lo[a] + c.len[a]);
@@ -112,7 +136,15 @@ fn check<const D: usize>(c: &Case) -> Result<(), TestCaseError> {
     } else {
         4.0 * radius
     };
-    let cell_size = (radius + c.cell_frac * (cell_max - radius)).min(cell_max);
+    let cell_min = 0.25 * radius;
+    let cell_size = match c.cell {
+        (k @ 0..=3, _) => radius / f64::from(k + 1),
+        (_, f) => cell_min * (cell_max / cell_min).powf(f),
+    }
+    .clamp(cell_min, cell_max);
+    // A second radius per query, up to 1.5 times the first, short of half the period: at
+    // exactly L/2, lattice points L/2 apart are inside or not by rounding alone.
+    let radius2 = (c.radius2_frac * radius).min(radius_max * (1.0 - 1e-9));
 
     let point = |raw: &[(u8, f64)]| {
         Vector::<D>::from_fn(|a, _| {
@@ -133,15 +165,26 @@ fn check<const D: usize>(c: &Case) -> Result<(), TestCaseError> {
     let counts = cl.cell_counts();
     prop_assert!(counts.iter().all(|&k| k >= 1));
     prop_assert!(counts.iter().product::<usize>() <= (2 * n).max(64));
+    prop_assert!(cl.cell_size() >= cell_size);
+    let len: Vec<f64> = (0..D).map(|a| hi[a] - lo[a]).collect();
+    if tiny {
+        // On the shortest periodic axis the stencil is wider than the grid.
+        let a = (0..D)
+            .filter(|&a| periodic[a])
+            .min_by(|&a, &b| len[a].total_cmp(&len[b]))
+            .unwrap();
+        let k = (radius * counts[a] as f64 / len[a]).ceil() as usize;
+        prop_assert!(2 * k + 1 > counts[a], "k = {}, {} cells", k, counts[a]);
+    }
     let mut seen = vec![false; n];
     for &i in cl.order() {
         prop_assert!(!std::mem::replace(&mut seen[i as usize], true));
     }
     prop_assert!(seen.iter().all(|&s| s) && cl.order().len() == n);
 
-    let len: Vec<f64> = (0..D).map(|a| hi[a] - lo[a]).collect();
     let extra: Vec<Vector<D>> = c.queries.chunks(D).map(point).collect();
-    for (qi, x) in pts.iter().chain(&extra).enumerate() {
+    let queries = pts.iter().chain(&extra).enumerate();
+    for ((qi, x), radius) in queries.flat_map(|q| [(q, radius), (q, radius2)]) {
         let mut got: Vec<(usize, Vector<D>, f64)> = Vec::new();
         cl.for_each_neighbour(x, radius, |j, d, r2| got.push((j, d, r2)));
         got.sort_by_key(|e| e.0);
@@ -180,16 +223,31 @@ proptest! {
 
     #[test]
     fn matches_brute_force_1d(c in case(1)) {
-        check::<1>(&c)?;
+        check::<1>(&c, false)?;
     }
 
     #[test]
     fn matches_brute_force_2d(c in case(2)) {
-        check::<2>(&c)?;
+        check::<2>(&c, false)?;
     }
 
     #[test]
     fn matches_brute_force_3d(c in case(3)) {
-        check::<3>(&c)?;
+        check::<3>(&c, false)?;
+    }
+
+    #[test]
+    fn tiny_periodic_boxes_1d(c in tiny_case(1)) {
+        check::<1>(&c, true)?;
+    }
+
+    #[test]
+    fn tiny_periodic_boxes_2d(c in tiny_case(2)) {
+        check::<2>(&c, true)?;
+    }
+
+    #[test]
+    fn tiny_periodic_boxes_3d(c in tiny_case(3)) {
+        check::<3>(&c, true)?;
     }
 }

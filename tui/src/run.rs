@@ -17,10 +17,13 @@ pub struct RunArgs {
     /// Stop at this time instead of the scene's t_end.
     #[arg(long, value_name = "T", allow_negative_numbers = true)]
     pub t_end: Option<f64>,
-    /// Directory for snapshot_NNNN.csv and final.csv (created if missing).
-    /// Without it no files are written.
+    /// Directory for snapshot_NNNN.csv and final.csv (created if missing);
+    /// default: out/<scene file name without .toml>.
     #[arg(long, value_name = "DIR")]
     pub output: Option<PathBuf>,
+    /// Write no files.
+    #[arg(long, conflicts_with = "output")]
+    pub no_output: bool,
     /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
@@ -53,14 +56,22 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
     let mut sim = scene.build()?;
     sim.set_threads(args.threads)?;
     sim.prepare()?;
-    if let Some(dir) = &args.output {
+    let output = if args.no_output {
+        None
+    } else {
+        Some(args.output.clone().unwrap_or_else(|| {
+            let stem = args.scene.file_stem().map_or("scene".into(), |s| s.to_string_lossy().into_owned());
+            PathBuf::from("out").join(stem)
+        }))
+    };
+    if let Some(dir) = &output {
         std::fs::create_dir_all(dir).map_err(|e| Failure {
             message: format!("{}: {e}", dir.display()),
             bad_input: true,
         })?;
     }
     let write = |name: String, sim: &dyn sphgas::Simulation| -> Result<(), Failure> {
-        if let Some(dir) = &args.output {
+        if let Some(dir) = &output {
             io::write_csv_file(&dir.join(name), &sim.snapshot())?;
         }
         Ok(())
@@ -138,6 +149,9 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         totals.energy(),
         totals.momentum[0]
     );
+    if let Some(dir) = &output {
+        println!("snapshots        {}", dir.display());
+    }
     if let Some(exact) = exact {
         let e = riemann_l1(&sim.snapshot(), &exact);
         println!(
