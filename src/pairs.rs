@@ -61,7 +61,7 @@ pub struct PairList {
 
 impl PairList {
     /// Record, for every particle i, the particles j within `reach`·max(h_i, h_j)
-    /// (`reach` · max h ≤ the cell size of `cells`). Reuses its buffers; grows
+    /// (the cell list may have cells of any size). Reuses its buffers; grows
     /// the stride when a particle has more neighbours than fit.
     pub fn build<const D: usize>(
         &mut self,

@@ -3,9 +3,9 @@
 
 use sphgas::{riemann_l1, L1Errors, Scene, Simulation, Totals};
 
-pub const SOD_1D: &str = include_str!("../examples/scenes/sod_seed_1d.toml");
-pub const SOD_1D_PAPER: &str = include_str!("../examples/scenes/sod_seed_1d_paper.toml");
-pub const SOD_2D: &str = include_str!("../examples/scenes/sod_seed_2d.toml");
+pub const SOD_1D: &str = include_str!("../../examples/scenes/sod_seed_1d.toml");
+pub const SOD_1D_PAPER: &str = include_str!("../../examples/scenes/sod_seed_1d_paper.toml");
+pub const SOD_2D: &str = include_str!("../../examples/scenes/sod_seed_2d.toml");
 
 /// What a finished run is judged by.
 pub struct Outcome {

@@ -211,28 +211,29 @@ fn run_1d_writes_snapshots_and_summary() {
 }
 
 #[test]
-fn run_1d_without_output_writes_nothing() {
+fn run_1d_writes_to_out_by_default_and_nothing_with_no_output() {
     let dir = tempfile::tempdir().unwrap();
-    let out = bin()
-        .current_dir(dir.path())
-        .args(["run".as_ref(), scene("sod_seed_1d.toml").as_os_str()])
-        .args([
-            "--particles",
-            "100",
-            "--t-end",
-            "0.02",
-            "--quiet",
-            "--threads",
-            "1",
-        ])
-        .output()
-        .unwrap();
+    let run = |extra: &[&str]| {
+        bin()
+            .current_dir(dir.path())
+            .args(["run".as_ref(), scene("sod_seed_1d.toml").as_os_str()])
+            .args(["--particles", "100", "--t-end", "0.02", "--quiet", "--threads", "1"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let out = run(&["--no-output"]);
     assert_success(&out);
     assert_eq!(
         std::fs::read_dir(dir.path()).unwrap().count(),
         0,
-        "files written without --output"
+        "files written with --no-output"
     );
+    let default = run(&[]);
+    assert_success(&default);
+    let written = dir.path().join("out").join("sod_seed_1d");
+    assert!(written.join("snapshot_0000.csv").is_file());
+    assert!(written.join("final.csv").is_file());
     let stdout = text(&out.stdout);
     summary_line(&stdout, "L1 errors");
     assert!(
