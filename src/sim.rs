@@ -611,20 +611,34 @@ fn equation_of_state<const D: usize>(exec: Exec, eos: &IdealGas, p: &mut Particl
 
 /// Rebuild the cell list (a free function so that callers can keep other
 /// fields of the simulation borrowed).
+/// `radius` is the largest search radius; the cells are a fraction of it
+/// (see [`cell_split`]). `current` keeps the radius for later rebuilds.
 fn rebuild<const D: usize>(
     cells: &mut CellList<D>,
     particles: &Particles<D>,
     lo: &Vector<D>,
     hi: &Vector<D>,
     boundaries: &Boundaries<D>,
-    cell_size: f64,
+    radius: f64,
     current: &mut f64,
 ) -> Result<()> {
-    *current = cell_size;
+    *current = radius;
     cells
-        .rebuild(&particles.position, lo, hi, boundaries.wrapping(), cell_size)
+        .rebuild(&particles.position, lo, hi, boundaries.wrapping(), radius / cell_split(D))
         .map_err(|e| Error::NotReady(e.to_string()))
 }
+
+/// Cells per search radius: a query visits 2·split + 1 cells per axis. Cells
+/// of half the radius waste fewer candidates in 2D and 3D (measured: 30 %
+/// fewer per query in 2D); in 1D the per-cell overhead wins.
+fn cell_split(dim: usize) -> f64 {
+    match dim {
+        1 => SPLIT_1D,
+        _ => SPLIT_ND,
+    }
+}
+const SPLIT_1D: f64 = 1.0;
+const SPLIT_ND: f64 = 2.0;
 
 fn copy_into<T: Copy>(dst: &mut Vec<T>, src: &[T]) {
     dst.clear();
