@@ -23,6 +23,28 @@ pub enum BoundaryKind {
     /// Morris wall: fixed virtual particles outside the box that take part in
     /// the sums, zero velocity, density and energy evolving as for gas.
     MorrisWall,
+    /// The seed's in = out flow: a particle leaving through one side
+    /// re-enters at the opposite side, the same distance inside, as a new
+    /// particle with the axis's inflow state; pairs interact through the
+    /// boundary (the modified search, eq. 26).
+    Recycle,
+    /// Particles that cross stop taking part: removed and counted.
+    Outflow,
+}
+
+/// The analytic state a flow-through boundary feeds in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InflowState<const D: usize> {
+    pub density: f64,
+    pub pressure: f64,
+    pub velocity: Vector<D>,
+}
+
+/// What the boundaries did after a step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BoundaryEvents {
+    pub created: usize,
+    pub removed: usize,
 }
 
 /// Which side of an axis.
@@ -37,6 +59,8 @@ pub enum Side {
 pub struct Boundaries<const D: usize> {
     pub low: [BoundaryKind; D],
     pub high: [BoundaryKind; D],
+    /// Inflow state per axis (needed by `recycle`).
+    pub inflow: [Option<InflowState<D>>; D],
 }
 
 impl<const D: usize> Default for Boundaries<D> {
@@ -44,6 +68,7 @@ impl<const D: usize> Default for Boundaries<D> {
         Boundaries {
             low: [BoundaryKind::Free; D],
             high: [BoundaryKind::Free; D],
+            inflow: [None; D],
         }
     }
 }
@@ -63,7 +88,14 @@ impl<const D: usize> Boundaries<D> {
     }
     /// Axes on which pairs interact through the boundary.
     pub fn wrapping(&self) -> [bool; D] {
-        std::array::from_fn(|a| self.low[a] == BoundaryKind::Periodic)
+        std::array::from_fn(|a| matches!(self.low[a], BoundaryKind::Periodic | BoundaryKind::Recycle))
+    }
+    /// Whether any side removes or re-creates particles after a step.
+    pub fn has_events(&self) -> bool {
+        self.low
+            .iter()
+            .chain(&self.high)
+            .any(|k| matches!(k, BoundaryKind::Free | BoundaryKind::Recycle | BoundaryKind::Outflow))
     }
     pub fn has_walls(&self) -> bool {
         self.low.iter().chain(&self.high).any(|k| *k == BoundaryKind::MorrisWall)
@@ -73,11 +105,33 @@ impl<const D: usize> Boundaries<D> {
     pub fn validate(&self) -> Result<()> {
         for a in 0..D {
             let (lo, hi) = (self.low[a], self.high[a]);
-            if (lo == BoundaryKind::Periodic) != (hi == BoundaryKind::Periodic) {
-                return Err(Error::scene(
-                    format!("boundary.{}", AXIS_NAMES[a]),
-                    "periodic must be set on both sides of an axis",
-                ));
+            let key = format!("boundary.{}", AXIS_NAMES[a]);
+            for paired in [BoundaryKind::Periodic, BoundaryKind::Recycle] {
+                if (lo == paired) != (hi == paired) {
+                    return Err(Error::scene(
+                        key,
+                        format!("{} must be set on both sides of an axis", kind_name(paired)),
+                    ));
+                }
+            }
+            if lo == BoundaryKind::Recycle {
+                match &self.inflow[a] {
+                    None => {
+                        return Err(Error::scene(
+                            format!("{key}.inflow"),
+                            "recycle needs the inflow state (density, pressure, velocity)",
+                        ))
+                    }
+                    Some(s) => {
+                        let ok = |v: f64| v.is_finite() && v > 0.0;
+                        if !ok(s.density) || !ok(s.pressure) || !s.velocity.iter().all(|v| v.is_finite()) {
+                            return Err(Error::scene(
+                                format!("{key}.inflow"),
+                                "density and pressure must be positive, velocity finite",
+                            ));
+                        }
+                    }
+                }
             }
         }
         Ok(())
@@ -102,6 +156,83 @@ impl<const D: usize> Boundaries<D> {
             }
         }
     }
+}
+
+/// The scene name of a kind.
+pub fn kind_name(kind: BoundaryKind) -> &'static str {
+    match kind {
+        BoundaryKind::Free => "free",
+        BoundaryKind::Periodic => "periodic",
+        BoundaryKind::MorrisWall => "morris_wall",
+        BoundaryKind::Recycle => "recycle",
+        BoundaryKind::Outflow => "outflow",
+    }
+}
+
+/// After a step, before positions are wrapped: gas that left through an
+/// `outflow` side, or went farther than one box length beyond a `free`
+/// side, is removed; gas that left through a `recycle` side re-enters at the
+/// opposite side, the same distance inside, as a new particle (new id) with
+/// the inflow state. Removal swaps the last row in, so the arrays stay
+/// compact. Returns what was created and removed.
+#[allow(clippy::too_many_arguments)]
+pub fn apply_flow_boundaries<const D: usize>(
+    p: &mut Particles<D>,
+    boundaries: &Boundaries<D>,
+    lo: &Vector<D>,
+    hi: &Vector<D>,
+    gamma: f64,
+    eta: f64,
+    next_id: &mut u64,
+) -> BoundaryEvents {
+    let mut events = BoundaryEvents::default();
+    let mut i = 0;
+    while i < p.len() {
+        if !p.kind[i].is_gas() {
+            i += 1;
+            continue;
+        }
+        let mut remove = false;
+        for a in 0..D {
+            let x = p.position[i][a];
+            let len = hi[a] - lo[a];
+            let (side, beyond) = if x < lo[a] {
+                (Side::Low, lo[a] - x)
+            } else if x >= hi[a] {
+                (Side::High, x - hi[a])
+            } else {
+                continue;
+            };
+            match boundaries.get(a, side) {
+                BoundaryKind::Outflow => remove = true,
+                BoundaryKind::Free if beyond > len => remove = true,
+                BoundaryKind::Recycle => {
+                    let state = boundaries.inflow[a].expect("validated: recycle has an inflow state");
+                    // Re-enter the same distance inside the opposite side.
+                    p.position[i][a] = match side {
+                        Side::Low => hi[a] - beyond,
+                        Side::High => lo[a] + beyond,
+                    };
+                    p.id[i] = *next_id;
+                    *next_id += 1;
+                    p.velocity[i] = state.velocity;
+                    p.density[i] = state.density;
+                    p.internal_energy[i] = state.pressure / ((gamma - 1.0) * state.density);
+                    p.smoothing_length[i] = eta * (p.mass[i] / state.density).powf(1.0 / D as f64);
+                    events.created += 1;
+                    events.removed += 1;
+                }
+                _ => {}
+            }
+        }
+        if remove {
+            p.swap_remove(i);
+            events.removed += 1;
+        } else {
+            i += 1;
+        }
+    }
+    events
 }
 
 /// Create the Morris wall particles: the gas within `depth` of each wall side

@@ -75,6 +75,20 @@ impl<const D: usize> Particles<D> {
         self.smoothing_length.push(p.smoothing_length);
     }
 
+    /// Remove row `i` by moving the last row into it (every column together).
+    pub fn swap_remove(&mut self, i: usize) {
+        self.id.swap_remove(i);
+        self.kind.swap_remove(i);
+        self.position.swap_remove(i);
+        self.velocity.swap_remove(i);
+        self.mass.swap_remove(i);
+        self.density.swap_remove(i);
+        self.internal_energy.swap_remove(i);
+        self.pressure.swap_remove(i);
+        self.sound_speed.swap_remove(i);
+        self.smoothing_length.swap_remove(i);
+    }
+
     /// Reorder every column so that new row k is old row `order[k]`.
     /// `scratch` is reused between calls so that this does not allocate once warm.
     pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch<D>) {

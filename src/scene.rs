@@ -25,7 +25,7 @@
 //! velocity = [0.0]               # optional, default 0
 //! ```
 
-use crate::boundary::{BoundaryKind, Boundaries};
+use crate::boundary::{BoundaryKind, Boundaries, InflowState};
 use crate::config::SchemeConfig;
 use crate::eos::IdealGas;
 use crate::exact::{RiemannProblem, State};
@@ -76,11 +76,23 @@ pub struct GasSpec {
     pub gamma: f64,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct AxisBoundary {
     pub low: BoundaryKind,
     pub high: BoundaryKind,
+    /// The state fed in by `recycle` (and later `inflow`) sides.
+    #[serde(default)]
+    pub inflow: Option<InflowSpec>,
+}
+
+/// An analytic boundary state.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct InflowSpec {
+    pub density: f64,
+    pub pressure: f64,
+    pub velocity: Vec<f64>,
 }
 
 /// A box filled with a regular lattice of equal-mass gas particles.
@@ -223,6 +235,14 @@ impl Scene {
             if let Some(ab) = self.boundary.get(*name) {
                 b.low[a] = ab.low;
                 b.high[a] = ab.high;
+                if let Some(s) = &ab.inflow {
+                    check_len(&format!("boundary.{name}.inflow.velocity"), &s.velocity, self.dimension)?;
+                    b.inflow[a] = Some(InflowState {
+                        density: s.density,
+                        pressure: s.pressure,
+                        velocity: Vector::<D>::from_fn(|k, _| s.velocity.get(k).copied().unwrap_or(0.0)),
+                    });
+                }
             }
         }
         Ok(b)

@@ -3,7 +3,7 @@
 //! paper: rates at state n → Δt (eqs. 22–24) → predicted state → rates again
 //! → average (RK2, eqs. 13–21) → boundaries act.
 
-use crate::boundary::{create_morris_walls, Boundaries};
+use crate::boundary::{apply_flow_boundaries, create_morris_walls, BoundaryEvents, Boundaries};
 use crate::config::{DensityMethod, SchemeConfig, SmoothingRule};
 use crate::diagnostics::{Snapshot, Totals};
 use crate::eos::IdealGas;
@@ -59,19 +59,6 @@ pub struct StepInfo {
     pub dt_courant: f64,
 }
 
-/// Copy of the evolving columns at the start of a step (RK2 needs it, and a
-/// failed step restores it).
-#[derive(Clone, Debug, Default)]
-struct Saved<const D: usize> {
-    position: Vec<Vector<D>>,
-    velocity: Vec<Vector<D>>,
-    density: Vec<f64>,
-    internal_energy: Vec<f64>,
-    smoothing_length: Vec<f64>,
-    pressure: Vec<f64>,
-    sound_speed: Vec<f64>,
-}
-
 /// How often (in steps) the particle arrays are reordered by cell.
 const REORDER_EVERY: u64 = 16;
 
@@ -96,7 +83,11 @@ pub struct Sim<const D: usize> {
     factors: Vec<PairFactor<D>>,
     rates: Vec<Rates<D>>,
     k1: Vec<Rates<D>>,
-    saved: Saved<D>,
+    /// The state at the start of the step (RK2 needs it; a failed step
+    /// restores it, rows and all).
+    saved: Particles<D>,
+    created: u64,
+    removed: u64,
     permute: PermuteScratch<D>,
     order: Vec<u32>,
     pool: rayon::ThreadPool,
@@ -147,7 +138,9 @@ impl<const D: usize> Sim<D> {
             factors: Vec::new(),
             rates: Vec::new(),
             k1: Vec::new(),
-            saved: Saved::default(),
+            saved: Particles::default(),
+            created: 0,
+            removed: 0,
             permute: PermuteScratch::default(),
             order: Vec::new(),
             pool: build_pool(0)?,
@@ -238,6 +231,10 @@ impl<const D: usize> Sim<D> {
     }
     pub fn wall_count(&self) -> usize {
         self.wall_count
+    }
+    /// Particles created and removed by the boundaries since the start.
+    pub fn created_removed(&self) -> (u64, u64) {
+        (self.created, self.removed)
     }
 
     /// Create boundary particles, set smoothing lengths and compute density,
@@ -340,6 +337,8 @@ impl<const D: usize> Sim<D> {
         // makes the solve repeat with lists for the h it reached (rare: h
         // changes little in one stage).
         const GROWTH: f64 = 1.1;
+        const MAX_ROUNDS: u32 = 4;
+        let mut rounds = 0;
         let reach = K::SUPPORT * if adaptive && summation { GROWTH } else { 1.0 };
         loop {
             let radius = reach * self.max_smoothing_length();
@@ -355,7 +354,10 @@ impl<const D: usize> Sim<D> {
             }
             let pass =
                 scheme::adaptive_density::<K, D>(exec, &mut self.particles, &self.pairs, &self.geometry, eta, GROWTH);
-            if !pass.needs_larger_cells {
+            // A particle alone at a free edge has no consistent h: it grows
+            // by GROWTH per round; after a few rounds accept what it has.
+            rounds += 1;
+            if !pass.needs_larger_cells || rounds >= MAX_ROUNDS {
                 break;
             }
         }
@@ -456,28 +458,12 @@ impl<const D: usize> Sim<D> {
     }
 
     fn save(&mut self) {
-        let p = &self.particles;
-        let s = &mut self.saved;
-        copy_into(&mut s.position, &p.position);
-        copy_into(&mut s.velocity, &p.velocity);
-        copy_into(&mut s.density, &p.density);
-        copy_into(&mut s.internal_energy, &p.internal_energy);
-        copy_into(&mut s.smoothing_length, &p.smoothing_length);
-        copy_into(&mut s.pressure, &p.pressure);
-        copy_into(&mut s.sound_speed, &p.sound_speed);
+        self.saved.clone_from(&self.particles);
     }
 
     /// Put back the state saved at the start of the step.
     fn restore(&mut self) {
-        let p = &mut self.particles;
-        let s = &self.saved;
-        p.position.copy_from_slice(&s.position);
-        p.velocity.copy_from_slice(&s.velocity);
-        p.density.copy_from_slice(&s.density);
-        p.internal_energy.copy_from_slice(&s.internal_energy);
-        p.smoothing_length.copy_from_slice(&s.smoothing_length);
-        p.pressure.copy_from_slice(&s.pressure);
-        p.sound_speed.copy_from_slice(&s.sound_speed);
+        self.particles.clone_from(&self.saved);
         // The cell list must describe the restored positions.
         let _ = self.rebuild_cells(self.cell_size);
     }
@@ -518,7 +504,6 @@ impl<const D: usize> Sim<D> {
                 }
             }
         });
-        self.boundaries.wrap(&mut self.particles.position, &self.lo, &self.hi);
     }
 
     /// One step of the seed's scheme (eqs. 13–24).
@@ -535,6 +520,9 @@ impl<const D: usize> Sim<D> {
         if self.steps % REORDER_EVERY == REORDER_EVERY - 1 {
             self.reorder()?;
         }
+        let n = self.particles.len();
+        self.rates.resize(n, Rates::default());
+        self.k1.resize(n, Rates::default());
         self.save();
         self.evaluate_rates();
         let (mut dt, mut limiter, max_mu, max_signal_speed, dt_force, dt_courant) = self.timestep_full();
@@ -552,26 +540,43 @@ impl<const D: usize> Sim<D> {
         }
         std::mem::swap(&mut self.k1, &mut self.rates);
         self.advance_stage(dt, false);
+        self.boundaries.wrap(&mut self.particles.position, &self.lo, &self.hi);
         if let Err(e) = self.derive() {
             self.restore();
             return Err(e);
         }
         self.evaluate_rates();
         self.advance_stage(dt, true);
+        let events = if self.boundaries.has_events() {
+            let (lo, hi, gamma, eta) = (self.lo, self.hi, self.eos.gamma, self.eta);
+            apply_flow_boundaries(&mut self.particles, &self.boundaries, &lo, &hi, gamma, eta, &mut self.next_id)
+        } else {
+            BoundaryEvents::default()
+        };
+        self.boundaries.wrap(&mut self.particles.position, &self.lo, &self.hi);
+        if self.gas_count() == 0 {
+            self.restore();
+            return Err(Error::NotReady(format!(
+                "the step to t = {} would leave no gas particles in the box",
+                self.time + dt
+            )));
+        }
         if let Err(e) = self.derive() {
             self.restore();
             return Err(e);
         }
         self.time = if limiter == TimestepLimiter::Output { t_limit } else { self.time + dt };
         self.steps += 1;
+        self.created += events.created as u64;
+        self.removed += events.removed as u64;
         Ok(StepInfo {
             time: self.time,
             dt,
             step: self.steps,
             limiter,
             particle_count: self.gas_count(),
-            created: 0,
-            removed: 0,
+            created: events.created,
+            removed: events.removed,
             max_mu,
             max_signal_speed,
             dt_force,
@@ -639,11 +644,6 @@ fn cell_split(dim: usize) -> f64 {
 }
 const SPLIT_1D: f64 = 1.0;
 const SPLIT_ND: f64 = 2.0;
-
-fn copy_into<T: Copy>(dst: &mut Vec<T>, src: &[T]) {
-    dst.clear();
-    dst.extend_from_slice(src);
-}
 
 fn build_pool(threads: usize) -> Result<rayon::ThreadPool> {
     rayon::ThreadPoolBuilder::new()

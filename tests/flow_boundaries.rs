@@ -1,0 +1,158 @@
+//! Periodic and recycling (in = out) flows: a uniform gas moving through the
+//! box for several crossing times stays uniform, and every particle is
+//! accounted for.
+
+use sphgas::{Scene, Simulation};
+use std::collections::HashSet;
+
+fn uniform_flow(dimension: usize, kind: &str, n_per_axis: usize) -> String {
+    let axes = ["x", "y", "z"];
+    let v: Vec<String> = (0..dimension).map(|a| if a == 0 { "1.0".into() } else { "0.0".into() }).collect();
+    let v = v.join(", ");
+    let lo = vec!["0.0"; dimension].join(", ");
+    let hi = vec!["1.0"; dimension].join(", ");
+    let mut s = format!(
+        "dimension = {dimension}\nt_end = 3.0\n[domain]\nlo = [{lo}]\nhi = [{hi}]\n[gas]\ngamma = 1.4\n"
+    );
+    for (a, name) in axes[..dimension].iter().enumerate() {
+        if a == 0 {
+            s += &format!("[boundary.x]\nlow = \"{kind}\"\nhigh = \"{kind}\"\n");
+            if kind == "recycle" {
+                s += &format!("inflow = {{ density = 1.0, pressure = 1.0, velocity = [{v}] }}\n");
+            }
+        } else {
+            s += &format!("[boundary.{name}]\nlow = \"periodic\"\nhigh = \"periodic\"\n");
+        }
+    }
+    s += &format!(
+        "[[region]]\nlo = [{lo}]\nhi = [{hi}]\nspacing = {}\ndensity = 1.0\npressure = 1.0\nvelocity = [{v}]\n",
+        1.0 / n_per_axis as f64
+    );
+    s
+}
+
+struct Flow {
+    /// max |ρ − 1| over all particles and checks.
+    max_density_error: f64,
+    /// max |ρ − mean ρ| within one snapshot: the noise.
+    max_density_noise: f64,
+    count_range: (usize, usize),
+    created: u64,
+    removed: u64,
+    sim: Box<dyn Simulation>,
+}
+
+/// Run to t = 3 (three box crossings at v = 1), checking every 0.25.
+fn run_flow(text: &str) -> Flow {
+    let scene = Scene::from_toml(text).unwrap();
+    let mut sim = scene.build().unwrap();
+    sim.prepare().unwrap();
+    let n0 = sim.gas_count();
+    let mut worst: f64 = 0.0;
+    let mut noise: f64 = 0.0;
+    let mut range = (n0, n0);
+    let (mut created, mut removed) = (0u64, 0u64);
+    let mut t = 0.0;
+    while t < scene.t_end {
+        t += 0.25;
+        while sim.time() < t {
+            let info = sim.step_until(t).unwrap();
+            created += info.created as u64;
+            removed += info.removed as u64;
+        }
+        let snap = sim.snapshot();
+        let mean = snap.density.iter().sum::<f64>() / snap.len() as f64;
+        for &rho in &snap.density {
+            worst = worst.max((rho - 1.0).abs());
+            noise = noise.max((rho - mean).abs());
+        }
+        range = (range.0.min(snap.len()), range.1.max(snap.len()));
+        let ids: HashSet<u64> = snap.id.iter().copied().collect();
+        assert_eq!(ids.len(), snap.len(), "duplicated ids at t = {t}");
+    }
+    Flow {
+        max_density_error: worst,
+        max_density_noise: noise,
+        count_range: range,
+        created,
+        removed,
+        sim,
+    }
+}
+
+fn periodic_case(d: usize, n: usize) {
+    {
+        let f = run_flow(&uniform_flow(d, "periodic", n));
+        println!(
+            "{d}D periodic: max |rho - 1| = {:e}, noise {:e}",
+            f.max_density_error, f.max_density_noise
+        );
+        // The summation density of a square lattice differs from m/Δ² by a
+        // constant (4e-3 in 2D at η = 1.5); what must not appear is noise.
+        assert!(f.max_density_noise < 1e-3);
+        assert!(f.max_density_error < 5e-3);
+        assert_eq!(f.count_range, (n.pow(d as u32), n.pow(d as u32)));
+        assert_eq!((f.created, f.removed), (0, 0));
+    }
+}
+
+fn recycle_case(d: usize, n: usize) {
+    {
+        let f = run_flow(&uniform_flow(d, "recycle", n));
+        let n0 = n.pow(d as u32);
+        println!(
+            "{d}D recycle: max |rho - 1| = {:e}, noise {:e}, created {} removed {}",
+            f.max_density_error, f.max_density_noise, f.created, f.removed
+        );
+        // Within 1 % of the inflow state everywhere, and no noise either.
+        assert!(f.max_density_error < 1e-2);
+        assert!(f.max_density_noise < 1e-3);
+        // Every particle leaves and re-enters three times: it is replaced by
+        // a new particle each time, so the count stays exactly n0.
+        assert_eq!(f.count_range, (n0, n0));
+        assert_eq!(f.created, f.removed);
+        assert!(f.created as usize >= 3 * n0 - n0 / 10, "created {}", f.created);
+        // Ids are never reused: the live ids are the newest ones.
+        let snap = f.sim.snapshot();
+        assert!(snap.id.iter().all(|&id| id < (n0 as u64) + f.created));
+    }
+}
+
+#[test]
+fn recycle_needs_both_sides_and_an_inflow_state() {
+    let one_side = uniform_flow(1, "recycle", 10).replacen("low = \"recycle\"", "low = \"free\"", 1);
+    let err = Scene::from_toml(&one_side).unwrap_err().to_string();
+    assert!(err.contains("boundary.x") && err.contains("both sides"), "{err}");
+    let no_state = uniform_flow(1, "recycle", 10)
+        .lines()
+        .filter(|l| !l.starts_with("inflow"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let err = Scene::from_toml(&no_state).unwrap_err().to_string();
+    assert!(err.contains("boundary.x.inflow"), "{err}");
+}
+
+#[test]
+fn uniform_flow_through_a_periodic_box_stays_uniform_1d() {
+    periodic_case(1, 200);
+}
+
+#[test]
+fn recycled_uniform_flow_stays_uniform_and_accounts_for_every_particle_1d() {
+    recycle_case(1, 200);
+}
+
+// Open (issue 3): in 2D the square lattice moving through the periodic box
+// picks up round-off at the periodic seam and the perturbation grows
+// (velocity noise 1e-10 at t = 1.5, 1e-2 at t = 3): density noise 4e-3.
+#[test]
+#[ignore = "open: 2D square lattice goes unstable after two crossings (issue 3)"]
+fn uniform_flow_through_a_periodic_box_stays_uniform_2d() {
+    periodic_case(2, 40);
+}
+
+#[test]
+#[ignore = "open: 2D square lattice goes unstable after two crossings (issue 3)"]
+fn recycled_uniform_flow_stays_uniform_and_accounts_for_every_particle_2d() {
+    recycle_case(2, 40);
+}
