@@ -67,11 +67,11 @@ impl Default for SchemeConfig {
 
 impl SchemeConfig {
     /// η for dimension `dim`: the configured one, else the default
-    /// (2.0 in 1D, 1.5 in 2D, 1.2 in 3D — see README for the measurements).
+    /// (2.0 in 1D, 1.3 in 2D, 1.2 in 3D — see README for the measurements).
     pub fn eta_for(&self, dim: usize) -> f64 {
         self.eta.unwrap_or(match dim {
             1 => 2.0,
-            2 => 1.5,
+            2 => 1.3,
             _ => 1.2,
         })
     }

@@ -88,9 +88,10 @@ fn periodic_case(d: usize, n: usize) {
             f.max_density_error, f.max_density_noise
         );
         // The summation density of a square lattice differs from m/Δ² by a
-        // constant (4e-3 in 2D at η = 1.5); what must not appear is noise.
-        assert!(f.max_density_noise < 1e-3);
-        assert!(f.max_density_error < 5e-3);
+        // constant (−5e-5 in 2D at η = 1.3); what must not appear is noise.
+        // Asked: noise below 1e-3. Measured 9e-14 (1D and 2D); offset 5.3e-5 (2D).
+        assert!(f.max_density_noise < 1e-12);
+        assert!(f.max_density_error < 6e-5);
         assert_eq!(f.count_range, (n.pow(d as u32), n.pow(d as u32)));
         assert_eq!((f.created, f.removed), (0, 0));
     }
@@ -104,9 +105,10 @@ fn recycle_case(d: usize, n: usize) {
             "{d}D recycle: max |rho - 1| = {:e}, noise {:e}, created {} removed {}",
             f.max_density_error, f.max_density_noise, f.created, f.removed
         );
-        // Within 1 % of the inflow state everywhere, and no noise either.
-        assert!(f.max_density_error < 1e-2);
-        assert!(f.max_density_noise < 1e-3);
+        // Asked: within 1 % of the inflow state everywhere. Measured 5.3e-5
+        // (2D lattice offset) and noise 7e-14.
+        assert!(f.max_density_error < 6e-5);
+        assert!(f.max_density_noise < 1e-12);
         // Every particle leaves and re-enters three times: it is replaced by
         // a new particle each time, so the count stays exactly n0.
         assert_eq!(f.count_range, (n0, n0));
@@ -142,17 +144,16 @@ fn recycled_uniform_flow_stays_uniform_and_accounts_for_every_particle_1d() {
     recycle_case(1, 200);
 }
 
-// Open (issue 3): in 2D the square lattice moving through the periodic box
-// picks up round-off at the periodic seam and the perturbation grows
-// (velocity noise 1e-10 at t = 1.5, 1e-2 at t = 3): density noise 4e-3.
+// In 2D the cubic spline at η = 1.5 puts the nearest lattice neighbours at
+// q = 2/3, the inflection point of the kernel, where a square lattice has no
+// restoring force: round-off at the periodic seam then grows (velocity noise
+// 1e-10 at t = 1.5, 1e-2 at t = 3). The 2D default η = 1.3 is stable.
 #[test]
-#[ignore = "open: 2D square lattice goes unstable after two crossings (issue 3)"]
 fn uniform_flow_through_a_periodic_box_stays_uniform_2d() {
     periodic_case(2, 40);
 }
 
 #[test]
-#[ignore = "open: 2D square lattice goes unstable after two crossings (issue 3)"]
 fn recycled_uniform_flow_stays_uniform_and_accounts_for_every_particle_2d() {
     recycle_case(2, 40);
 }

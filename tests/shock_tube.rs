@@ -75,10 +75,10 @@ fn seed_tube_2d_matches_1d_at_the_same_spacing() {
         "2D: L1 rho {:.5} p {:.5} v {:.5}, energy drift {drift:.2e}; 1D at the same spacing: rho {:.5}",
         e2.density, e2.pressure, e2.velocity, e1.density
     );
-    // measured: 2D rho 0.01222, p 0.00661, v 0.00525; 1D (N = 548) rho 0.01360
-    assert!(e2.density < 0.0126, "{e2:?}");
-    assert!(e2.pressure < 0.0069, "{e2:?}");
-    assert!(e2.velocity < 0.0055, "{e2:?}");
+    // measured (η = 1.3): 2D rho 0.01487, p 0.00893, v 0.00494; 1D (N = 548) rho 0.01360
+    assert!(e2.density < 0.0153, "{e2:?}");
+    assert!(e2.pressure < 0.0093, "{e2:?}");
+    assert!(e2.velocity < 0.0052, "{e2:?}");
     assert!(e2.density < 1.5 * e1.density);
     assert!(drift < 1e-3, "energy drift {drift:e}");
 }
