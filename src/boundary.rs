@@ -88,17 +88,24 @@ impl<const D: usize> Boundaries<D> {
     }
     /// Axes on which pairs interact through the boundary.
     pub fn wrapping(&self) -> [bool; D] {
-        std::array::from_fn(|a| matches!(self.low[a], BoundaryKind::Periodic | BoundaryKind::Recycle))
+        std::array::from_fn(|a| {
+            matches!(self.low[a], BoundaryKind::Periodic | BoundaryKind::Recycle)
+        })
     }
     /// Whether any side removes or re-creates particles after a step.
     pub fn has_events(&self) -> bool {
+        self.low.iter().chain(&self.high).any(|k| {
+            matches!(
+                k,
+                BoundaryKind::Free | BoundaryKind::Recycle | BoundaryKind::Outflow
+            )
+        })
+    }
+    pub fn has_walls(&self) -> bool {
         self.low
             .iter()
             .chain(&self.high)
-            .any(|k| matches!(k, BoundaryKind::Free | BoundaryKind::Recycle | BoundaryKind::Outflow))
-    }
-    pub fn has_walls(&self) -> bool {
-        self.low.iter().chain(&self.high).any(|k| *k == BoundaryKind::MorrisWall)
+            .any(|k| *k == BoundaryKind::MorrisWall)
     }
 
     /// Refuse contradictory settings, naming the scene key `boundary.<axis>`.
@@ -124,7 +131,10 @@ impl<const D: usize> Boundaries<D> {
                     }
                     Some(s) => {
                         let ok = |v: f64| v.is_finite() && v > 0.0;
-                        if !ok(s.density) || !ok(s.pressure) || !s.velocity.iter().all(|v| v.is_finite()) {
+                        if !ok(s.density)
+                            || !ok(s.pressure)
+                            || !s.velocity.iter().all(|v| v.is_finite())
+                        {
                             return Err(Error::scene(
                                 format!("{key}.inflow"),
                                 "density and pressure must be positive, velocity finite",
@@ -207,7 +217,8 @@ pub fn apply_flow_boundaries<const D: usize>(
                 BoundaryKind::Outflow => remove = true,
                 BoundaryKind::Free if beyond > len => remove = true,
                 BoundaryKind::Recycle => {
-                    let state = boundaries.inflow[a].expect("validated: recycle has an inflow state");
+                    let state =
+                        boundaries.inflow[a].expect("validated: recycle has an inflow state");
                     // Re-enter the same distance inside the opposite side.
                     p.position[i][a] = match side {
                         Side::Low => hi[a] - beyond,

@@ -91,11 +91,17 @@ impl SchemeConfig {
         let pos = |v: f64| v.is_finite() && v > 0.0;
         if let Some(eta) = self.eta {
             if !pos(eta) {
-                return Err(Error::scene(format!("{prefix}.eta"), "must be a positive number"));
+                return Err(Error::scene(
+                    format!("{prefix}.eta"),
+                    "must be a positive number",
+                ));
             }
         }
         if !(self.courant.is_finite() && self.courant > 0.0 && self.courant <= 1.0) {
-            return Err(Error::scene(format!("{prefix}.courant"), "must be in (0, 1]"));
+            return Err(Error::scene(
+                format!("{prefix}.courant"),
+                "must be in (0, 1]",
+            ));
         }
         let v = &self.viscosity;
         for (name, val) in [("alpha", v.alpha), ("beta", v.beta)] {
@@ -107,7 +113,10 @@ impl SchemeConfig {
             }
         }
         if !pos(v.epsilon) {
-            return Err(Error::scene(format!("{prefix}.viscosity.epsilon"), "must be a positive number"));
+            return Err(Error::scene(
+                format!("{prefix}.viscosity.epsilon"),
+                "must be a positive number",
+            ));
         }
         Ok(())
     }

@@ -30,8 +30,14 @@ impl Snapshot {
             dimension: D,
             time,
             id: rows.iter().map(|&i| p.id[i]).collect(),
-            position: rows.iter().flat_map(|&i| p.position[i].iter().copied()).collect(),
-            velocity: rows.iter().flat_map(|&i| p.velocity[i].iter().copied()).collect(),
+            position: rows
+                .iter()
+                .flat_map(|&i| p.position[i].iter().copied())
+                .collect(),
+            velocity: rows
+                .iter()
+                .flat_map(|&i| p.velocity[i].iter().copied())
+                .collect(),
             density: scalar(&p.density),
             pressure: scalar(&p.pressure),
             internal_energy: scalar(&p.internal_energy),

@@ -40,6 +40,7 @@ pub fn write_csv<W: Write>(out: W, s: &Snapshot) -> std::io::Result<()> {
 
 /// Write a snapshot to a file.
 pub fn write_csv_file(path: &std::path::Path, s: &Snapshot) -> crate::Result<()> {
-    let f = std::fs::File::create(path).map_err(|e| crate::Error::Io(format!("{}: {e}", path.display())))?;
+    let f = std::fs::File::create(path)
+        .map_err(|e| crate::Error::Io(format!("{}: {e}", path.display())))?;
     write_csv(f, s).map_err(|e| crate::Error::Io(format!("{}: {e}", path.display())))
 }

@@ -82,19 +82,24 @@ impl PairList {
         loop {
             let stride = self.stride;
             self.index.resize(n * stride, 0);
-            exec.for_each_chunk(&mut self.index, stride, &mut self.count, |i, slots, count| {
-                let mut k = 0usize;
-                let hi = smoothing_length[i];
-                let last = slots.len() - 1;
-                cells.for_each_neighbour(&position[i], radius, |j, _dx, r2| {
-                    // Written unconditionally, kept by advancing k: whether a
-                    // candidate is kept is unpredictable, a store is cheap.
-                    let reach_ij = reach * hi.max(smoothing_length[j]);
-                    slots[k.min(last)] = j as u32;
-                    k += (r2 < reach_ij * reach_ij) as usize;
-                });
-                *count = k as u32;
-            });
+            exec.for_each_chunk(
+                &mut self.index,
+                stride,
+                &mut self.count,
+                |i, slots, count| {
+                    let mut k = 0usize;
+                    let hi = smoothing_length[i];
+                    let last = slots.len() - 1;
+                    cells.for_each_neighbour(&position[i], radius, |j, _dx, r2| {
+                        // Written unconditionally, kept by advancing k: whether a
+                        // candidate is kept is unpredictable, a store is cheap.
+                        let reach_ij = reach * hi.max(smoothing_length[j]);
+                        slots[k.min(last)] = j as u32;
+                        k += (r2 < reach_ij * reach_ij) as usize;
+                    });
+                    *count = k as u32;
+                },
+            );
             // The last slot is scratch for rejected candidates: a particle
             // that filled it has lost an entry, and the lists are rebuilt wider.
             let most = self.count.iter().copied().max().unwrap_or(0) as usize;

@@ -25,7 +25,7 @@
 //! velocity = [0.0]               # optional, default 0
 //! ```
 
-use crate::boundary::{BoundaryKind, Boundaries, InflowState};
+use crate::boundary::{Boundaries, BoundaryKind, InflowState};
 use crate::config::SchemeConfig;
 use crate::eos::IdealGas;
 use crate::exact::{RiemannProblem, State};
@@ -141,14 +141,18 @@ impl Scene {
 
     /// Read and parse a scene file.
     pub fn from_file(path: &std::path::Path) -> Result<Scene> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
         Scene::from_toml(&text)
     }
 
     pub fn validate(&self) -> Result<()> {
         let d = self.dimension;
         if !(1..=3).contains(&d) {
-            return Err(Error::scene("dimension", format!("must be 1, 2 or 3, got {d}")));
+            return Err(Error::scene(
+                "dimension",
+                format!("must be 1, 2 or 3, got {d}"),
+            ));
         }
         if !(self.t_end.is_finite() && self.t_end > 0.0) {
             return Err(Error::scene("t_end", "must be a positive number"));
@@ -164,7 +168,10 @@ impl Scene {
             prev = t;
         }
         if !(self.gas.gamma.is_finite() && self.gas.gamma > 1.0) {
-            return Err(Error::scene("gas.gamma", format!("must be > 1, got {}", self.gas.gamma)));
+            return Err(Error::scene(
+                "gas.gamma",
+                format!("must be > 1, got {}", self.gas.gamma),
+            ));
         }
         check_len("domain.lo", &self.domain.lo, d)?;
         check_len("domain.hi", &self.domain.hi, d)?;
@@ -173,7 +180,10 @@ impl Scene {
             if !(lo.is_finite() && hi.is_finite() && lo < hi) {
                 return Err(Error::scene(
                     "domain",
-                    format!("axis {}: need finite lo < hi, got [{lo}, {hi}]", AXIS_NAMES[a]),
+                    format!(
+                        "axis {}: need finite lo < hi, got [{lo}, {hi}]",
+                        AXIS_NAMES[a]
+                    ),
                 ));
             }
         }
@@ -184,14 +194,20 @@ impl Scene {
                 None => {
                     return Err(Error::scene(
                         format!("boundary.{key}"),
-                        format!("not an axis of a {d}D scene (axes: {})", AXIS_NAMES[..d].join(", ")),
+                        format!(
+                            "not an axis of a {d}D scene (axes: {})",
+                            AXIS_NAMES[..d].join(", ")
+                        ),
                     ))
                 }
             }
         }
         for name in &AXIS_NAMES[..d] {
             if !self.boundary.contains_key(*name) {
-                return Err(Error::scene(format!("boundary.{name}"), "missing: say low and high kinds"));
+                return Err(Error::scene(
+                    format!("boundary.{name}"),
+                    "missing: say low and high kinds",
+                ));
             }
         }
         self.boundaries::<3>()?.validate()?;
@@ -202,10 +218,16 @@ impl Scene {
             self.lattice(k, r)?;
             let key = |f: &str| format!("region[{k}].{f}");
             if !(r.density.is_finite() && r.density > 0.0) {
-                return Err(Error::scene(key("density"), format!("must be positive, got {}", r.density)));
+                return Err(Error::scene(
+                    key("density"),
+                    format!("must be positive, got {}", r.density),
+                ));
             }
             if !(r.pressure.is_finite() && r.pressure > 0.0) {
-                return Err(Error::scene(key("pressure"), format!("must be positive, got {}", r.pressure)));
+                return Err(Error::scene(
+                    key("pressure"),
+                    format!("must be positive, got {}", r.pressure),
+                ));
             }
             if let Some(v) = &r.velocity {
                 check_len(&key("velocity"), v, d)?;
@@ -213,7 +235,10 @@ impl Scene {
             for a in 0..d {
                 let tol = 1e-12 * (self.domain.hi[a] - self.domain.lo[a]);
                 if r.lo[a] < self.domain.lo[a] - tol || r.hi[a] > self.domain.hi[a] + tol {
-                    return Err(Error::scene(key("lo/hi"), "region extends outside the domain"));
+                    return Err(Error::scene(
+                        key("lo/hi"),
+                        "region extends outside the domain",
+                    ));
                 }
             }
             for (k2, r2) in self.regions[..k].iter().enumerate() {
@@ -236,11 +261,17 @@ impl Scene {
                 b.low[a] = ab.low;
                 b.high[a] = ab.high;
                 if let Some(s) = &ab.inflow {
-                    check_len(&format!("boundary.{name}.inflow.velocity"), &s.velocity, self.dimension)?;
+                    check_len(
+                        &format!("boundary.{name}.inflow.velocity"),
+                        &s.velocity,
+                        self.dimension,
+                    )?;
                     b.inflow[a] = Some(InflowState {
                         density: s.density,
                         pressure: s.pressure,
-                        velocity: Vector::<D>::from_fn(|k, _| s.velocity.get(k).copied().unwrap_or(0.0)),
+                        velocity: Vector::<D>::from_fn(|k, _| {
+                            s.velocity.get(k).copied().unwrap_or(0.0)
+                        }),
                     });
                 }
             }
@@ -258,17 +289,33 @@ impl Scene {
             if !(r.lo[a].is_finite() && r.hi[a].is_finite() && r.hi[a] > r.lo[a]) {
                 return Err(Error::scene(
                     key("hi"),
-                    format!("empty region: axis {} has [{}, {}]", AXIS_NAMES[a], r.lo[a], r.hi[a]),
+                    format!(
+                        "empty region: axis {} has [{}, {}]",
+                        AXIS_NAMES[a], r.lo[a], r.hi[a]
+                    ),
                 ));
             }
             volume *= r.hi[a] - r.lo[a];
         }
         let spacing = match (r.spacing, r.particles) {
-            (Some(_), Some(_)) => return Err(Error::scene(key("spacing"), "give spacing or particles, not both")),
-            (None, None) => return Err(Error::scene(key("spacing"), "missing: give spacing or particles")),
+            (Some(_), Some(_)) => {
+                return Err(Error::scene(
+                    key("spacing"),
+                    "give spacing or particles, not both",
+                ))
+            }
+            (None, None) => {
+                return Err(Error::scene(
+                    key("spacing"),
+                    "missing: give spacing or particles",
+                ))
+            }
             (Some(s), None) => {
                 if !(s.is_finite() && s > 0.0) {
-                    return Err(Error::scene(key("spacing"), format!("must be positive, got {s}")));
+                    return Err(Error::scene(
+                        key("spacing"),
+                        format!("must be positive, got {s}"),
+                    ));
                 }
                 s
             }
@@ -333,7 +380,10 @@ impl Scene {
     /// Stop at `t_end` instead; output times after it are dropped.
     pub fn set_t_end(&mut self, t_end: f64) -> Result<()> {
         if !(t_end.is_finite() && t_end > 0.0) {
-            return Err(Error::arg("t_end", format!("must be a positive number, got {t_end}")));
+            return Err(Error::arg(
+                "t_end",
+                format!("must be a positive number, got {t_end}"),
+            ));
         }
         self.t_end = t_end;
         self.output_times.retain(|&t| t < t_end);
@@ -347,14 +397,20 @@ impl Scene {
             return Ok(None);
         }
         if self.regions.len() != 2 {
-            return Err(Error::scene("reference", "a Riemann reference needs exactly two regions"));
+            return Err(Error::scene(
+                "reference",
+                "a Riemann reference needs exactly two regions",
+            ));
         }
         let (mut l, mut r) = (&self.regions[0], &self.regions[1]);
         if l.lo[0] > r.lo[0] {
             std::mem::swap(&mut l, &mut r);
         }
         if (l.hi[0] - r.lo[0]).abs() > 1e-12 {
-            return Err(Error::scene("reference", "the two regions must meet at one x"));
+            return Err(Error::scene(
+                "reference",
+                "the two regions must meet at one x",
+            ));
         }
         let vx = |s: &RegionSpec| s.velocity.as_ref().map_or(0.0, |v| v[0]);
         let state = |s: &RegionSpec| State {
@@ -362,7 +418,12 @@ impl Scene {
             velocity: vx(s),
             pressure: s.pressure,
         };
-        Ok(Some(RiemannProblem::new(state(l), state(r), self.gas.gamma, l.hi[0])))
+        Ok(Some(RiemannProblem::new(
+            state(l),
+            state(r),
+            self.gas.gamma,
+            l.hi[0],
+        )))
     }
 
     /// Build the simulation the scene describes.
@@ -371,20 +432,30 @@ impl Scene {
             1 => Box::new(self.build_sim::<1>()?),
             2 => Box::new(self.build_sim::<2>()?),
             3 => Box::new(self.build_sim::<3>()?),
-            d => return Err(Error::scene("dimension", format!("must be 1, 2 or 3, got {d}"))),
+            d => {
+                return Err(Error::scene(
+                    "dimension",
+                    format!("must be 1, 2 or 3, got {d}"),
+                ))
+            }
         })
     }
 
     /// Build the simulation in a dimension known at compile time.
     pub fn build_sim<const D: usize>(&self) -> Result<Sim<D>> {
         if self.dimension != D {
-            return Err(Error::scene("dimension", format!("scene is {}D, asked for {D}D", self.dimension)));
+            return Err(Error::scene(
+                "dimension",
+                format!("scene is {}D, asked for {D}D", self.dimension),
+            ));
         }
         self.validate()?;
         let lo = Vector::<D>::from_fn(|a, _| self.domain.lo[a]);
         let hi = Vector::<D>::from_fn(|a, _| self.domain.hi[a]);
         let mut sim = Sim::<D>::new(self.gas.gamma, lo, hi, self.boundaries::<D>()?, self.scheme)?;
-        let eos = IdealGas { gamma: self.gas.gamma };
+        let eos = IdealGas {
+            gamma: self.gas.gamma,
+        };
         for (k, r) in self.regions.iter().enumerate() {
             let lat = self.lattice(k, r)?;
             let cell_volume: f64 = lat.spacing.iter().product();
@@ -429,11 +500,17 @@ fn toml_error_key(text: &str, span: Option<std::ops::Range<usize>>, message: &st
             table = name.trim().to_string();
         }
     }
-    let key = if message.starts_with("missing field") || line.starts_with('[') || !line.contains('=') {
-        named.unwrap_or_default()
-    } else {
-        line.split('=').next().unwrap_or("").trim().trim_matches('"').to_string()
-    };
+    let key =
+        if message.starts_with("missing field") || line.starts_with('[') || !line.contains('=') {
+            named.unwrap_or_default()
+        } else {
+            line.split('=')
+                .next()
+                .unwrap_or("")
+                .trim()
+                .trim_matches('"')
+                .to_string()
+        };
     match (table.is_empty(), key.is_empty()) {
         (_, true) if table.is_empty() => "scene".to_string(),
         (_, true) => table,
@@ -448,7 +525,10 @@ fn geometric_mean(v: &[f64]) -> f64 {
 
 fn check_len(key: &str, v: &[f64], d: usize) -> Result<()> {
     if v.len() != d {
-        return Err(Error::scene(key, format!("needs {d} values (dimension {d}), got {}", v.len())));
+        return Err(Error::scene(
+            key,
+            format!("needs {d} values (dimension {d}), got {}", v.len()),
+        ));
     }
     if !v.iter().all(|x| x.is_finite()) {
         return Err(Error::scene(key, "values must be finite"));

@@ -6,8 +6,8 @@
 use crate::kernel::Kernel;
 use crate::math::Vector;
 use crate::pairs::{Geometry, PairList};
-use crate::particles::Particles;
 use crate::parallel::Exec;
+use crate::particles::Particles;
 
 /// Monaghan artificial viscosity parameters (eqs. 11–12).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize, serde::Serialize)]
@@ -57,7 +57,7 @@ impl<const D: usize> Default for Rates<D> {
 pub struct DensityPass {
     /// Some particle's smoothing length wanted to exceed half the cell size:
     /// the caller must rebuild the cell list with larger cells and repeat.
-    pub needs_larger_cells: bool,
+    pub needs_wider_lists: bool,
 }
 
 /// What the pair loop of the rates needs of a neighbour, packed in one row
@@ -96,7 +96,11 @@ impl<const D: usize> Default for PairFactor<D> {
 }
 
 /// Fill `out` with the [`PairFactor`]s of the current state.
-pub fn pair_factors<K: Kernel, const D: usize>(exec: Exec, p: &Particles<D>, out: &mut Vec<PairFactor<D>>) {
+pub fn pair_factors<K: Kernel, const D: usize>(
+    exec: Exec,
+    p: &Particles<D>,
+    out: &mut Vec<PairFactor<D>>,
+) {
     out.resize(p.len(), PairFactor::default());
     let sigma = K::sigma(D);
     exec.for_each(out, |i, f| {
@@ -160,58 +164,58 @@ pub fn adaptive_density<K: Kernel, const D: usize>(
     let (position, mass) = (&p.position, &p.mass);
     let capped_flag = std::sync::atomic::AtomicBool::new(false);
     exec.for_each2(&mut p.density, &mut p.smoothing_length, |i, rho, h_out| {
-            let x = position[i];
-            let m = mass[i];
-            let neighbours = pairs.of(i);
-            let mut h = *h_out;
-            let h_cap = growth * h;
-            let mut capped = false;
-            let mut iterations = 0;
-            loop {
-                iterations += 1;
-                let inv_h = 1.0 / h;
-                // Σ m_j f(q) and Σ m_j (D f + q f'), so that
-                // ρ = σ/h^D Σ m f and ∂ρ/∂h = −σ/h^(D+1) Σ m (D f + q f').
-                let (mut sum, mut dsum) = (0.0, 0.0);
-                for &j in neighbours {
-                    let j = j as usize;
-                    let r2 = geometry.separation(&x, &position[j]).norm_squared();
-                    let q = r2.sqrt() * inv_h;
-                    let f = K::f(q, D);
-                    sum += mass[j] * f;
-                    dsum += mass[j] * (dim * f + q * K::df(q, D));
-                }
-                let norm = sigma * inv_h.powi(D as i32);
-                let density = norm * sum;
-                let drho_dh = -norm * inv_h * dsum;
-                let target = m * eta_d * inv_h.powi(D as i32);
-                let f = density - target;
-                let fp = drho_dh + dim * target * inv_h;
-                let mut h_new = if fp != 0.0 { h - f / fp } else { h * 1.2 };
-                h_new = h_new.clamp(0.7 * h, 1.3 * h);
-                let converged = (h_new - h).abs() < TOLERANCE * h;
-                if converged || iterations >= MAX_ITERATIONS {
+        let x = position[i];
+        let m = mass[i];
+        let neighbours = pairs.of(i);
+        let mut h = *h_out;
+        let h_cap = growth * h;
+        let mut capped = false;
+        let mut iterations = 0;
+        loop {
+            iterations += 1;
+            let inv_h = 1.0 / h;
+            // Σ m_j f(q) and Σ m_j (D f + q f'), so that
+            // ρ = σ/h^D Σ m f and ∂ρ/∂h = −σ/h^(D+1) Σ m (D f + q f').
+            let (mut sum, mut dsum) = (0.0, 0.0);
+            for &j in neighbours {
+                let j = j as usize;
+                let r2 = geometry.separation(&x, &position[j]).norm_squared();
+                let q = r2.sqrt() * inv_h;
+                let f = K::f(q, D);
+                sum += mass[j] * f;
+                dsum += mass[j] * (dim * f + q * K::df(q, D));
+            }
+            let norm = sigma * inv_h.powi(D as i32);
+            let density = norm * sum;
+            let drho_dh = -norm * inv_h * dsum;
+            let target = m * eta_d * inv_h.powi(D as i32);
+            let f = density - target;
+            let fp = drho_dh + dim * target * inv_h;
+            let mut h_new = if fp != 0.0 { h - f / fp } else { h * 1.2 };
+            h_new = h_new.clamp(0.7 * h, 1.3 * h);
+            let converged = (h_new - h).abs() < TOLERANCE * h;
+            if converged || iterations >= MAX_ITERATIONS {
+                *rho = density;
+                *h_out = h;
+                break;
+            }
+            if h_new > h_cap {
+                if h >= h_cap {
+                    capped = true;
                     *rho = density;
                     *h_out = h;
                     break;
                 }
-                if h_new > h_cap {
-                    if h >= h_cap {
-                        capped = true;
-                        *rho = density;
-                        *h_out = h;
-                        break;
-                    }
-                    h_new = h_cap;
-                }
-                h = h_new;
+                h_new = h_cap;
             }
-            if capped {
-                capped_flag.store(true, std::sync::atomic::Ordering::Relaxed);
-            }
+            h = h_new;
+        }
+        if capped {
+            capped_flag.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
     });
     DensityPass {
-        needs_larger_cells: capped_flag.into_inner(),
+        needs_wider_lists: capped_flag.into_inner(),
     }
 }
 
@@ -236,7 +240,13 @@ pub fn rates<K: Kernel, const D: usize, const UNIFORM_H: bool>(
     let eps2 = epsilon * epsilon;
     exec.for_each(out, |i, rate| {
         let me = &factors[i];
-        let (xi, vi, hi, inv_hi, gni) = (me.position, me.velocity, me.smoothing_length, me.inv_h, me.grad_norm);
+        let (xi, vi, hi, inv_hi, gni) = (
+            me.position,
+            me.velocity,
+            me.smoothing_length,
+            me.inv_h,
+            me.grad_norm,
+        );
         let (rhoi, ci, pti) = (me.density, me.sound_speed, me.pressure_term);
         let mut acc = Vector::<D>::zeros();
         let (mut drho, mut de, mut max_mu) = (0.0f64, 0.0f64, 0.0f64);
@@ -261,7 +271,11 @@ pub fn rates<K: Kernel, const D: usize, const UNIFORM_H: bool>(
             let vr = vij.dot(&dx);
             // Monaghan viscosity (eqs. 11–12), only for approaching pairs
             // (v_ij·r_ij < 0); written without a branch: μ = 0 otherwise.
-            let h_pair = if UNIFORM_H { hi } else { 0.5 * (hi + fj.smoothing_length) };
+            let h_pair = if UNIFORM_H {
+                hi
+            } else {
+                0.5 * (hi + fj.smoothing_length)
+            };
             // One division for the three reciprocals 1/r, 1/(r² + ε²h²) and
             // 1/(ρ_i + ρ_j): divisions dominate the cost of a pair.
             let mu_den = r2 + eps2 * h_pair * h_pair;

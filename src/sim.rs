@@ -3,7 +3,7 @@
 //! paper: rates at state n → Δt (eqs. 22–24) → predicted state → rates again
 //! → average (RK2, eqs. 13–21) → boundaries act.
 
-use crate::boundary::{apply_flow_boundaries, create_morris_walls, BoundaryEvents, Boundaries};
+use crate::boundary::{apply_flow_boundaries, create_morris_walls, Boundaries, BoundaryEvents};
 use crate::config::{DensityMethod, SchemeConfig, SmoothingRule};
 use crate::diagnostics::{Snapshot, Totals};
 use crate::eos::IdealGas;
@@ -11,8 +11,8 @@ use crate::kernel::{CubicSpline, Kernel, KernelKind, WendlandC2};
 use crate::math::{Vector, AXIS_NAMES};
 use crate::neighbours::CellList;
 use crate::pairs::{Geometry, PairList};
-use crate::particles::{Kind, NewParticle, Particles, PermuteScratch};
 use crate::parallel::Exec;
+use crate::particles::{Kind, NewParticle, Particles, PermuteScratch};
 use crate::scheme::{self, PairFactor, Rates};
 use crate::{Error, Result};
 
@@ -77,7 +77,7 @@ pub struct Sim<const D: usize> {
     prepared: bool,
     uniform_h: bool,
     cells: CellList<D>,
-    cell_size: f64,
+    search_radius: f64,
     pairs: PairList,
     geometry: Geometry<D>,
     factors: Vec<PairFactor<D>>,
@@ -106,13 +106,19 @@ impl<const D: usize> Sim<D> {
         scheme: SchemeConfig,
     ) -> Result<Self> {
         if !(gamma.is_finite() && gamma > 1.0) {
-            return Err(Error::scene("gas.gamma", format!("must be > 1, got {gamma}")));
+            return Err(Error::scene(
+                "gas.gamma",
+                format!("must be > 1, got {gamma}"),
+            ));
         }
         for a in 0..D {
             if !(lo[a].is_finite() && hi[a].is_finite() && hi[a] > lo[a]) {
                 return Err(Error::scene(
                     "domain",
-                    format!("axis {}: need finite lo < hi, got [{}, {}]", AXIS_NAMES[a], lo[a], hi[a]),
+                    format!(
+                        "axis {}: need finite lo < hi, got [{}, {}]",
+                        AXIS_NAMES[a], lo[a], hi[a]
+                    ),
                 ));
             }
         }
@@ -132,7 +138,7 @@ impl<const D: usize> Sim<D> {
             prepared: false,
             uniform_h: false,
             cells: CellList::new(),
-            cell_size: 0.0,
+            search_radius: 0.0,
             pairs: PairList::default(),
             geometry: Geometry::new(&lo, &hi, boundaries.wrapping()),
             factors: Vec::new(),
@@ -160,14 +166,21 @@ impl<const D: usize> Sim<D> {
         internal_energy: f64,
     ) -> Result<u64> {
         let pos = |v: f64| v.is_finite() && v > 0.0;
-        if !position.iter().chain(velocity.iter()).all(|v| v.is_finite()) {
+        if !position
+            .iter()
+            .chain(velocity.iter())
+            .all(|v| v.is_finite())
+        {
             return Err(Error::arg("position/velocity", "must be finite"));
         }
         if !pos(mass) {
             return Err(Error::arg("mass", format!("must be positive, got {mass}")));
         }
         if !pos(density) {
-            return Err(Error::arg("density", format!("must be positive, got {density}")));
+            return Err(Error::arg(
+                "density",
+                format!("must be positive, got {density}"),
+            ));
         }
         if !pos(internal_energy) {
             return Err(Error::arg(
@@ -245,7 +258,9 @@ impl<const D: usize> Sim<D> {
             return Ok(());
         }
         if self.gas_count() == 0 {
-            return Err(Error::NotReady("the simulation has no gas particles".into()));
+            return Err(Error::NotReady(
+                "the simulation has no gas particles".into(),
+            ));
         }
         if self.boundaries.has_walls() && self.wall_count == 0 {
             let h_max = self.max_smoothing_length();
@@ -275,7 +290,8 @@ impl<const D: usize> Sim<D> {
         let n = self.particles.len();
         self.rates.resize(n, Rates::default());
         self.k1.resize(n, Rates::default());
-        self.boundaries.wrap(&mut self.particles.position, &self.lo, &self.hi);
+        self.boundaries
+            .wrap(&mut self.particles.position, &self.lo, &self.hi);
         self.derive()?;
         self.reorder()?;
         self.prepared = true;
@@ -283,15 +299,32 @@ impl<const D: usize> Sim<D> {
     }
 
     fn max_smoothing_length(&self) -> f64 {
-        self.particles.smoothing_length.iter().fold(0.0f64, |a, &h| a.max(h))
+        self.particles
+            .smoothing_length
+            .iter()
+            .fold(0.0f64, |a, &h| a.max(h))
     }
 
-    /// Rebuild the cell list and the pair lists (radius = cell size).
-    fn rebuild_cells(&mut self, cell_size: f64) -> Result<()> {
-        rebuild(&mut self.cells, &self.particles, &self.lo, &self.hi, &self.boundaries, cell_size, &mut self.cell_size)?;
+    /// Rebuild the cell list for `radius` (the largest search radius) and the pair lists.
+    fn rebuild_cells(&mut self, radius: f64) -> Result<()> {
+        rebuild(
+            &mut self.cells,
+            &self.particles,
+            &self.lo,
+            &self.hi,
+            &self.boundaries,
+            radius,
+            &mut self.search_radius,
+        )?;
         let exec = Exec::new(&self.pool, self.particles.len());
         let reach = self.pairs.reach();
-        self.pairs.build(exec, &self.cells, &self.particles.position, &self.particles.smoothing_length, reach);
+        self.pairs.build(
+            exec,
+            &self.cells,
+            &self.particles.position,
+            &self.particles.smoothing_length,
+            reach,
+        );
         Ok(())
     }
 
@@ -303,7 +336,7 @@ impl<const D: usize> Sim<D> {
         order.extend_from_slice(self.cells.order());
         self.particles.permute(&order, &mut self.permute);
         self.order = order;
-        self.rebuild_cells(self.cell_size)
+        self.rebuild_cells(self.search_radius)
     }
 
     /// Everything that follows from positions, density and energy: the cell
@@ -330,7 +363,9 @@ impl<const D: usize> Sim<D> {
             let p = &mut self.particles;
             let (mass, density) = (&p.mass, &p.density);
             let inv_d = 1.0 / D as f64;
-            exec.for_each(&mut p.smoothing_length, |i, h| *h = eta * (mass[i] / density[i]).powf(inv_d));
+            exec.for_each(&mut p.smoothing_length, |i, h| {
+                *h = eta * (mass[i] / density[i]).powf(inv_d)
+            });
         }
         // Pair lists hold the pairs within 2·max(h_i, h_j), with room for h
         // to grow by GROWTH in an adaptive solve; a particle that wants more
@@ -342,22 +377,42 @@ impl<const D: usize> Sim<D> {
         let reach = K::SUPPORT * if adaptive && summation { GROWTH } else { 1.0 };
         loop {
             let radius = reach * self.max_smoothing_length();
-            rebuild(&mut self.cells, &self.particles, &self.lo, &self.hi, &self.boundaries, radius, &mut self.cell_size)?;
+            rebuild(
+                &mut self.cells,
+                &self.particles,
+                &self.lo,
+                &self.hi,
+                &self.boundaries,
+                radius,
+                &mut self.search_radius,
+            )?;
             let p = &self.particles;
-            self.pairs.build(exec, &self.cells, &p.position, &p.smoothing_length, reach);
+            self.pairs
+                .build(exec, &self.cells, &p.position, &p.smoothing_length, reach);
             if !summation {
                 break;
             }
             if !adaptive {
-                scheme::summation_density::<K, D>(exec, &mut self.particles, &self.pairs, &self.geometry);
+                scheme::summation_density::<K, D>(
+                    exec,
+                    &mut self.particles,
+                    &self.pairs,
+                    &self.geometry,
+                );
                 break;
             }
-            let pass =
-                scheme::adaptive_density::<K, D>(exec, &mut self.particles, &self.pairs, &self.geometry, eta, GROWTH);
+            let pass = scheme::adaptive_density::<K, D>(
+                exec,
+                &mut self.particles,
+                &self.pairs,
+                &self.geometry,
+                eta,
+                GROWTH,
+            );
             // A particle alone at a free edge has no consistent h: it grows
             // by GROWTH per round; after a few rounds accept what it has.
             rounds += 1;
-            if !pass.needs_larger_cells || rounds >= MAX_ROUNDS {
+            if !pass.needs_wider_lists || rounds >= MAX_ROUNDS {
                 break;
             }
         }
@@ -396,7 +451,14 @@ impl<const D: usize> Sim<D> {
             } else if bad(p.internal_energy[i]) {
                 ("internal_energy", p.internal_energy[i])
             } else {
-                ("position", p.position[i].iter().copied().find(|v| !v.is_finite()).unwrap_or(f64::NAN))
+                (
+                    "position",
+                    p.position[i]
+                        .iter()
+                        .copied()
+                        .find(|v| !v.is_finite())
+                        .unwrap_or(f64::NAN),
+                )
             };
             return Err(Error::Unstable {
                 time: self.time,
@@ -419,7 +481,13 @@ impl<const D: usize> Sim<D> {
     fn rates_with<K: Kernel>(&mut self) {
         let exec = Exec::new(&self.pool, self.particles.len());
         scheme::pair_factors::<K, D>(exec, &self.particles, &mut self.factors);
-        let (f, pairs, g, visc, out) = (&self.factors, &self.pairs, &self.geometry, &self.scheme.viscosity, &mut self.rates);
+        let (f, pairs, g, visc, out) = (
+            &self.factors,
+            &self.pairs,
+            &self.geometry,
+            &self.scheme.viscosity,
+            &mut self.rates,
+        );
         if self.uniform_h {
             scheme::rates::<K, D, true>(exec, f, pairs, g, visc, out)
         } else {
@@ -434,20 +502,24 @@ impl<const D: usize> Sim<D> {
         let (alpha, beta) = (self.scheme.viscosity.alpha, self.scheme.viscosity.beta);
         let rates = &self.rates;
         let (dt1, dt2, mu, signal) = self.exec().map_reduce(
-                p.len(),
-                (f64::INFINITY, f64::INFINITY, 0.0, 0.0),
-                |i| {
-                    let h = p.smoothing_length[i];
-                    let c = p.sound_speed[i];
-                    let r = &rates[i];
-                    let a = r.acceleration.norm();
-                    // Wall particles do not move: only gas limits through Δt1.
-                    let dt1 = if p.kind[i].is_gas() && a > 0.0 { (h / a).sqrt() } else { f64::INFINITY };
-                    let signal = c + 1.2 * (alpha * c + beta * r.max_mu);
-                    (dt1, h / signal, r.max_mu, signal)
-                },
-                |a: (f64, f64, f64, f64), b| (a.0.min(b.0), a.1.min(b.1), a.2.max(b.2), a.3.max(b.3)),
-            );
+            p.len(),
+            (f64::INFINITY, f64::INFINITY, 0.0, 0.0),
+            |i| {
+                let h = p.smoothing_length[i];
+                let c = p.sound_speed[i];
+                let r = &rates[i];
+                let a = r.acceleration.norm();
+                // Wall particles do not move: only gas limits through Δt1.
+                let dt1 = if p.kind[i].is_gas() && a > 0.0 {
+                    (h / a).sqrt()
+                } else {
+                    f64::INFINITY
+                };
+                let signal = c + 1.2 * (alpha * c + beta * r.max_mu);
+                (dt1, h / signal, r.max_mu, signal)
+            },
+            |a: (f64, f64, f64, f64), b| (a.0.min(b.0), a.1.min(b.1), a.2.max(b.2), a.3.max(b.3)),
+        );
         let k = self.scheme.courant;
         let (dt, limiter) = if dt1 < dt2 {
             (k * dt1, TimestepLimiter::Force)
@@ -465,7 +537,7 @@ impl<const D: usize> Sim<D> {
     fn restore(&mut self) {
         self.particles.clone_from(&self.saved);
         // The cell list must describe the restored positions.
-        let _ = self.rebuild_cells(self.cell_size);
+        let _ = self.rebuild_cells(self.search_radius);
     }
 
     /// One RK2 stage update from the saved state: predictor (`weight` = 1,
@@ -515,7 +587,10 @@ impl<const D: usize> Sim<D> {
     pub fn step_until(&mut self, t_limit: f64) -> Result<StepInfo> {
         self.prepare()?;
         if t_limit.is_nan() || t_limit <= self.time {
-            return Err(Error::arg("t_limit", format!("{t_limit} is not after t = {}", self.time)));
+            return Err(Error::arg(
+                "t_limit",
+                format!("{t_limit} is not after t = {}", self.time),
+            ));
         }
         if self.steps % REORDER_EVERY == REORDER_EVERY - 1 {
             self.reorder()?;
@@ -525,7 +600,8 @@ impl<const D: usize> Sim<D> {
         self.k1.resize(n, Rates::default());
         self.save();
         self.evaluate_rates();
-        let (mut dt, mut limiter, max_mu, max_signal_speed, dt_force, dt_courant) = self.timestep_full();
+        let (mut dt, mut limiter, max_mu, max_signal_speed, dt_force, dt_courant) =
+            self.timestep_full();
         if self.time + dt >= t_limit {
             dt = t_limit - self.time;
             limiter = TimestepLimiter::Output;
@@ -540,7 +616,8 @@ impl<const D: usize> Sim<D> {
         }
         std::mem::swap(&mut self.k1, &mut self.rates);
         self.advance_stage(dt, false);
-        self.boundaries.wrap(&mut self.particles.position, &self.lo, &self.hi);
+        self.boundaries
+            .wrap(&mut self.particles.position, &self.lo, &self.hi);
         if let Err(e) = self.derive() {
             self.restore();
             return Err(e);
@@ -549,11 +626,20 @@ impl<const D: usize> Sim<D> {
         self.advance_stage(dt, true);
         let events = if self.boundaries.has_events() {
             let (lo, hi, gamma, eta) = (self.lo, self.hi, self.eos.gamma, self.eta);
-            apply_flow_boundaries(&mut self.particles, &self.boundaries, &lo, &hi, gamma, eta, &mut self.next_id)
+            apply_flow_boundaries(
+                &mut self.particles,
+                &self.boundaries,
+                &lo,
+                &hi,
+                gamma,
+                eta,
+                &mut self.next_id,
+            )
         } else {
             BoundaryEvents::default()
         };
-        self.boundaries.wrap(&mut self.particles.position, &self.lo, &self.hi);
+        self.boundaries
+            .wrap(&mut self.particles.position, &self.lo, &self.hi);
         if self.gas_count() == 0 {
             self.restore();
             return Err(Error::NotReady(format!(
@@ -565,7 +651,11 @@ impl<const D: usize> Sim<D> {
             self.restore();
             return Err(e);
         }
-        self.time = if limiter == TimestepLimiter::Output { t_limit } else { self.time + dt };
+        self.time = if limiter == TimestepLimiter::Output {
+            t_limit
+        } else {
+            self.time + dt
+        };
         self.steps += 1;
         self.created += events.created as u64;
         self.removed += events.removed as u64;
@@ -629,7 +719,13 @@ fn rebuild<const D: usize>(
 ) -> Result<()> {
     *current = radius;
     cells
-        .rebuild(&particles.position, lo, hi, boundaries.wrapping(), radius / cell_split(D))
+        .rebuild(
+            &particles.position,
+            lo,
+            hi,
+            boundaries.wrapping(),
+            radius / cell_split(D),
+        )
         .map_err(|e| Error::NotReady(e.to_string()))
 }
 

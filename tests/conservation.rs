@@ -22,7 +22,10 @@ fn seed_tube_1d_conserves_mass_and_energy() {
 #[test]
 fn symmetric_tube_keeps_zero_momentum() {
     let text = SOD_1D
-        .replace("lo = [-0.5]\nhi = [0.0]\nparticles = 500", "lo = [-0.25]\nhi = [0.25]\nparticles = 500")
+        .replace(
+            "lo = [-0.5]\nhi = [0.0]\nparticles = 500",
+            "lo = [-0.25]\nhi = [0.25]\nparticles = 500",
+        )
         .replace(
             "lo = [0.0]\nhi = [0.5]\nparticles = 500\ndensity = 1.0\npressure = 0.1",
             "lo = [0.25]\nhi = [0.5]\nparticles = 250\ndensity = 1.0\npressure = 0.1\n\n\
@@ -32,7 +35,10 @@ fn symmetric_tube_keeps_zero_momentum() {
     let o = run(&scene(&text, None));
     // Scale: the momentum of either half, Σ m |v| / 2.
     let snap = o.sim.snapshot();
-    let scale: f64 = (0..snap.len()).map(|k| snap.mass[k] * snap.v(k, 0).abs()).sum::<f64>() / 2.0;
+    let scale: f64 = (0..snap.len())
+        .map(|k| snap.mass[k] * snap.v(k, 0).abs())
+        .sum::<f64>()
+        / 2.0;
     let p = o.end.momentum[0];
     println!("momentum {p:e}, scale {scale:e}");
     assert!(scale > 0.05);
@@ -43,10 +49,14 @@ fn symmetric_tube_keeps_zero_momentum() {
 /// of the (asymmetric) seed tube is conserved to round-off.
 #[test]
 fn periodic_tube_conserves_momentum() {
-    let text = SOD_1D.replace("\"morris_wall\"", "\"periodic\"").replace("reference = \"riemann\"\n", "");
+    let text = SOD_1D
+        .replace("\"morris_wall\"", "\"periodic\"")
+        .replace("reference = \"riemann\"\n", "");
     let o = run(&scene(&text, None));
     let snap = o.sim.snapshot();
-    let scale: f64 = (0..snap.len()).map(|k| snap.mass[k] * snap.v(k, 0).abs()).sum();
+    let scale: f64 = (0..snap.len())
+        .map(|k| snap.mass[k] * snap.v(k, 0).abs())
+        .sum();
     let p = o.end.momentum[0];
     println!("momentum {p:e}, scale {scale:e}");
     assert!(scale > 0.1);

@@ -7,7 +7,9 @@ use std::collections::HashSet;
 
 fn uniform_flow(dimension: usize, kind: &str, n_per_axis: usize) -> String {
     let axes = ["x", "y", "z"];
-    let v: Vec<String> = (0..dimension).map(|a| if a == 0 { "1.0".into() } else { "0.0".into() }).collect();
+    let v: Vec<String> = (0..dimension)
+        .map(|a| if a == 0 { "1.0".into() } else { "0.0".into() })
+        .collect();
     let v = v.join(", ");
     let lo = vec!["0.0"; dimension].join(", ");
     let hi = vec!["1.0"; dimension].join(", ");
@@ -113,7 +115,11 @@ fn recycle_case(d: usize, n: usize) {
         // a new particle each time, so the count stays exactly n0.
         assert_eq!(f.count_range, (n0, n0));
         assert_eq!(f.created, f.removed);
-        assert!(f.created as usize >= 3 * n0 - n0 / 10, "created {}", f.created);
+        assert!(
+            f.created as usize >= 3 * n0 - n0 / 10,
+            "created {}",
+            f.created
+        );
         // Ids are never reused: the live ids are the newest ones.
         let snap = f.sim.snapshot();
         assert!(snap.id.iter().all(|&id| id < (n0 as u64) + f.created));
@@ -122,9 +128,13 @@ fn recycle_case(d: usize, n: usize) {
 
 #[test]
 fn recycle_needs_both_sides_and_an_inflow_state() {
-    let one_side = uniform_flow(1, "recycle", 10).replacen("low = \"recycle\"", "low = \"free\"", 1);
+    let one_side =
+        uniform_flow(1, "recycle", 10).replacen("low = \"recycle\"", "low = \"free\"", 1);
     let err = Scene::from_toml(&one_side).unwrap_err().to_string();
-    assert!(err.contains("boundary.x") && err.contains("both sides"), "{err}");
+    assert!(
+        err.contains("boundary.x") && err.contains("both sides"),
+        "{err}"
+    );
     let no_state = uniform_flow(1, "recycle", 10)
         .lines()
         .filter(|l| !l.starts_with("inflow"))

@@ -19,7 +19,14 @@ fn expanding_cold_gas() -> Sim<1> {
     let dx = 2.0 / n as f64;
     for i in 0..n {
         let x = -1.0 + (i as f64 + 0.5) * dx;
-        sim.add_gas(Vector::<1>::new(x), Vector::<1>::new(10.0 * x), dx, 1.0, 1e-6).unwrap();
+        sim.add_gas(
+            Vector::<1>::new(x),
+            Vector::<1>::new(10.0 * x),
+            dx,
+            1.0,
+            1e-6,
+        )
+        .unwrap();
     }
     sim
 }
@@ -45,7 +52,10 @@ fn negative_energy_is_refused_and_the_state_kept() {
         other => panic!("expected Unstable, got {other:?}"),
     }
     let msg = err.to_string();
-    assert!(msg.contains("internal_energy") && msg.contains("t = 0"), "{msg}");
+    assert!(
+        msg.contains("internal_energy") && msg.contains("t = 0"),
+        "{msg}"
+    );
     // The last good state is still there, unchanged.
     assert_eq!(sim.time(), 0.0);
     assert_eq!(sim.steps(), 0);
@@ -74,6 +84,8 @@ fn bad_particles_are_refused_and_change_nothing() {
     assert!(sim.add_gas(x, v, -1.0, 1.0, 1.0).is_err());
     assert!(sim.add_gas(x, v, 1.0, 0.0, 1.0).is_err());
     assert!(sim.add_gas(x, v, 1.0, 1.0, f64::NAN).is_err());
-    assert!(sim.add_gas(Vector::<1>::new(f64::INFINITY), v, 1.0, 1.0, 1.0).is_err());
+    assert!(sim
+        .add_gas(Vector::<1>::new(f64::INFINITY), v, 1.0, 1.0, 1.0)
+        .is_err());
     assert_eq!(sim.gas_count(), n);
 }

@@ -6,7 +6,11 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "sphgas", version, about = "Compressible-gas SPH: run scenes and watch them")]
+#[command(
+    name = "sphgas",
+    version,
+    about = "Compressible-gas SPH: run scenes and watch them"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -66,7 +70,9 @@ impl From<sphgas::Error> for Failure {
     fn from(e: sphgas::Error) -> Self {
         let bad_input = matches!(
             e,
-            sphgas::Error::Scene { .. } | sphgas::Error::InvalidArgument { .. } | sphgas::Error::Io(_)
+            sphgas::Error::Scene { .. }
+                | sphgas::Error::InvalidArgument { .. }
+                | sphgas::Error::Io(_)
         );
         Failure {
             message: e.to_string(),
@@ -74,4 +80,3 @@ impl From<sphgas::Error> for Failure {
         }
     }
 }
-

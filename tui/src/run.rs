@@ -33,7 +33,11 @@ pub struct RunArgs {
 }
 
 /// Load a scene and apply the command-line overrides.
-pub fn load_scene(path: &Path, particles: Option<usize>, t_end: Option<f64>) -> Result<Scene, Failure> {
+pub fn load_scene(
+    path: &Path,
+    particles: Option<usize>,
+    t_end: Option<f64>,
+) -> Result<Scene, Failure> {
     let mut scene = Scene::from_file(path)?;
     if let Some(n) = particles {
         scene.set_particle_count(n)?;
@@ -60,7 +64,10 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         None
     } else {
         Some(args.output.clone().unwrap_or_else(|| {
-            let stem = args.scene.file_stem().map_or("scene".into(), |s| s.to_string_lossy().into_owned());
+            let stem = args
+                .scene
+                .file_stem()
+                .map_or("scene".into(), |s| s.to_string_lossy().into_owned());
             PathBuf::from("out").join(stem)
         }))
     };
@@ -89,7 +96,12 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         bar
     };
     let t_end = scene.t_end;
-    let mut outputs: Vec<f64> = scene.output_times.iter().copied().filter(|&t| t < t_end).collect();
+    let mut outputs: Vec<f64> = scene
+        .output_times
+        .iter()
+        .copied()
+        .filter(|&t| t < t_end)
+        .collect();
     outputs.push(t_end);
     let started = Instant::now();
     let mut particle_steps: u64 = 0;
@@ -109,7 +121,10 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
             }] += 1;
             if info.step % 16 == 0 {
                 bar.set_position((1000.0 * info.time / t_end) as u64);
-                bar.set_message(format!("{:.4} / {t_end}  step {}  dt {:.3e}", info.time, info.step, info.dt));
+                bar.set_message(format!(
+                    "{:.4} / {t_end}  step {}  dt {:.3e}",
+                    info.time, info.step, info.dt
+                ));
             }
             last = Some(info);
         }
@@ -122,13 +137,20 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
     write("final.csv".into(), sim.as_ref())?;
 
     let totals = sim.totals();
-    println!("scene            {}", scene.name.as_deref().unwrap_or("(unnamed)"));
+    println!(
+        "scene            {}",
+        scene.name.as_deref().unwrap_or("(unnamed)")
+    );
     println!(
         "particles        {} gas + {} wall, {}D, threads {}",
         sim.gas_count(),
         sim.wall_count(),
         sim.dimension(),
-        if args.threads == 0 { "all".to_string() } else { args.threads.to_string() }
+        if args.threads == 0 {
+            "all".to_string()
+        } else {
+            args.threads.to_string()
+        }
     );
     println!("t                {}", sim.time());
     println!(
@@ -142,7 +164,10 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         println!("last dt          {:.4e}", info.dt);
     }
     println!("wall seconds     {wall:.3}");
-    println!("particle-steps/s {:.4e}", particle_steps as f64 / wall.max(1e-9));
+    println!(
+        "particle-steps/s {:.4e}",
+        particle_steps as f64 / wall.max(1e-9)
+    );
     println!(
         "totals           mass {:.12}  energy {:.12}  momentum_x {:.3e}",
         totals.mass,

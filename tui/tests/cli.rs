@@ -217,7 +217,15 @@ fn run_1d_writes_to_out_by_default_and_nothing_with_no_output() {
         bin()
             .current_dir(dir.path())
             .args(["run".as_ref(), scene("sod_seed_1d.toml").as_os_str()])
-            .args(["--particles", "100", "--t-end", "0.02", "--quiet", "--threads", "1"])
+            .args([
+                "--particles",
+                "100",
+                "--t-end",
+                "0.02",
+                "--quiet",
+                "--threads",
+                "1",
+            ])
             .args(extra)
             .output()
             .unwrap()
