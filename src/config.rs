@@ -27,6 +27,25 @@ pub enum SmoothingRule {
     Adaptive,
 }
 
+/// Form of the energy equation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EnergyEquation {
+    /// The seed's eq. 8: dE_i/dt = ½ Σ_j m_j (p_i/ρ_i² + p_j/ρ_j² + Π_ij) v_ij·∇_i W_ij.
+    /// The neighbours' pressure enters, so dE_i/dt need not vanish as E_i → 0:
+    /// a cold particle among expanding hotter ones can be driven through zero
+    /// (the free-ended seed tube, particle 500 at the contact, t ≈ 1.43).
+    #[default]
+    Symmetric,
+    /// dE_i/dt = Σ_j m_j (p_i/ρ_i² + ½ Π_ij) v_ij·∇_i W_ij: the pressure
+    /// work of particle i's own pressure (the form that goes with summation
+    /// density), plus the same viscous heating. The pair sums still conserve
+    /// total energy exactly (the momentum equation is unchanged), and dE_i/dt → 0 as
+    /// p_i → 0 apart from viscous heating (≥ 0), so E stays positive in
+    /// expansion. A safeguard beyond the seed: not the default.
+    Asymmetric,
+}
+
 /// Time integrator.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -49,6 +68,8 @@ pub struct SchemeConfig {
     /// Courant number K of eq. 22.
     pub courant: f64,
     pub integrator: Integrator,
+    /// Form of the energy equation (default: the seed's eq. 8).
+    pub energy: EnergyEquation,
 }
 
 impl Default for SchemeConfig {
@@ -61,6 +82,7 @@ impl Default for SchemeConfig {
             viscosity: Viscosity::default(),
             courant: 0.3,
             integrator: Integrator::Rk2,
+            energy: EnergyEquation::Symmetric,
         }
     }
 }

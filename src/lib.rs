@@ -35,7 +35,7 @@ pub mod scheme;
 pub mod sim;
 
 pub use boundary::{Boundaries, BoundaryKind, Side};
-pub use config::{DensityMethod, Integrator, SchemeConfig, SmoothingRule};
+pub use config::{DensityMethod, EnergyEquation, Integrator, SchemeConfig, SmoothingRule};
 pub use diagnostics::{riemann_l1, L1Errors, Snapshot, Totals};
 pub use error::{Error, Result};
 pub use kernel::{CubicSpline, Kernel, KernelKind, WendlandC2};

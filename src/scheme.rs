@@ -3,6 +3,7 @@
 //! viscosity of eqs. 11–12. Each pass writes only its own particle, so results
 //! do not depend on the number of threads.
 
+use crate::config::EnergyEquation;
 use crate::kernel::Kernel;
 use crate::math::Vector;
 use crate::pairs::{Geometry, PairList};
@@ -220,7 +221,8 @@ pub fn adaptive_density<K: Kernel, const D: usize>(
 }
 
 /// Pair sums of the continuity (7), energy (8) and momentum (9) equations with
-/// the Monaghan viscosity (11–12). With `UNIFORM_H` every particle has the
+/// the Monaghan viscosity (11–12); `energy` chooses eq. 8 as written or its
+/// own-pressure form (see [`EnergyEquation`]). With `UNIFORM_H` every particle has the
 /// same h; otherwise the kernel gradient is the mean of ∇W(h_i) and ∇W(h_j)
 /// and h in μ_ij is the pair mean, which keeps the sums antisymmetric
 /// (momentum and energy conserved).
@@ -230,8 +232,10 @@ pub fn rates<K: Kernel, const D: usize, const UNIFORM_H: bool>(
     pairs: &PairList,
     geometry: &Geometry<D>,
     viscosity: &Viscosity,
+    energy: EnergyEquation,
     out: &mut [Rates<D>],
 ) {
+    let own_pressure = energy == EnergyEquation::Asymmetric;
     let Viscosity {
         alpha,
         beta,
@@ -290,7 +294,12 @@ pub fn rates<K: Kernel, const D: usize, const UNIFORM_H: bool>(
             let mj = fj.mass;
             let mpg = mj * (pti + fj.pressure_term + visc) * g;
             acc -= dx * mpg;
-            de += 0.5 * mpg * vr;
+            de += if own_pressure {
+                // Σ m_j (p_i/ρ_i² + ½Π_ij) v_ij·∇_i W (EnergyEquation::Asymmetric).
+                mj * (pti + 0.5 * visc) * g * vr
+            } else {
+                0.5 * mpg * vr
+            };
             drho += mj * g * vr;
         }
         *rate = Rates {

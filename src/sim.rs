@@ -488,10 +488,11 @@ impl<const D: usize> Sim<D> {
             &self.scheme.viscosity,
             &mut self.rates,
         );
+        let energy = self.scheme.energy;
         if self.uniform_h {
-            scheme::rates::<K, D, true>(exec, f, pairs, g, visc, out)
+            scheme::rates::<K, D, true>(exec, f, pairs, g, visc, energy, out)
         } else {
-            scheme::rates::<K, D, false>(exec, f, pairs, g, visc, out)
+            scheme::rates::<K, D, false>(exec, f, pairs, g, visc, energy, out)
         }
     }
 
