@@ -307,6 +307,13 @@ impl<const D: usize> Sim<D> {
 
     /// Rebuild the cell list for `radius` (the largest search radius) and the pair lists.
     fn rebuild_cells(&mut self, radius: f64) -> Result<()> {
+        let reach = self.pairs.reach();
+        self.rebuild_lists(radius, reach)
+    }
+
+    /// The cell list for `radius` and, from it, the pair lists within
+    /// `reach`·max(h_i, h_j).
+    fn rebuild_lists(&mut self, radius: f64, reach: f64) -> Result<()> {
         rebuild(
             &mut self.cells,
             &self.particles,
@@ -317,14 +324,9 @@ impl<const D: usize> Sim<D> {
             &mut self.search_radius,
         )?;
         let exec = Exec::new(&self.pool, self.particles.len());
-        let reach = self.pairs.reach();
-        self.pairs.build(
-            exec,
-            &self.cells,
-            &self.particles.position,
-            &self.particles.smoothing_length,
-            reach,
-        );
+        let p = &self.particles;
+        self.pairs
+            .build(exec, &self.cells, &p.position, &p.smoothing_length, reach);
         Ok(())
     }
 
@@ -377,18 +379,8 @@ impl<const D: usize> Sim<D> {
         let reach = K::SUPPORT * if adaptive && summation { GROWTH } else { 1.0 };
         loop {
             let radius = reach * self.max_smoothing_length();
-            rebuild(
-                &mut self.cells,
-                &self.particles,
-                &self.lo,
-                &self.hi,
-                &self.boundaries,
-                radius,
-                &mut self.search_radius,
-            )?;
-            let p = &self.particles;
-            self.pairs
-                .build(exec, &self.cells, &p.position, &p.smoothing_length, reach);
+            self.rebuild_lists(radius, reach)?;
+            let exec = Exec::new(&self.pool, self.particles.len());
             if !summation {
                 break;
             }
@@ -416,6 +408,7 @@ impl<const D: usize> Sim<D> {
                 break;
             }
         }
+        let exec = Exec::new(&self.pool, self.particles.len());
         if summation {
             self.check_state(exec, true)?;
         }
