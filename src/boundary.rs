@@ -23,13 +23,58 @@ pub enum BoundaryKind {
     /// Morris wall: fixed virtual particles outside the box that take part in
     /// the sums, zero velocity, density and energy evolving as for gas.
     MorrisWall,
+    /// Monaghan wall: one layer of fixed virtual particles on the boundary
+    /// with a constant state; they enter the gas sums as neighbours and push
+    /// gas away with the seed's Lennard-Jones-type repulsion ([`Repulsion`]).
+    MonaghanWall,
     /// The seed's in = out flow: a particle leaving through one side
     /// re-enters at the opposite side, the same distance inside, as a new
     /// particle with the axis's inflow state; pairs interact through the
     /// boundary (the modified search, eq. 26).
     Recycle,
+    /// An upstream buffer zone outside the box whose particles follow the
+    /// analytic inflow state; each buffer particle that crosses into the box
+    /// becomes gas and a new buffer particle is created upstream.
+    Inflow,
     /// Particles that cross stop taking part: removed and counted.
     Outflow,
+}
+
+/// The seed's wall force f(r) = (D/r)[(r0/r)^p1 − (r0/r)^p2] for r < r0, per
+/// unit mass, along the separation from the wall particle. Unset strength D
+/// and range r0 are derived from the gas when the simulation is prepared
+/// (see [`Repulsion::resolve`]).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Repulsion {
+    /// D, of the order of the square of the largest expected speed.
+    #[serde(default)]
+    pub strength: Option<f64>,
+    /// r0, the cut-off, about the particle spacing.
+    #[serde(default)]
+    pub range: Option<f64>,
+    #[serde(default = "default_p1")]
+    pub p1: u32,
+    #[serde(default = "default_p2")]
+    pub p2: u32,
+}
+
+fn default_p1() -> u32 {
+    12
+}
+fn default_p2() -> u32 {
+    6
+}
+
+impl Default for Repulsion {
+    fn default() -> Self {
+        Repulsion {
+            strength: None,
+            range: None,
+            p1: default_p1(),
+            p2: default_p2(),
+        }
+    }
 }
 
 /// The analytic state a flow-through boundary feeds in.
@@ -59,8 +104,10 @@ pub enum Side {
 pub struct Boundaries<const D: usize> {
     pub low: [BoundaryKind; D],
     pub high: [BoundaryKind; D],
-    /// Inflow state per axis (needed by `recycle`).
+    /// Inflow state per axis (needed by `recycle` and `inflow`).
     pub inflow: [Option<InflowState<D>>; D],
+    /// Wall repulsion per axis (used by `monaghan_wall`).
+    pub repulsion: [Repulsion; D],
 }
 
 impl<const D: usize> Default for Boundaries<D> {
@@ -69,6 +116,7 @@ impl<const D: usize> Default for Boundaries<D> {
             low: [BoundaryKind::Free; D],
             high: [BoundaryKind::Free; D],
             inflow: [None; D],
+            repulsion: [Repulsion::default(); D],
         }
     }
 }
@@ -174,6 +222,8 @@ pub fn kind_name(kind: BoundaryKind) -> &'static str {
         BoundaryKind::Free => "free",
         BoundaryKind::Periodic => "periodic",
         BoundaryKind::MorrisWall => "morris_wall",
+        BoundaryKind::MonaghanWall => "monaghan_wall",
+        BoundaryKind::Inflow => "inflow",
         BoundaryKind::Recycle => "recycle",
         BoundaryKind::Outflow => "outflow",
     }
@@ -183,8 +233,9 @@ pub fn kind_name(kind: BoundaryKind) -> &'static str {
 /// `outflow` side, or went farther than one box length beyond a `free`
 /// side, is removed; gas that left through a `recycle` side re-enters at the
 /// opposite side, the same distance inside, as a new particle (new id) with
-/// the inflow state. Removal swaps the last row in, so the arrays stay
-/// compact. Returns what was created and removed.
+/// the inflow state. Removal moves the last gas row in (and the last boundary
+/// row into the gap), so the arrays stay compact and gas rows first. Returns
+/// what was created and removed.
 #[allow(clippy::too_many_arguments)]
 pub fn apply_flow_boundaries<const D: usize>(
     p: &mut Particles<D>,
@@ -196,12 +247,10 @@ pub fn apply_flow_boundaries<const D: usize>(
     next_id: &mut u64,
 ) -> BoundaryEvents {
     let mut events = BoundaryEvents::default();
+    // Rows 0..gas are gas, the rest boundary particles (kept so on removal).
+    let mut gas = p.len() - p.kind.iter().rev().take_while(|k| !k.is_gas()).count();
     let mut i = 0;
-    while i < p.len() {
-        if !p.kind[i].is_gas() {
-            i += 1;
-            continue;
-        }
+    while i < gas {
         let mut remove = false;
         for a in 0..D {
             let x = p.position[i][a];
@@ -237,7 +286,8 @@ pub fn apply_flow_boundaries<const D: usize>(
             }
         }
         if remove {
-            p.swap_remove(i);
+            p.remove_gas(i, gas);
+            gas -= 1;
             events.removed += 1;
         } else {
             i += 1;

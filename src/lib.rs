@@ -34,7 +34,7 @@ pub mod scene;
 pub mod scheme;
 pub mod sim;
 
-pub use boundary::{Boundaries, BoundaryKind, Side};
+pub use boundary::{Boundaries, BoundaryKind, InflowState, Repulsion, Side};
 pub use config::{DensityMethod, EnergyEquation, Integrator, SchemeConfig, SmoothingRule};
 pub use diagnostics::{riemann_l1, L1Errors, Snapshot, Totals};
 pub use error::{Error, Result};

@@ -21,7 +21,8 @@ impl Kind {
 
 /// Column-wise particle data. All columns have the same length; particle `i`
 /// is row `i` of every column. Rows may be reordered (by the engine, for cache
-/// locality); `id` is the stable identity.
+/// locality); `id` is the stable identity. The engine keeps gas rows first:
+/// rows `0..gas_count` are gas, the rest boundary particles.
 #[derive(Clone, Debug, Default)]
 pub struct Particles<const D: usize> {
     pub id: Vec<u64>,
@@ -73,6 +74,31 @@ impl<const D: usize> Particles<D> {
         self.pressure.push(0.0);
         self.sound_speed.push(0.0);
         self.smoothing_length.push(p.smoothing_length);
+    }
+
+    /// Exchange rows `i` and `j` of every column.
+    pub fn swap(&mut self, i: usize, j: usize) {
+        self.id.swap(i, j);
+        self.kind.swap(i, j);
+        self.position.swap(i, j);
+        self.velocity.swap(i, j);
+        self.mass.swap(i, j);
+        self.density.swap(i, j);
+        self.internal_energy.swap(i, j);
+        self.pressure.swap(i, j);
+        self.sound_speed.swap(i, j);
+        self.smoothing_length.swap(i, j);
+    }
+
+    /// Remove gas row `i` when rows `0..gas` are gas and the rest boundary
+    /// particles, keeping that split: the last gas row moves into `i` and the
+    /// last boundary row into the slot the gas region gives up.
+    pub fn remove_gas(&mut self, i: usize, gas: usize) {
+        debug_assert!(i < gas && gas <= self.len());
+        self.swap(i, gas - 1);
+        let last = self.len() - 1;
+        self.swap(gas - 1, last);
+        self.swap_remove(last);
     }
 
     /// Remove row `i` by moving the last row into it (every column together).

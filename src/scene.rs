@@ -25,7 +25,7 @@
 //! velocity = [0.0]               # optional, default 0
 //! ```
 
-use crate::boundary::{Boundaries, BoundaryKind, InflowState};
+use crate::boundary::{Boundaries, BoundaryKind, InflowState, Repulsion};
 use crate::config::SchemeConfig;
 use crate::eos::IdealGas;
 use crate::exact::{RiemannProblem, State};
@@ -81,9 +81,12 @@ pub struct GasSpec {
 pub struct AxisBoundary {
     pub low: BoundaryKind,
     pub high: BoundaryKind,
-    /// The state fed in by `recycle` (and later `inflow`) sides.
+    /// The state fed in by `recycle` and `inflow` sides.
     #[serde(default)]
     pub inflow: Option<InflowSpec>,
+    /// The force of `monaghan_wall` sides (defaults derived from the gas).
+    #[serde(default)]
+    pub repulsion: Option<Repulsion>,
 }
 
 /// An analytic boundary state.
@@ -260,6 +263,9 @@ impl Scene {
             if let Some(ab) = self.boundary.get(*name) {
                 b.low[a] = ab.low;
                 b.high[a] = ab.high;
+                if let Some(r) = ab.repulsion {
+                    b.repulsion[a] = r;
+                }
                 if let Some(s) = &ab.inflow {
                     check_len(
                         &format!("boundary.{name}.inflow.velocity"),

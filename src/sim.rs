@@ -190,6 +190,7 @@ impl<const D: usize> Sim<D> {
         }
         let id = self.next_id;
         self.next_id += 1;
+        let gas = self.gas_count();
         self.particles.push(
             id,
             NewParticle {
@@ -202,6 +203,9 @@ impl<const D: usize> Sim<D> {
                 smoothing_length: self.eta * (mass / density).powf(1.0 / D as f64),
             },
         );
+        // Keep gas rows first: the new row goes where the boundary rows start.
+        let last = self.particles.len() - 1;
+        self.particles.swap(gas, last);
         self.prepared = false;
         Ok(id)
     }
@@ -235,7 +239,8 @@ impl<const D: usize> Sim<D> {
         (self.lo, self.hi)
     }
     /// All particles, gas and wall. Rows are reordered by the engine from
-    /// time to time; `id` is stable.
+    /// time to time; `id` is stable. Rows `0..gas_count()` are gas, the rest
+    /// wall particles.
     pub fn particles(&self) -> &Particles<D> {
         &self.particles
     }
@@ -331,11 +336,15 @@ impl<const D: usize> Sim<D> {
     }
 
     /// Reorder the particle arrays by cell so that neighbours are close in
-    /// memory, then rebuild the cell list for the new order.
+    /// memory (gas rows first, then boundary rows, each by cell), then rebuild
+    /// the cell list for the new order.
     fn reorder(&mut self) -> Result<()> {
         let mut order = std::mem::take(&mut self.order);
         order.clear();
-        order.extend_from_slice(self.cells.order());
+        let kind = &self.particles.kind;
+        let by_cell = self.cells.order();
+        order.extend(by_cell.iter().filter(|&&i| kind[i as usize].is_gas()));
+        order.extend(by_cell.iter().filter(|&&i| !kind[i as usize].is_gas()));
         self.particles.permute(&order, &mut self.permute);
         self.order = order;
         self.rebuild_cells(self.search_radius)
