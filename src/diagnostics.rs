@@ -62,8 +62,8 @@ impl Snapshot {
     }
 }
 
-/// Conserved totals. Mass and momentum are the gas's; energy includes the
-/// internal energy of wall particles, which exchange energy with the gas.
+/// Conserved totals of the gas. `wall_energy` is the energy stored in wall
+/// forces (Monaghan walls), filled in by the simulation.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Totals {
     pub mass: f64,
@@ -85,8 +85,6 @@ impl Totals {
                 }
                 t.kinetic_energy += 0.5 * m * p.velocity[i].norm_squared();
                 t.internal_energy += m * p.internal_energy[i];
-            } else {
-                t.wall_energy += m * p.internal_energy[i];
             }
         }
         t

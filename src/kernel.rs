@@ -122,6 +122,16 @@ pub enum KernelKind {
     WendlandC2,
 }
 
+impl KernelKind {
+    /// The kernel's support in units of h.
+    pub fn support(self) -> f64 {
+        match self {
+            KernelKind::CubicSpline => CubicSpline::SUPPORT,
+            KernelKind::WendlandC2 => WendlandC2::SUPPORT,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -2,20 +2,46 @@
 
 use crate::math::Vector;
 
-/// What a particle is. Wall particles are boundary particles that take part in
-/// the sums but do not move.
+/// What a particle is. Every kind but gas is a boundary particle: it takes
+/// part in the gas sums as a neighbour, but is not moved by the forces.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[repr(u8)]
 pub enum Kind {
     Gas = 0,
-    /// Morris virtual particle: fixed, zero velocity, density and energy evolve.
+    /// Morris virtual particle: fixed, zero velocity; its pressure and energy
+    /// follow the adjacent gas (see `boundary::update_morris_walls`).
     MorrisWall = 1,
+    /// Monaghan virtual particle: fixed on the boundary, constant state.
+    MonaghanWall = 2,
+    /// Inflow buffer particle upstream of the box: moves with the inflow
+    /// velocity, constant inflow state; becomes gas when it enters the box.
+    InflowBuffer = 3,
+    /// Gas that left through an outflow side: no longer evolves (constant
+    /// state, drifts with its last velocity), still a neighbour of the gas
+    /// near the side, deleted one kernel support beyond it.
+    OutflowBuffer = 4,
 }
 
 impl Kind {
     #[inline(always)]
     pub fn is_gas(self) -> bool {
         self == Kind::Gas
+    }
+    /// Whether density and energy evolve by the scheme's equations (gas
+    /// only; boundary particles have a prescribed state).
+    #[inline(always)]
+    pub fn evolves(self) -> bool {
+        self == Kind::Gas
+    }
+    /// Wall particles (fixed, zero velocity).
+    #[inline(always)]
+    pub fn is_wall(self) -> bool {
+        matches!(self, Kind::MorrisWall | Kind::MonaghanWall)
+    }
+    /// Boundary particles that drift with a constant velocity.
+    #[inline(always)]
+    pub fn drifts(self) -> bool {
+        matches!(self, Kind::InflowBuffer | Kind::OutflowBuffer)
     }
 }
 

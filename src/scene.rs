@@ -13,9 +13,11 @@
 //! gamma = 1.6666666666666667
 //! [scheme]                       # optional; see SchemeConfig for keys and defaults
 //! density = "summation"
-//! [boundary.x]
-//! low = "morris_wall"
-//! high = "morris_wall"
+//! [boundary.x]                   # per axis and side: free (default), periodic,
+//! low = "morris_wall"            #   morris_wall, monaghan_wall, recycle, inflow,
+//! high = "morris_wall"           #   outflow
+//! # inflow = { density = 1.0, pressure = 1.0, velocity = [1.0] }   # for recycle, inflow
+//! # repulsion = { strength = 2.0, range = 0.002, p1 = 12, p2 = 6 } # monaghan_wall; optional
 //! [[region]]                     # a lattice of gas particles
 //! lo = [-0.5]
 //! hi = [0.0]
@@ -264,6 +266,13 @@ impl Scene {
                 b.low[a] = ab.low;
                 b.high[a] = ab.high;
                 if let Some(r) = ab.repulsion {
+                    if ab.low != BoundaryKind::MonaghanWall && ab.high != BoundaryKind::MonaghanWall
+                    {
+                        return Err(Error::scene(
+                            format!("boundary.{name}.repulsion"),
+                            "repulsion is only used by monaghan_wall sides",
+                        ));
+                    }
                     b.repulsion[a] = r;
                 }
                 if let Some(s) = &ab.inflow {

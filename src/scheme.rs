@@ -8,7 +8,7 @@ use crate::kernel::Kernel;
 use crate::math::Vector;
 use crate::pairs::{Geometry, PairList};
 use crate::parallel::Exec;
-use crate::particles::Particles;
+use crate::particles::{Kind, Particles};
 
 /// Monaghan artificial viscosity parameters (eqs. 11–12).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize, serde::Serialize)]
@@ -96,6 +96,19 @@ impl<const D: usize> Default for PairFactor<D> {
     }
 }
 
+/// How a row takes part in the pair sums of a gas particle when the box has
+/// boundary particles.
+#[derive(Clone, Copy, Debug)]
+pub struct NeighbourRole<const D: usize> {
+    /// Components of the relative velocity that count: all ones for gas and
+    /// flow buffers, the wall normal for a wall particle (both normals in a
+    /// corner).
+    pub slip: Vector<D>,
+    /// Share of the pair's work p·v·∇W that goes to the gas particle's
+    /// energy (eq. 8): ½ against gas, 1 against a particle of prescribed state.
+    pub work_share: f64,
+}
+
 /// Fill `out` with the [`PairFactor`]s of the current state.
 pub fn pair_factors<K: Kernel, const D: usize>(
     exec: Exec,
@@ -122,16 +135,20 @@ pub fn pair_factors<K: Kernel, const D: usize>(
     });
 }
 
-/// Summation density ρ_i = Σ_j m_j W(r_ij, h_i) with fixed h.
+/// Summation density ρ_i = Σ_j m_j W(r_ij, h_i) with fixed h (particles of
+/// constant state keep theirs).
 pub fn summation_density<K: Kernel, const D: usize>(
     exec: Exec,
     p: &mut Particles<D>,
     pairs: &PairList,
     geometry: &Geometry<D>,
 ) {
-    let (position, mass, hs) = (&p.position, &p.mass, &p.smoothing_length);
+    let (position, mass, hs, kind) = (&p.position, &p.mass, &p.smoothing_length, &p.kind);
     let sigma = K::sigma(D);
     exec.for_each(&mut p.density, |i, rho| {
+        if !kind[i].evolves() {
+            return; // constant state
+        }
         let inv_h = 1.0 / hs[i];
         let xi = position[i];
         let mut sum = 0.0;
@@ -162,9 +179,12 @@ pub fn adaptive_density<K: Kernel, const D: usize>(
     let eta_d = eta.powi(D as i32);
     let sigma = K::sigma(D);
     let dim = D as f64;
-    let (position, mass) = (&p.position, &p.mass);
+    let (position, mass, kind) = (&p.position, &p.mass, &p.kind);
     let capped_flag = std::sync::atomic::AtomicBool::new(false);
     exec.for_each2(&mut p.density, &mut p.smoothing_length, |i, rho, h_out| {
+        if !kind[i].evolves() {
+            return; // constant state
+        }
         let x = position[i];
         let m = mass[i];
         let neighbours = pairs.of(i);
@@ -226,9 +246,20 @@ pub fn adaptive_density<K: Kernel, const D: usize>(
 /// same h; otherwise the kernel gradient is the mean of ∇W(h_i) and ∇W(h_j)
 /// and h in μ_ij is the pair mean, which keeps the sums antisymmetric
 /// (momentum and energy conserved).
-pub fn rates<K: Kernel, const D: usize, const UNIFORM_H: bool>(
+///
+/// With `BOUNDARY` (the box has boundary particles), `roles[j]` says how row
+/// j takes part as a neighbour (see [`NeighbourRole`]): a gas–wall pair sees
+/// only the velocity normal to the wall, so the viscosity of eqs. 11–12 does
+/// not act as friction on gas sliding along a wall (free slip, as for an
+/// inviscid gas); and a gas particle takes the whole work of a pair with a
+/// particle of prescribed state, so that the gas energy is conserved against
+/// walls at rest. Particles that do not evolve get zero rates.
+#[allow(clippy::too_many_arguments)]
+pub fn rates<K: Kernel, const D: usize, const UNIFORM_H: bool, const BOUNDARY: bool>(
     exec: Exec,
     factors: &[PairFactor<D>],
+    kind: &[Kind],
+    roles: &[NeighbourRole<D>],
     pairs: &PairList,
     geometry: &Geometry<D>,
     viscosity: &Viscosity,
@@ -243,6 +274,10 @@ pub fn rates<K: Kernel, const D: usize, const UNIFORM_H: bool>(
     } = *viscosity;
     let eps2 = epsilon * epsilon;
     exec.for_each(out, |i, rate| {
+        if !kind[i].evolves() {
+            *rate = Rates::default();
+            return;
+        }
         let me = &factors[i];
         let (xi, vi, hi, inv_hi, gni) = (
             me.position,
@@ -271,7 +306,15 @@ pub fn rates<K: Kernel, const D: usize, const UNIFORM_H: bool>(
             if g == 0.0 {
                 continue;
             }
-            let vij = vi - fj.velocity;
+            let (vij, share) = if BOUNDARY {
+                let role = &roles[j as usize];
+                (
+                    (vi - fj.velocity).component_mul(&role.slip),
+                    role.work_share,
+                )
+            } else {
+                (vi - fj.velocity, 0.5)
+            };
             let vr = vij.dot(&dx);
             // Monaghan viscosity (eqs. 11–12), only for approaching pairs
             // (v_ij·r_ij < 0); written without a branch: μ = 0 otherwise.
@@ -298,7 +341,7 @@ pub fn rates<K: Kernel, const D: usize, const UNIFORM_H: bool>(
                 // Σ m_j (p_i/ρ_i² + ½Π_ij) v_ij·∇_i W (EnergyEquation::Asymmetric).
                 mj * (pti + 0.5 * visc) * g * vr
             } else {
-                0.5 * mpg * vr
+                share * mpg * vr
             };
             drho += mj * g * vr;
         }

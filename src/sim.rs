@@ -3,7 +3,11 @@
 //! paper: rates at state n → Δt (eqs. 22–24) → predicted state → rates again
 //! → average (RK2, eqs. 13–21) → boundaries act.
 
-use crate::boundary::{apply_flow_boundaries, create_morris_walls, Boundaries, BoundaryEvents};
+use crate::boundary::{
+    add_wall_repulsion, apply_flow_boundaries, create_inflow_buffers, create_monaghan_walls,
+    create_morris_walls, update_morris_walls, wall_potential_energy, wall_timestep, Boundaries,
+    BoundaryEvents, BoundaryKind, FlowSetup, WallForce,
+};
 use crate::config::{DensityMethod, SchemeConfig, SmoothingRule};
 use crate::diagnostics::{Snapshot, Totals};
 use crate::eos::IdealGas;
@@ -13,7 +17,7 @@ use crate::neighbours::CellList;
 use crate::pairs::{Geometry, PairList};
 use crate::parallel::Exec;
 use crate::particles::{Kind, NewParticle, Particles, PermuteScratch};
-use crate::scheme::{self, PairFactor, Rates};
+use crate::scheme::{self, NeighbourRole, PairFactor, Rates};
 use crate::{Error, Result};
 
 /// Which criterion of eqs. 22–24 limited a time step.
@@ -23,15 +27,35 @@ pub enum TimestepLimiter {
     Force,
     /// Δt2 = min h / (c + 1.2αc + 1.2β max|μ|) (eq. 24).
     Courant,
+    /// Δt3 = |df/dr|^(−½) of the Monaghan wall force
+    /// (see [`crate::boundary::wall_timestep`]).
+    Wall,
     /// Shortened to land exactly on a requested time.
     Output,
 }
 
 impl TimestepLimiter {
+    /// Every limiter, in the order of [`TimestepLimiter::index`].
+    pub const ALL: [TimestepLimiter; 4] = [
+        TimestepLimiter::Force,
+        TimestepLimiter::Courant,
+        TimestepLimiter::Wall,
+        TimestepLimiter::Output,
+    ];
+    /// Position in [`TimestepLimiter::ALL`], for counting.
+    pub fn index(self) -> usize {
+        match self {
+            TimestepLimiter::Force => 0,
+            TimestepLimiter::Courant => 1,
+            TimestepLimiter::Wall => 2,
+            TimestepLimiter::Output => 3,
+        }
+    }
     pub fn name(self) -> &'static str {
         match self {
             TimestepLimiter::Force => "force",
             TimestepLimiter::Courant => "courant",
+            TimestepLimiter::Wall => "wall",
             TimestepLimiter::Output => "output",
         }
     }
@@ -92,7 +116,17 @@ pub struct Sim<const D: usize> {
     order: Vec<u32>,
     pool: rayon::ThreadPool,
     threads: usize,
-    wall_count: usize,
+    /// Rows `0..gas` are gas, the rest boundary particles.
+    gas: usize,
+    saved_gas: usize,
+    /// Boundary particles have been created (once, by `prepare`).
+    boundary_ready: bool,
+    /// The repulsion of each Monaghan wall side, defaults resolved.
+    wall_forces: Option<[[WallForce; 2]; D]>,
+    flow: FlowSetup<D>,
+    /// Per row, how it takes part as a neighbour (see [`scheme::rates`]);
+    /// filled only when the box has boundary particles.
+    roles: Vec<NeighbourRole<D>>,
 }
 
 impl<const D: usize> Sim<D> {
@@ -151,7 +185,17 @@ impl<const D: usize> Sim<D> {
             order: Vec::new(),
             pool: build_pool(0)?,
             threads: 0,
-            wall_count: 0,
+            gas: 0,
+            saved_gas: 0,
+            boundary_ready: false,
+            wall_forces: None,
+            flow: FlowSetup {
+                gamma,
+                eta: scheme.eta_for(D),
+                support: scheme.kernel.support(),
+                inflow_depth: [0.0; D],
+            },
+            roles: Vec::new(),
         })
     }
 
@@ -190,7 +234,7 @@ impl<const D: usize> Sim<D> {
         }
         let id = self.next_id;
         self.next_id += 1;
-        let gas = self.gas_count();
+        let gas = self.gas;
         self.particles.push(
             id,
             NewParticle {
@@ -206,6 +250,7 @@ impl<const D: usize> Sim<D> {
         // Keep gas rows first: the new row goes where the boundary rows start.
         let last = self.particles.len() - 1;
         self.particles.swap(gas, last);
+        self.gas += 1;
         self.prepared = false;
         Ok(id)
     }
@@ -245,14 +290,70 @@ impl<const D: usize> Sim<D> {
         &self.particles
     }
     pub fn gas_count(&self) -> usize {
-        self.particles.len() - self.wall_count
+        self.gas
     }
+    /// Boundary particles: walls and flow buffers.
     pub fn wall_count(&self) -> usize {
-        self.wall_count
+        self.particles.len() - self.gas
     }
     /// Particles created and removed by the boundaries since the start.
     pub fn created_removed(&self) -> (u64, u64) {
         (self.created, self.removed)
+    }
+
+    /// Create the boundary particles the sides need: Morris and Monaghan
+    /// walls, inflow buffers.
+    fn create_boundary_particles(&mut self) -> Result<()> {
+        if self.boundaries.any(BoundaryKind::MorrisWall) {
+            let h_max = self.max_smoothing_length();
+            // Gas sees wall particles within the kernel support; with summation
+            // density those need a full support of wall particles behind them.
+            let mut depth = match self.scheme.density {
+                DensityMethod::Summation => 2.0,
+                DensityMethod::Continuity => 1.0,
+            } * self.scheme.kernel.support()
+                * h_max;
+            if self.scheme.smoothing == SmoothingRule::Adaptive {
+                depth *= 1.25; // room for h to grow next to the wall
+            }
+            let (lo, hi) = (self.lo, self.hi);
+            create_morris_walls(
+                &mut self.particles,
+                &self.boundaries,
+                &lo,
+                &hi,
+                depth,
+                &mut self.next_id,
+            );
+        }
+        if self.boundaries.any(BoundaryKind::MonaghanWall) {
+            let (lo, hi) = (self.lo, self.hi);
+            self.wall_forces = Some(create_monaghan_walls(
+                &mut self.particles,
+                &self.boundaries,
+                &lo,
+                &hi,
+                self.eos.gamma,
+                &mut self.next_id,
+            ));
+        }
+        if self.boundaries.any(BoundaryKind::Inflow) {
+            // Gas next to the side needs a full kernel support of buffer
+            // upstream, with room for h to grow.
+            let reach = 1.25 * self.flow.support * self.max_smoothing_length();
+            let (lo, hi) = (self.lo, self.hi);
+            self.flow.inflow_depth = create_inflow_buffers(
+                &mut self.particles,
+                &self.boundaries,
+                &lo,
+                &hi,
+                reach,
+                self.eos.gamma,
+                self.eta,
+                &mut self.next_id,
+            )?;
+        }
+        Ok(())
     }
 
     /// Create boundary particles, set smoothing lengths and compute density,
@@ -267,27 +368,9 @@ impl<const D: usize> Sim<D> {
                 "the simulation has no gas particles".into(),
             ));
         }
-        if self.boundaries.has_walls() && self.wall_count == 0 {
-            let h_max = self.max_smoothing_length();
-            // Gas sees wall particles within the kernel support; with summation
-            // density those need a full support of wall particles behind them.
-            let mut depth = match self.scheme.density {
-                DensityMethod::Summation => 2.0,
-                DensityMethod::Continuity => 1.0,
-            } * CubicSpline::SUPPORT
-                * h_max;
-            if self.scheme.smoothing == SmoothingRule::Adaptive {
-                depth *= 1.25; // room for h to grow next to the wall
-            }
-            let (lo, hi) = (self.lo, self.hi);
-            self.wall_count = create_morris_walls(
-                &mut self.particles,
-                &self.boundaries,
-                &lo,
-                &hi,
-                depth,
-                &mut self.next_id,
-            );
+        if !self.boundary_ready {
+            self.create_boundary_particles()?;
+            self.boundary_ready = true;
         }
         let h0 = self.particles.smoothing_length[0];
         self.uniform_h = self.scheme.smoothing == SmoothingRule::Fixed
@@ -422,6 +505,16 @@ impl<const D: usize> Sim<D> {
             self.check_state(exec, true)?;
         }
         equation_of_state(exec, &self.eos, &mut self.particles);
+        if self.boundaries.any(BoundaryKind::MorrisWall) {
+            update_morris_walls::<K, D>(
+                &mut self.particles,
+                self.gas,
+                &self.pairs,
+                &self.geometry,
+                self.eos.gamma,
+            );
+            equation_of_state(exec, &self.eos, &mut self.particles);
+        }
         Ok(())
     }
 
@@ -483,18 +576,46 @@ impl<const D: usize> Sim<D> {
     fn rates_with<K: Kernel>(&mut self) {
         let exec = Exec::new(&self.pool, self.particles.len());
         scheme::pair_factors::<K, D>(exec, &self.particles, &mut self.factors);
-        let (f, pairs, g, visc, out) = (
+        let boundary = self.gas < self.particles.len();
+        if boundary {
+            neighbour_roles(&self.particles, &self.lo, &self.hi, &mut self.roles);
+        }
+        let (f, kind, roles, pairs, g, visc, out) = (
             &self.factors,
+            &self.particles.kind,
+            &self.roles,
             &self.pairs,
             &self.geometry,
             &self.scheme.viscosity,
             &mut self.rates,
         );
         let energy = self.scheme.energy;
-        if self.uniform_h {
-            scheme::rates::<K, D, true>(exec, f, pairs, g, visc, energy, out)
-        } else {
-            scheme::rates::<K, D, false>(exec, f, pairs, g, visc, energy, out)
+        match (self.uniform_h, boundary) {
+            (true, false) => scheme::rates::<K, D, true, false>(
+                exec, f, kind, roles, pairs, g, visc, energy, out,
+            ),
+            (false, false) => scheme::rates::<K, D, false, false>(
+                exec, f, kind, roles, pairs, g, visc, energy, out,
+            ),
+            (true, true) => {
+                scheme::rates::<K, D, true, true>(exec, f, kind, roles, pairs, g, visc, energy, out)
+            }
+            (false, true) => scheme::rates::<K, D, false, true>(
+                exec, f, kind, roles, pairs, g, visc, energy, out,
+            ),
+        }
+        if let Some(forces) = &self.wall_forces {
+            let exec = Exec::new(&self.pool, self.gas);
+            add_wall_repulsion(
+                exec,
+                &self.particles,
+                &self.cells,
+                &self.boundaries,
+                forces,
+                &self.lo,
+                &self.hi,
+                &mut self.rates[..self.gas],
+            );
         }
     }
 
@@ -524,21 +645,38 @@ impl<const D: usize> Sim<D> {
             |a: (f64, f64, f64, f64), b| (a.0.min(b.0), a.1.min(b.1), a.2.max(b.2), a.3.max(b.3)),
         );
         let k = self.scheme.courant;
-        let (dt, limiter) = if dt1 < dt2 {
+        let (mut dt, mut limiter) = if dt1 < dt2 {
             (k * dt1, TimestepLimiter::Force)
         } else {
             (k * dt2, TimestepLimiter::Courant)
         };
+        if let Some(forces) = &self.wall_forces {
+            let dt3 = wall_timestep(
+                self.exec(),
+                p,
+                self.gas,
+                &self.cells,
+                &self.boundaries,
+                forces,
+                &self.lo,
+                &self.hi,
+            );
+            if k * dt3 < dt {
+                (dt, limiter) = (k * dt3, TimestepLimiter::Wall);
+            }
+        }
         (dt, limiter, mu, signal, dt1, dt2)
     }
 
     fn save(&mut self) {
         self.saved.clone_from(&self.particles);
+        self.saved_gas = self.gas;
     }
 
     /// Put back the state saved at the start of the step.
     fn restore(&mut self) {
         self.particles.clone_from(&self.saved);
+        self.gas = self.saved_gas;
         // The cell list must describe the restored positions.
         let _ = self.rebuild_cells(self.search_radius);
     }
@@ -556,6 +694,10 @@ impl<const D: usize> Sim<D> {
         let kind = &p.kind;
         exec.for_each2(&mut p.position, &mut p.velocity, |i, x, v| {
             if !kind[i].is_gas() {
+                if kind[i].drifts() {
+                    // Flow buffers move with their constant velocity.
+                    *x = s.position[i] + s.velocity[i] * dt;
+                }
                 return;
             }
             if corrector {
@@ -567,6 +709,9 @@ impl<const D: usize> Sim<D> {
             }
         });
         exec.for_each2(&mut p.internal_energy, &mut p.density, |i, e, rho| {
+            if !kind[i].evolves() {
+                return;
+            }
             if corrector {
                 *e = s.internal_energy[i] + (k1[i].energy_rate + k2[i].energy_rate) * half;
                 if continuity {
@@ -628,14 +773,13 @@ impl<const D: usize> Sim<D> {
         self.evaluate_rates();
         self.advance_stage(dt, true);
         let events = if self.boundaries.has_events() {
-            let (lo, hi, gamma, eta) = (self.lo, self.hi, self.eos.gamma, self.eta);
             apply_flow_boundaries(
                 &mut self.particles,
+                &mut self.gas,
                 &self.boundaries,
-                &lo,
-                &hi,
-                gamma,
-                eta,
+                &self.lo,
+                &self.hi,
+                &self.flow,
                 &mut self.next_id,
             )
         } else {
@@ -692,9 +836,21 @@ impl<const D: usize> Sim<D> {
         Snapshot::from_particles(&self.particles, self.time)
     }
 
-    /// Conserved totals (wall particles' internal energy included in the energy).
+    /// Conserved totals: the internal energy of Morris wall particles and
+    /// the energy stored in the Monaghan wall repulsion count as wall energy.
     pub fn totals(&self) -> Totals {
-        Totals::of(&self.particles)
+        let mut t = Totals::of(&self.particles);
+        if let Some(forces) = &self.wall_forces {
+            t.wall_energy += wall_potential_energy(
+                &self.particles,
+                self.gas,
+                &self.boundaries,
+                forces,
+                &self.lo,
+                &self.hi,
+            );
+        }
+        t
     }
 }
 
@@ -705,6 +861,29 @@ fn equation_of_state<const D: usize>(exec: Exec, eos: &IdealGas, p: &mut Particl
         *pr = eos.pressure(density[i], energy[i]);
         *c = eos.sound_speed(density[i], *pr);
     });
+}
+
+/// How each row takes part as a neighbour: wall particles (on or outside the
+/// box) only with the velocity components normal to their walls; rows of
+/// prescribed state give the gas the whole work of the pair.
+fn neighbour_roles<const D: usize>(
+    p: &Particles<D>,
+    lo: &Vector<D>,
+    hi: &Vector<D>,
+    out: &mut Vec<NeighbourRole<D>>,
+) {
+    out.clear();
+    out.extend((0..p.len()).map(|i| {
+        let kind = p.kind[i];
+        let slip = if kind.is_wall() {
+            let x = &p.position[i];
+            Vector::<D>::from_fn(|a, _| (x[a] <= lo[a] || x[a] >= hi[a]) as u8 as f64)
+        } else {
+            Vector::<D>::repeat(1.0)
+        };
+        let work_share = if kind.evolves() { 0.5 } else { 1.0 };
+        NeighbourRole { slip, work_share }
+    }));
 }
 
 /// Rebuild the cell list (a free function so that callers can keep other

@@ -105,7 +105,7 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
     outputs.push(t_end);
     let started = Instant::now();
     let mut particle_steps: u64 = 0;
-    let mut limiters = [0u64; 3];
+    let mut limiters = [0u64; TimestepLimiter::ALL.len()];
     let mut last: Option<StepInfo> = None;
     for (k, &t_out) in outputs.iter().enumerate() {
         while sim.time() < t_out {
@@ -114,11 +114,7 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
                 Failure::from(e)
             })?;
             particle_steps += info.particle_count as u64;
-            limiters[match info.limiter {
-                TimestepLimiter::Force => 0,
-                TimestepLimiter::Courant => 1,
-                TimestepLimiter::Output => 2,
-            }] += 1;
+            limiters[info.limiter.index()] += 1;
             if info.step % 16 == 0 {
                 bar.set_position((1000.0 * info.time / t_end) as u64);
                 bar.set_message(format!(
@@ -153,12 +149,15 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         }
     );
     println!("t                {}", sim.time());
+    let by: Vec<String> = TimestepLimiter::ALL
+        .iter()
+        .filter(|l| limiters[l.index()] > 0 || **l != TimestepLimiter::Wall)
+        .map(|l| format!("{} {}", l.name(), limiters[l.index()]))
+        .collect();
     println!(
-        "steps            {} (dt limited by force {}, courant {}, output {})",
+        "steps            {} (dt limited by {})",
         sim.steps(),
-        limiters[0],
-        limiters[1],
-        limiters[2]
+        by.join(", ")
     );
     if let Some(info) = last {
         println!("last dt          {:.4e}", info.dt);
