@@ -64,6 +64,10 @@ pub struct SchemeConfig {
     pub smoothing: SmoothingRule,
     /// η in h = η (m/ρ)^(1/D); `None` means the default for the dimension.
     pub eta: Option<f64>,
+    /// With `smoothing = "fixed"`: this h for every particle instead of
+    /// η (m/ρ)^(1/D) (how a host that knows its h sets it, e.g. the C API's
+    /// `sphgas_set_smoothing_length`). `None`: h from η.
+    pub smoothing_length: Option<f64>,
     pub viscosity: Viscosity,
     /// Courant number K of eq. 22.
     pub courant: f64,
@@ -79,6 +83,7 @@ impl Default for SchemeConfig {
             density: DensityMethod::Summation,
             smoothing: SmoothingRule::Adaptive,
             eta: None,
+            smoothing_length: None,
             viscosity: Viscosity::default(),
             courant: 0.3,
             integrator: Integrator::Rk2,
@@ -116,6 +121,20 @@ impl SchemeConfig {
                 return Err(Error::scene(
                     format!("{prefix}.eta"),
                     "must be a positive number",
+                ));
+            }
+        }
+        if let Some(h) = self.smoothing_length {
+            if !pos(h) {
+                return Err(Error::scene(
+                    format!("{prefix}.smoothing_length"),
+                    "must be a positive number",
+                ));
+            }
+            if self.smoothing != SmoothingRule::Fixed {
+                return Err(Error::scene(
+                    format!("{prefix}.smoothing_length"),
+                    "a given h needs smoothing = \"fixed\"",
                 ));
             }
         }

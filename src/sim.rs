@@ -13,6 +13,7 @@ use crate::neighbours::CellList;
 use crate::pairs::{Geometry, PairList};
 use crate::parallel::Exec;
 use crate::particles::{Kind, NewParticle, Particles, PermuteScratch};
+use crate::potential::ExternalAcceleration;
 use crate::scheme::{self, PairFactor, Rates};
 use crate::{Error, Result};
 
@@ -93,6 +94,9 @@ pub struct Sim<const D: usize> {
     pool: rayon::ThreadPool,
     threads: usize,
     wall_count: usize,
+    /// Body force on the gas and its output buffer (kept: no allocation per step).
+    external: Option<Box<dyn ExternalAcceleration<D>>>,
+    external_out: Vec<Vector<D>>,
 }
 
 impl<const D: usize> Sim<D> {
@@ -152,6 +156,8 @@ impl<const D: usize> Sim<D> {
             pool: build_pool(0)?,
             threads: 0,
             wall_count: 0,
+            external: None,
+            external_out: Vec::new(),
         })
     }
 
@@ -200,7 +206,10 @@ impl<const D: usize> Sim<D> {
                 mass,
                 density,
                 internal_energy,
-                smoothing_length: self.eta * (mass / density).powf(1.0 / D as f64),
+                smoothing_length: self
+                    .scheme
+                    .smoothing_length
+                    .unwrap_or_else(|| self.eta * (mass / density).powf(1.0 / D as f64)),
             },
         );
         // Keep gas rows first: the new row goes where the boundary rows start.
@@ -215,6 +224,14 @@ impl<const D: usize> Sim<D> {
         self.pool = build_pool(threads)?;
         self.threads = threads;
         Ok(())
+    }
+
+    /// Add a body force on the gas (`None` removes it); see [`ExternalAcceleration`].
+    pub fn set_external_acceleration(
+        &mut self,
+        external: Option<Box<dyn ExternalAcceleration<D>>>,
+    ) {
+        self.external = external;
     }
 
     pub fn threads(&self) -> usize {
@@ -472,12 +489,34 @@ impl<const D: usize> Sim<D> {
         Ok(())
     }
 
-    /// Rates of eqs. 7–9 at the current state into `self.rates`.
-    fn evaluate_rates(&mut self) {
+    /// Rates of eqs. 7–9 at the current state (time `time`) into
+    /// `self.rates`, plus the external acceleration if there is one; refuses
+    /// a non-finite external acceleration.
+    fn evaluate_rates(&mut self, time: f64) -> Result<()> {
         match self.scheme.kernel {
             KernelKind::CubicSpline => self.rates_with::<CubicSpline>(),
             KernelKind::WendlandC2 => self.rates_with::<WendlandC2>(),
         }
+        let Some(external) = self.external.as_mut() else {
+            return Ok(());
+        };
+        let gas = self.particles.len() - self.wall_count;
+        let out = &mut self.external_out;
+        out.clear();
+        out.resize(gas, Vector::<D>::zeros());
+        external.accelerations(time, &self.particles.position[..gas], out);
+        for (i, a) in out.iter().enumerate() {
+            if let Some(&value) = a.iter().find(|v| !v.is_finite()) {
+                return Err(Error::Unstable {
+                    time,
+                    particle: self.particles.id[i],
+                    quantity: "external_acceleration",
+                    value,
+                });
+            }
+            self.rates[i].acceleration += a;
+        }
+        Ok(())
     }
 
     fn rates_with<K: Kernel>(&mut self) {
@@ -602,7 +641,7 @@ impl<const D: usize> Sim<D> {
         self.rates.resize(n, Rates::default());
         self.k1.resize(n, Rates::default());
         self.save();
-        self.evaluate_rates();
+        self.evaluate_rates(self.time)?;
         let (mut dt, mut limiter, max_mu, max_signal_speed, dt_force, dt_courant) =
             self.timestep_full();
         if self.time + dt >= t_limit {
@@ -625,7 +664,10 @@ impl<const D: usize> Sim<D> {
             self.restore();
             return Err(e);
         }
-        self.evaluate_rates();
+        if let Err(e) = self.evaluate_rates(self.time + dt) {
+            self.restore();
+            return Err(e);
+        }
         self.advance_stage(dt, true);
         let events = if self.boundaries.has_events() {
             let (lo, hi, gamma, eta) = (self.lo, self.hi, self.eos.gamma, self.eta);
