@@ -16,6 +16,8 @@
 
 // Index loops over axes read like the equations they implement.
 #![allow(clippy::needless_range_loop)]
+// The engine is safe Rust; `unsafe` lives only in the C boundary (`ffi`).
+#![deny(unsafe_code)]
 
 pub mod boundary;
 pub mod config;
@@ -23,6 +25,8 @@ pub mod diagnostics;
 pub mod eos;
 pub mod error;
 pub mod exact;
+#[allow(unsafe_code)]
+pub mod ffi;
 pub mod io;
 pub mod kernel;
 pub mod math;

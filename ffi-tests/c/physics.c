@@ -1,0 +1,405 @@
+/* Simulations through the C API: calls versus scene, views and ids, the
+ * external acceleration callback, unstable steps, a poisoned handle, and
+ * the per-thread last error. */
+#include <math.h>
+#include <pthread.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include "check.h"
+
+/* One [[region]] of a 1D scene, built the way the scene code builds it:
+ * spacing = len / n, x = lo + (i + 1/2) spacing, m = rho spacing,
+ * E = p / ((gamma - 1) rho). */
+static SphgasStatus add_region_1d(SphgasSim *sim, double lo, double hi, size_t n, double rho,
+                                  double p, double gamma) {
+    double *x = malloc(n * sizeof *x), *m = malloc(n * sizeof *m);
+    double *r = malloc(n * sizeof *r), *e = malloc(n * sizeof *e);
+    double len = hi - lo, spacing = (len / (double)n);
+    size_t i;
+    SphgasStatus s;
+    spacing = len / (double)(size_t)(len / spacing + 0.5); /* the scene's round trip */
+    for (i = 0; i < n; i++) {
+        x[i] = lo + ((double)i + 0.5) * spacing;
+        m[i] = rho * (1.0 * spacing);
+        r[i] = rho;
+        e[i] = p / ((gamma - 1.0) * rho);
+    }
+    s = sphgas_add_particles(sim, n, x, NULL, m, r, e);
+    free(x);
+    free(m);
+    free(r);
+    free(e);
+    return s;
+}
+
+static char *read_file(const char *path) {
+    FILE *f = fopen(path, "rb");
+    char *text;
+    long size;
+    if (!f) return NULL;
+    fseek(f, 0, SEEK_END);
+    size = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    text = malloc((size_t)size + 1);
+    if (fread(text, 1, (size_t)size, f) != (size_t)size) {
+        free(text);
+        fclose(f);
+        return NULL;
+    }
+    text[size] = '\0';
+    fclose(f);
+    return text;
+}
+
+static const SphgasField ALL_FIELDS[] = {
+    SPHGAS_FIELD_POSITION, SPHGAS_FIELD_VELOCITY, SPHGAS_FIELD_DENSITY,
+    SPHGAS_FIELD_PRESSURE, SPHGAS_FIELD_INTERNAL_ENERGY, SPHGAS_FIELD_MASS,
+    SPHGAS_FIELD_SMOOTHING_LENGTH, SPHGAS_FIELD_SOUND_SPEED};
+
+/* Every field and the ids of `a` and `b` are bit-identical. */
+static int same_state(const SphgasSim *a, const SphgasSim *b) {
+    size_t k, n = sphgas_particle_count(a);
+    CHECK(n == sphgas_particle_count(b));
+    CHECK(sphgas_time(a) == sphgas_time(b));
+    CHECK(sphgas_step_count(a) == sphgas_step_count(b));
+    for (k = 0; k < sizeof ALL_FIELDS / sizeof ALL_FIELDS[0]; k++) {
+        size_t la, lb;
+        const double *va = sphgas_field_view(a, ALL_FIELDS[k], &la);
+        const double *vb = sphgas_field_view(b, ALL_FIELDS[k], &lb);
+        CHECK(va != NULL && vb != NULL && la == lb);
+        CHECK(memcmp(va, vb, la * sizeof(double)) == 0);
+    }
+    {
+        uint64_t *ia = malloc(n * sizeof *ia), *ib = malloc(n * sizeof *ib);
+        int same;
+        CHECK_OK(sphgas_read_ids(a, ia, n));
+        CHECK_OK(sphgas_read_ids(b, ib, n));
+        same = memcmp(ia, ib, n * sizeof *ia) == 0;
+        free(ia);
+        free(ib);
+        CHECK(same);
+    }
+    return 0;
+}
+
+/* The seed's 1D shock tube (examples/scenes/sod_seed_1d.toml) built by
+ * calls, from the scene text, and from the scene file: step by step all
+ * three report the same steps, and after 40 they hold bit-identical fields. */
+int ctest_sod_calls_versus_scene(const char *scene_path) {
+    const double gamma = 1.6666666666666667;
+    double lo[1] = {-0.5}, hi[1] = {0.5};
+    SphgasSim *calls, *text_sim, *file_sim;
+    SphgasStepInfo a, b;
+    char *text = read_file(scene_path);
+    int k;
+    CHECK(text != NULL);
+
+    CHECK_OK(sphgas_create(1, &calls));
+    CHECK_OK(sphgas_set_domain(calls, lo, hi));
+    CHECK_OK(sphgas_set_gamma(calls, gamma));
+    CHECK_OK(sphgas_set_boundary(calls, 0, SPHGAS_SIDE_LOW, SPHGAS_BOUNDARY_MORRIS_WALL, NULL));
+    CHECK_OK(sphgas_set_boundary(calls, 0, SPHGAS_SIDE_HIGH, SPHGAS_BOUNDARY_MORRIS_WALL, NULL));
+    CHECK_OK(add_region_1d(calls, -0.5, 0.0, 500, 1.0, 1.0, gamma));
+    CHECK_OK(add_region_1d(calls, 0.0, 0.5, 500, 1.0, 0.1, gamma));
+
+    CHECK_OK(sphgas_create_from_scene(text, &text_sim));
+    free(text);
+    CHECK_OK(sphgas_create_from_scene_file(scene_path, &file_sim));
+    CHECK(sphgas_particle_count(text_sim) == 1000);
+    CHECK(sphgas_dimension(file_sim) == 1);
+    /* Before preparation: the given fields agree already. */
+    {
+        size_t l1, l2;
+        const double *p1 = sphgas_field_view(calls, SPHGAS_FIELD_INTERNAL_ENERGY, &l1);
+        const double *p2 = sphgas_field_view(text_sim, SPHGAS_FIELD_INTERNAL_ENERGY, &l2);
+        CHECK(l1 == 1000 && l2 == 1000 && memcmp(p1, p2, l1 * sizeof(double)) == 0);
+        p1 = sphgas_field_view(calls, SPHGAS_FIELD_POSITION, &l1);
+        p2 = sphgas_field_view(text_sim, SPHGAS_FIELD_POSITION, &l2);
+        CHECK(memcmp(p1, p2, l1 * sizeof(double)) == 0);
+    }
+    CHECK_OK(sphgas_set_threads(calls, 1)); /* results do not depend on threads */
+    for (k = 0; k < 40; k++) {
+        CHECK_OK(sphgas_step(calls, &a));
+        CHECK_OK(sphgas_step(text_sim, &b));
+        CHECK(memcmp(&a, &b, sizeof a) == 0);
+        CHECK_OK(sphgas_step(file_sim, &b));
+        CHECK(memcmp(&a, &b, sizeof a) == 0);
+    }
+    CHECK_SUB(same_state(calls, text_sim));
+    CHECK_SUB(same_state(calls, file_sim));
+    {
+        SphgasTotals t;
+        CHECK_OK(sphgas_totals(calls, &t));
+        CHECK(fabs(t.mass - 1.0) < 1e-12);
+        CHECK(t.wall_energy > 0);
+    }
+    sphgas_destroy(calls);
+    sphgas_destroy(text_sim);
+    sphgas_destroy(file_sim);
+    return 0;
+}
+
+int ctest_scene_errors(void) {
+    SphgasSim *sim = NULL;
+    CHECK_STATUS(sphgas_create_from_scene("dimension = 1\nt_end = [", &sim), SPHGAS_ERROR_INVALID_SCENE);
+    CHECK_MESSAGE("line 2");
+    CHECK_STATUS(sphgas_create_from_scene(
+                     "dimension = 1\nt_end = 0.1\n[domain]\nlo = [0.0]\nhi = [1.0]\n"
+                     "[gas]\ngamma = 0.5\n[boundary.x]\nlow = \"free\"\nhigh = \"free\"\n"
+                     "[[region]]\nlo = [0.0]\nhi = [1.0]\nparticles = 10\ndensity = 1.0\npressure = 1.0\n",
+                     &sim),
+                 SPHGAS_ERROR_INVALID_SCENE);
+    CHECK_MESSAGE("gas.gamma");
+    CHECK_STATUS(sphgas_create_from_scene("\xff\xfe", &sim), SPHGAS_ERROR_INVALID_ARGUMENT);
+    CHECK_MESSAGE("not UTF-8");
+    CHECK_STATUS(sphgas_create_from_scene_file("/nonexistent/scene.toml", &sim), SPHGAS_ERROR_IO);
+    CHECK_MESSAGE("/nonexistent/scene.toml");
+    CHECK(sim == NULL);
+    return 0;
+}
+
+/* A 2D lattice of nx * ny particles at rest in the unit square, uniform. */
+static SphgasStatus add_lattice_2d(SphgasSim *sim, size_t nx, size_t ny) {
+    size_t n = nx * ny, i, j;
+    double *x = malloc(2 * n * sizeof *x), *m = malloc(n * sizeof *m);
+    double *r = malloc(n * sizeof *r), *e = malloc(n * sizeof *e);
+    SphgasStatus s;
+    for (j = 0; j < ny; j++)
+        for (i = 0; i < nx; i++) {
+            size_t k = j * nx + i;
+            x[2 * k] = ((double)i + 0.5) / (double)nx;
+            x[2 * k + 1] = ((double)j + 0.5) / (double)ny;
+            m[k] = 1.0 / (double)n;
+            r[k] = 1.0;
+            e[k] = 2.5;
+        }
+    s = sphgas_add_particles(sim, n, x, NULL, m, r, e);
+    free(x);
+    free(m);
+    free(r);
+    free(e);
+    return s;
+}
+
+int ctest_views_and_ids(void) {
+    SphgasSim *sim;
+    double lo[2] = {0, 0}, hi[2] = {1, 1};
+    size_t n = 12 * 12, len, i;
+    double *pos = malloc(2 * n * sizeof *pos);
+    uint64_t *ids = malloc(n * sizeof *ids);
+    unsigned char *seen = calloc(n, 1);
+    const double *view;
+    CHECK_OK(sphgas_create(2, &sim));
+    CHECK_OK(sphgas_set_domain(sim, lo, hi));
+    CHECK_OK(add_lattice_2d(sim, 12, 12));
+    /* Before preparation ids are the order of addition. */
+    CHECK_OK(sphgas_read_ids(sim, ids, n));
+    for (i = 0; i < n; i++) CHECK(ids[i] == i);
+    CHECK_OK(sphgas_step(sim, NULL));
+    CHECK_OK(sphgas_step(sim, NULL));
+    view = sphgas_field_view(sim, SPHGAS_FIELD_POSITION, &len);
+    CHECK(view != NULL && len == 2 * n);
+    CHECK_OK(sphgas_read_field(sim, SPHGAS_FIELD_POSITION, pos, 2 * n));
+    CHECK(memcmp(view, pos, len * sizeof(double)) == 0);
+    CHECK_OK(sphgas_read_ids(sim, ids, n));
+    /* Ids are a permutation of 0..n-1, and row k's position is particle
+     * ids[k]'s: near its lattice site (i, j) after two short steps. */
+    for (i = 0; i < n; i++) {
+        uint64_t id = ids[i];
+        double x0, y0;
+        CHECK(id < n && !seen[id]);
+        seen[id] = 1;
+        x0 = ((double)(id % 12) + 0.5) / 12.0;
+        y0 = ((double)(id / 12) + 0.5) / 12.0;
+        CHECK(fabs(pos[2 * i] - x0) < 0.02 && fabs(pos[2 * i + 1] - y0) < 0.02);
+    }
+    view = sphgas_field_view(sim, SPHGAS_FIELD_SMOOTHING_LENGTH, &len);
+    CHECK(view != NULL && len == n && view[0] > 0);
+    free(pos);
+    free(ids);
+    free(seen);
+    sphgas_destroy(sim);
+    return 0;
+}
+
+/* The callback's user data: a constant acceleration, and what it saw. */
+typedef struct {
+    double g[3];
+    size_t calls;
+    size_t last_n;
+    uint32_t last_dimension;
+    double nan_beyond_x; /* > 0: a NaN for particles with x > this */
+} Gravity;
+
+static void gravity(void *user, size_t n, uint32_t dimension, const double *position,
+                    double *acceleration_out) {
+    Gravity *g = user;
+    size_t i;
+    uint32_t a;
+    g->calls++;
+    g->last_n = n;
+    g->last_dimension = dimension;
+    for (i = 0; i < n; i++)
+        for (a = 0; a < dimension; a++) {
+            acceleration_out[i * dimension + a] = g->g[a];
+            if (g->nan_beyond_x > 0 && a == 0 && position[i * dimension] > g->nan_beyond_x)
+                acceleration_out[i * dimension] = nan("");
+        }
+}
+
+static SphgasStatus periodic_box(SphgasSim *sim, uint32_t dimension) {
+    double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+    uint32_t a;
+    SphgasStatus s = sphgas_set_domain(sim, lo, hi);
+    for (a = 0; a < dimension && s == SPHGAS_OK; a++) {
+        s = sphgas_set_boundary(sim, a, SPHGAS_SIDE_LOW, SPHGAS_BOUNDARY_PERIODIC, NULL);
+        if (s == SPHGAS_OK)
+            s = sphgas_set_boundary(sim, a, SPHGAS_SIDE_HIGH, SPHGAS_BOUNDARY_PERIODIC, NULL);
+    }
+    return s;
+}
+
+/* Constant g on a uniform periodic gas: v = g t for every particle. */
+int ctest_external_acceleration(void) {
+    SphgasSim *sim;
+    Gravity g;
+    size_t i, len;
+    const double *v;
+    SphgasStepInfo info;
+    memset(&g, 0, sizeof g);
+    g.g[0] = 0.5;
+    g.g[1] = -9.81;
+    CHECK_OK(sphgas_create(2, &sim));
+    CHECK_OK(periodic_box(sim, 2));
+    CHECK_OK(add_lattice_2d(sim, 16, 16));
+    CHECK_OK(sphgas_set_external_acceleration(sim, gravity, &g));
+    CHECK_OK(sphgas_advance_to(sim, 0.02, &info));
+    CHECK(info.time == 0.02 && info.step >= 2);
+    CHECK(g.calls == 2 * info.step && g.last_n == 256 && g.last_dimension == 2);
+    v = sphgas_field_view(sim, SPHGAS_FIELD_VELOCITY, &len);
+    CHECK(v != NULL && len == 512);
+    for (i = 0; i < 256; i++) {
+        CHECK(fabs(v[2 * i] - 0.5 * 0.02) < 1e-9 * 0.5 * 0.02);
+        CHECK(fabs(v[2 * i + 1] + 9.81 * 0.02) < 1e-9 * 9.81 * 0.02);
+    }
+    /* Removing the force: the velocity stays. */
+    CHECK_OK(sphgas_set_external_acceleration(sim, NULL, NULL));
+    CHECK_OK(sphgas_step(sim, NULL));
+    CHECK(g.calls == 2 * info.step);
+    v = sphgas_field_view(sim, SPHGAS_FIELD_VELOCITY, &len);
+    CHECK(fabs(v[1] + 9.81 * 0.02) < 1e-9);
+    sphgas_destroy(sim);
+    return 0;
+}
+
+/* Both ways a step becomes unstable keep the last good state readable and
+ * name the particle and the quantity. */
+int ctest_unstable_steps(void) {
+    SphgasSim *sim;
+    double lo[1] = {-1}, hi[1] = {1};
+    double before[100], after[100];
+    size_t n = 100, i, last = 0;
+    uint64_t ids[100];
+    char expected[64];
+    Gravity g;
+
+    /* A cold gas in fast expansion (v = 10 x, c ~ 1e-3): the Courant step
+     * follows the sound speed, and the energy goes negative. */
+    CHECK_OK(sphgas_create(1, &sim));
+    CHECK_OK(sphgas_set_domain(sim, lo, hi));
+    CHECK_OK(sphgas_set_gamma(sim, 5.0 / 3.0));
+    for (i = 0; i < n; i++) {
+        double dx = 2.0 / (double)n, x = -1.0 + ((double)i + 0.5) * dx, v = 10.0 * x;
+        double rho = 1.0, e = 1e-6;
+        CHECK_OK(sphgas_add_particles(sim, 1, &x, &v, &dx, &rho, &e));
+    }
+    CHECK_OK(sphgas_prepare(sim));
+    CHECK_OK(sphgas_read_field(sim, SPHGAS_FIELD_INTERNAL_ENERGY, before, n));
+    CHECK_STATUS(sphgas_step(sim, NULL), SPHGAS_ERROR_UNSTABLE);
+    CHECK_MESSAGE("unstable step at t = 0");
+    CHECK_MESSAGE("has internal_energy = -");
+    CHECK_MESSAGE("particle ");
+    CHECK(sphgas_time(sim) == 0.0 && sphgas_step_count(sim) == 0);
+    CHECK_OK(sphgas_read_field(sim, SPHGAS_FIELD_INTERNAL_ENERGY, after, n));
+    CHECK(memcmp(before, after, sizeof before) == 0);
+    /* Not poisoned: it can be read and stepped (and fails the same way). */
+    CHECK_STATUS(sphgas_step(sim, NULL), SPHGAS_ERROR_UNSTABLE);
+    sphgas_destroy(sim);
+
+    /* A callback that returns NaN for the rightmost particle. */
+    memset(&g, 0, sizeof g);
+    g.nan_beyond_x = 0.99;
+    CHECK_OK(sphgas_create(1, &sim));
+    CHECK_OK(periodic_box(sim, 1));
+    for (i = 0; i < n; i++) {
+        double x = ((double)i + 0.5) / (double)n, m = 0.01, rho = 1.0, e = 1.0;
+        CHECK_OK(sphgas_add_particles(sim, 1, &x, NULL, &m, &rho, &e));
+    }
+    CHECK_OK(sphgas_set_external_acceleration(sim, gravity, &g));
+    CHECK_OK(sphgas_prepare(sim));
+    CHECK_OK(sphgas_read_field(sim, SPHGAS_FIELD_POSITION, before, n));
+    CHECK_OK(sphgas_read_ids(sim, ids, n));
+    for (i = 0; i < n; i++)
+        if (before[i] > before[last]) last = i;
+    CHECK_STATUS(sphgas_step(sim, NULL), SPHGAS_ERROR_UNSTABLE);
+    snprintf(expected, sizeof expected, "particle %llu has external_acceleration = NaN",
+             (unsigned long long)ids[last]);
+    CHECK_MESSAGE(expected);
+    CHECK_OK(sphgas_read_field(sim, SPHGAS_FIELD_POSITION, after, n));
+    CHECK(memcmp(before, after, sizeof before) == 0);
+    sphgas_destroy(sim);
+    return 0;
+}
+
+/* Checks on a handle whose last call panicked (the Rust side provokes it). */
+int ctest_poisoned(SphgasSim *sim) {
+    double buf[8];
+    CHECK_MESSAGE("provoked by a test");
+    CHECK_MESSAGE("poisoned");
+    CHECK_STATUS(sphgas_step(sim, NULL), SPHGAS_ERROR_INTERNAL);
+    CHECK_MESSAGE("unusable after an internal error");
+    CHECK_STATUS(sphgas_set_gamma(sim, 1.5), SPHGAS_ERROR_INTERNAL);
+    CHECK_STATUS(sphgas_add_particles(sim, 0, buf, NULL, buf, buf, buf), SPHGAS_ERROR_INTERNAL);
+    CHECK_STATUS(sphgas_advance_to(sim, 1.0, NULL), SPHGAS_ERROR_INTERNAL);
+    /* Reads still work. */
+    CHECK(sphgas_particle_count(sim) == 4);
+    CHECK_OK(sphgas_read_field(sim, SPHGAS_FIELD_MASS, buf, 8));
+    sphgas_destroy(sim);
+    return 0;
+}
+
+/* A simulation for ctest_poisoned: 4 particles in 1D. */
+int ctest_make_small(SphgasSim **out) {
+    double x[4] = {0.1, 0.3, 0.5, 0.7}, m[4] = {1, 1, 1, 1};
+    CHECK_OK(sphgas_create(1, out));
+    CHECK_OK(sphgas_add_particles(*out, 4, x, NULL, m, m, m));
+    return 0;
+}
+
+static void *other_thread(void *arg) {
+    int *result = arg;
+    SphgasSim *sim;
+    *result = 1;
+    if (strcmp(sphgas_last_error_message(), "") != 0) return NULL; /* fresh thread */
+    if (sphgas_create(7, &sim) != SPHGAS_ERROR_INVALID_ARGUMENT) return NULL;
+    if (strstr(sphgas_last_error_message(), "got 7") == NULL) return NULL;
+    *result = 0;
+    return NULL;
+}
+
+int ctest_last_error_is_per_thread(void) {
+    pthread_t t;
+    int result = -1;
+    SphgasSim *sim;
+    CHECK_STATUS(sphgas_create(5, &sim), SPHGAS_ERROR_INVALID_ARGUMENT);
+    CHECK_MESSAGE("got 5");
+    CHECK(pthread_create(&t, NULL, other_thread, &result) == 0);
+    CHECK(pthread_join(t, NULL) == 0);
+    CHECK(result == 0);
+    CHECK_MESSAGE("got 5"); /* the other thread's error did not replace this one */
+    /* A successful call leaves the last error as it was. */
+    CHECK_OK(sphgas_create(1, &sim));
+    CHECK_MESSAGE("got 5");
+    sphgas_destroy(sim);
+    return 0;
+}

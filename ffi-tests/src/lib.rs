@@ -1,0 +1,39 @@
+//! Tests of sphgas's C ABI. `build.rs` compiles the C test programs in
+//! `c/` (and a C++ compile check of the header) with the `cc` crate against
+//! the committed `include/sphgas.h`; the tests in `tests/` call them and
+//! assert that they return 0 (a failing C check returns its line number and
+//! prints why). The C code links against this crate's `sphgas` dependency:
+//! the same `extern "C"` functions the shared library exports.
+
+use std::ffi::{c_char, c_int};
+
+pub use sphgas;
+pub use sphgas::ffi::SphgasSim;
+
+// `SphgasSim` is opaque: C code only passes the pointer around.
+#[allow(improper_ctypes)]
+extern "C" {
+    pub fn ctest_version() -> c_int;
+    pub fn ctest_create_destroy() -> c_int;
+    pub fn ctest_null_pointers() -> c_int;
+    pub fn ctest_unknown_enum_values() -> c_int;
+    pub fn ctest_bad_values() -> c_int;
+    pub fn ctest_refused_call_changes_nothing() -> c_int;
+    pub fn ctest_buffer_sizes() -> c_int;
+    pub fn ctest_not_ready_and_inconsistent_configuration() -> c_int;
+    pub fn ctest_advance_to() -> c_int;
+    pub fn ctest_sod_calls_versus_scene(scene_path: *const c_char) -> c_int;
+    pub fn ctest_scene_errors() -> c_int;
+    pub fn ctest_views_and_ids() -> c_int;
+    pub fn ctest_external_acceleration() -> c_int;
+    pub fn ctest_unstable_steps() -> c_int;
+    pub fn ctest_make_small(out: *mut *mut SphgasSim) -> c_int;
+    pub fn ctest_poisoned(sim: *mut SphgasSim) -> c_int;
+    pub fn ctest_last_error_is_per_thread() -> c_int;
+    pub fn cpptest_header() -> c_int;
+}
+
+/// The repository root.
+pub fn root() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}

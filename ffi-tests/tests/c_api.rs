@@ -1,0 +1,59 @@
+//! The C test programs of ffi-tests/c, one Rust test each: each returns 0,
+//! or the line of its failed check (printed with the reason on stderr).
+
+use sphgas_ffi_tests::*;
+use std::ffi::CString;
+
+macro_rules! c_tests {
+    ($($name:ident),* $(,)?) => {$(
+        #[test]
+        fn $name() {
+            // SAFETY: the C test functions take no arguments and only call the C API.
+            let line = unsafe { sphgas_ffi_tests::$name() };
+            assert_eq!(line, 0, "C check failed at line {line} (see stderr)");
+        }
+    )*};
+}
+
+c_tests!(
+    ctest_version,
+    ctest_create_destroy,
+    ctest_null_pointers,
+    ctest_unknown_enum_values,
+    ctest_bad_values,
+    ctest_refused_call_changes_nothing,
+    ctest_buffer_sizes,
+    ctest_not_ready_and_inconsistent_configuration,
+    ctest_advance_to,
+    ctest_scene_errors,
+    ctest_views_and_ids,
+    ctest_external_acceleration,
+    ctest_unstable_steps,
+    ctest_last_error_is_per_thread,
+    cpptest_header,
+);
+
+#[test]
+fn ctest_sod_calls_versus_scene() {
+    let path = root().join("examples/scenes/sod_seed_1d.toml");
+    let path = CString::new(path.to_str().unwrap()).unwrap();
+    // SAFETY: a NUL-terminated path.
+    let line = unsafe { sphgas_ffi_tests::ctest_sod_calls_versus_scene(path.as_ptr()) };
+    assert_eq!(line, 0, "C check failed at line {line} (see stderr)");
+}
+
+/// A panic inside an entry point (provoked from Rust: C cannot make Rust
+/// panic) returns SPHGAS_ERROR_INTERNAL and poisons the handle; the C side
+/// then checks what a host sees.
+#[test]
+fn ctest_poisoned_after_a_panic() {
+    let mut sim = std::ptr::null_mut();
+    // SAFETY: `sim` is written by the C helper, then used on this thread only.
+    unsafe {
+        assert_eq!(ctest_make_small(&mut sim), 0);
+        let status = sphgas::ffi::provoke_panic_for_tests(sim);
+        assert_eq!(status, sphgas::ffi::SPHGAS_ERROR_INTERNAL);
+        let line = ctest_poisoned(sim);
+        assert_eq!(line, 0, "C check failed at line {line} (see stderr)");
+    }
+}

@@ -1,0 +1,754 @@
+//! `SphgasSim`: the handle behind the C API's opaque pointer.
+//!
+//! The C API configures a simulation one call at a time, while the engine's
+//! `Sim::new` takes domain, boundaries and scheme up front. So a handle keeps
+//! a pending configuration (and the gas particles added so far) and builds
+//! the engine simulation, through the same `Sim::new` + `add_gas` path as a
+//! scene, when it is first needed: `sphgas_prepare`, the first step. From
+//! then on the configuration is frozen; particles, threads and the external
+//! acceleration can still change. The dimension is chosen at run time, so
+//! the engine's `Sim<D>` sits in a three-way enum (after rav1e's C API).
+
+use super::status::{Failure, FfiResult};
+use super::types::*;
+use crate::boundary::{Boundaries, BoundaryKind, InflowState, Repulsion, Side};
+use crate::config::{DensityMethod, SchemeConfig, SmoothingRule};
+use crate::math::{Vector, AXIS_NAMES};
+use crate::potential::ExternalAcceleration;
+use crate::sim::{Sim, StepInfo, TimestepLimiter};
+use crate::{Error, Scene};
+use std::ffi::c_void;
+
+/// An opaque simulation handle: created by sphgas_create() or
+/// sphgas_create_from_scene(), freed by sphgas_destroy().
+pub struct SphgasSim {
+    pub(crate) inner: AnySim,
+    /// Set when a call panicked: the state may be half-updated.
+    pub(crate) poisoned: Option<String>,
+}
+
+/// A simulation of the dimension chosen at run time.
+pub(crate) enum AnySim {
+    D1(Box<Inner<1>>),
+    D2(Box<Inner<2>>),
+    D3(Box<Inner<3>>),
+}
+
+/// `dispatch!(any, inner => expr)`: `expr` with `inner: &(mut) Inner<D>`.
+macro_rules! dispatch {
+    ($any:expr, $inner:ident => $body:expr) => {
+        match $any {
+            AnySim::D1($inner) => $body,
+            AnySim::D2($inner) => $body,
+            AnySim::D3($inner) => $body,
+        }
+    };
+}
+pub(crate) use dispatch;
+
+impl SphgasSim {
+    pub(crate) fn new(dimension: u32) -> FfiResult<Self> {
+        let inner = match dimension {
+            1 => AnySim::D1(Box::new(Inner::new())),
+            2 => AnySim::D2(Box::new(Inner::new())),
+            3 => AnySim::D3(Box::new(Inner::new())),
+            d => {
+                return Err(Failure::arg(format!(
+                    "dimension must be 1, 2 or 3, got {d}"
+                )))
+            }
+        };
+        Ok(SphgasSim {
+            inner,
+            poisoned: None,
+        })
+    }
+
+    pub(crate) fn from_scene(scene: &Scene) -> FfiResult<Self> {
+        let inner = match scene.dimension {
+            1 => AnySim::D1(Box::new(Inner::from_scene(scene)?)),
+            2 => AnySim::D2(Box::new(Inner::from_scene(scene)?)),
+            3 => AnySim::D3(Box::new(Inner::from_scene(scene)?)),
+            d => {
+                return Err(Error::scene("dimension", format!("must be 1, 2 or 3, got {d}")).into())
+            }
+        };
+        Ok(SphgasSim {
+            inner,
+            poisoned: None,
+        })
+    }
+
+    pub(crate) fn dimension(&self) -> usize {
+        match self.inner {
+            AnySim::D1(_) => 1,
+            AnySim::D2(_) => 2,
+            AnySim::D3(_) => 3,
+        }
+    }
+}
+
+/// Gas particles added before the simulation is built, column-wise like the
+/// engine's (so that views of them look the same).
+#[derive(Default)]
+pub(crate) struct PendingGas<const D: usize> {
+    position: Vec<Vector<D>>,
+    velocity: Vec<Vector<D>>,
+    mass: Vec<f64>,
+    density: Vec<f64>,
+    internal_energy: Vec<f64>,
+}
+
+/// A host's acceleration callback as an engine body force.
+#[derive(Clone, Copy)]
+pub(crate) struct HostAcceleration {
+    f: unsafe extern "C" fn(*mut c_void, usize, u32, *const f64, *mut f64),
+    user_data: *mut c_void,
+}
+
+// SAFETY: the C API's thread rule: a handle (and so its callback and
+// user_data) is used by one thread at a time; the engine calls the callback
+// on the thread that steps, never from its worker pool.
+unsafe impl Send for HostAcceleration {}
+
+impl HostAcceleration {
+    pub(crate) fn new(f: SphgasAccelerationFn, user_data: *mut c_void) -> Option<Self> {
+        f.map(|f| HostAcceleration { f, user_data })
+    }
+}
+
+impl<const D: usize> ExternalAcceleration<D> for HostAcceleration {
+    fn accelerations(&mut self, _time: f64, position: &[Vector<D>], out: &mut [Vector<D>]) {
+        if position.is_empty() {
+            return;
+        }
+        let n = position.len();
+        let x = as_doubles(position).as_ptr();
+        let a = as_doubles_mut(out).as_mut_ptr();
+        // SAFETY: the host's function, given `n * D` readable doubles at `x`
+        // and `n * D` writable ones at `a`, valid for the call.
+        unsafe { (self.f)(self.user_data, n, D as u32, x, a) }
+    }
+}
+
+// `Vector<D>` is nalgebra's `SVector<f64, D>`: a `repr(C)` `[[f64; D]; 1]`,
+// so a slice of them is `len * D` contiguous doubles.
+const _: () = {
+    assert!(std::mem::size_of::<Vector<3>>() == 3 * std::mem::size_of::<f64>());
+    assert!(std::mem::align_of::<Vector<3>>() == std::mem::align_of::<f64>());
+    assert!(std::mem::size_of::<Vector<1>>() == std::mem::size_of::<f64>());
+};
+
+/// Vectors viewed as interleaved doubles, `[n][D]`.
+pub(crate) fn as_doubles<const D: usize>(v: &[Vector<D>]) -> &[f64] {
+    // SAFETY: see the layout assertions above; same lifetime as `v`.
+    unsafe { std::slice::from_raw_parts(v.as_ptr().cast::<f64>(), v.len() * D) }
+}
+
+fn as_doubles_mut<const D: usize>(v: &mut [Vector<D>]) -> &mut [f64] {
+    // SAFETY: as for `as_doubles`, with the unique borrow of `v`.
+    unsafe { std::slice::from_raw_parts_mut(v.as_mut_ptr().cast::<f64>(), v.len() * D) }
+}
+
+/// The data of sphgas_add_particles(), already checked for NULL and length.
+pub(crate) struct NewGas<'a> {
+    pub n: usize,
+    pub position: &'a [f64],
+    pub velocity: Option<&'a [f64]>,
+    pub mass: &'a [f64],
+    pub density: &'a [f64],
+    pub internal_energy: &'a [f64],
+}
+
+pub(crate) struct Inner<const D: usize> {
+    gamma: f64,
+    domain: Option<(Vector<D>, Vector<D>)>,
+    boundaries: Boundaries<D>,
+    scheme: SchemeConfig,
+    threads: usize,
+    external: Option<HostAcceleration>,
+    pending: PendingGas<D>,
+    /// The engine simulation, once built.
+    sim: Option<Sim<D>>,
+    /// Whether the derived fields (pressure, h, c) describe the current
+    /// particles: false after particles were added to a built simulation.
+    prepared: bool,
+}
+
+fn finite_positive(v: f64) -> bool {
+    v.is_finite() && v > 0.0
+}
+
+impl<const D: usize> Inner<D> {
+    fn new() -> Self {
+        Inner {
+            gamma: 1.4,
+            domain: None,
+            boundaries: Boundaries::default(),
+            scheme: SchemeConfig::default(),
+            threads: 0,
+            external: None,
+            pending: PendingGas::default(),
+            sim: None,
+            prepared: false,
+        }
+    }
+
+    /// The scene's configuration and particles as a pending configuration:
+    /// built by the scene's own code (`Scene::build_sim`), then taken apart,
+    /// so that a host may still change it before the first step and both
+    /// routes end in the same `Sim::new` + `add_gas` calls.
+    fn from_scene(scene: &Scene) -> FfiResult<Self> {
+        let sim = scene.build_sim::<D>()?;
+        let p = sim.particles();
+        let n = sim.gas_count();
+        Ok(Inner {
+            gamma: sim.gamma(),
+            domain: Some(sim.domain()),
+            boundaries: *sim.boundaries(),
+            scheme: *sim.scheme(),
+            threads: 0,
+            external: None,
+            pending: PendingGas {
+                position: p.position[..n].to_vec(),
+                velocity: p.velocity[..n].to_vec(),
+                mass: p.mass[..n].to_vec(),
+                density: p.density[..n].to_vec(),
+                internal_energy: p.internal_energy[..n].to_vec(),
+            },
+            sim: None,
+            prepared: false,
+        })
+    }
+
+    /// Refuse a configuration change once the engine simulation exists.
+    fn configurable(&self, what: &str) -> FfiResult<()> {
+        if self.sim.is_some() {
+            return Err(Failure::arg(format!(
+                "cannot change the {what} after the simulation was prepared \
+                 (by sphgas_prepare or the first step)"
+            )));
+        }
+        Ok(())
+    }
+
+    pub(crate) fn set_domain(&mut self, lo: &[f64], hi: &[f64]) -> FfiResult<()> {
+        self.configurable("domain")?;
+        for a in 0..D {
+            if !(lo[a].is_finite() && hi[a].is_finite() && lo[a] < hi[a]) {
+                return Err(Failure::arg(format!(
+                    "domain axis {}: need finite lo < hi, got [{}, {}]",
+                    AXIS_NAMES[a], lo[a], hi[a]
+                )));
+            }
+        }
+        self.domain = Some((
+            Vector::<D>::from_fn(|a, _| lo[a]),
+            Vector::<D>::from_fn(|a, _| hi[a]),
+        ));
+        Ok(())
+    }
+
+    pub(crate) fn domain(&self) -> Option<(Vector<D>, Vector<D>)> {
+        match &self.sim {
+            Some(sim) => Some(sim.domain()),
+            None => self.domain,
+        }
+    }
+
+    pub(crate) fn set_gamma(&mut self, gamma: f64) -> FfiResult<()> {
+        self.configurable("adiabatic index")?;
+        if !(gamma.is_finite() && gamma > 1.0) {
+            return Err(Failure::arg(format!(
+                "gamma must be finite and > 1, got {gamma}"
+            )));
+        }
+        self.gamma = gamma;
+        Ok(())
+    }
+
+    /// Change the scheme with `change` if the result is valid.
+    fn scheme_change(
+        &mut self,
+        what: &str,
+        change: impl FnOnce(&mut SchemeConfig),
+    ) -> FfiResult<()> {
+        self.configurable(what)?;
+        let mut scheme = self.scheme;
+        change(&mut scheme);
+        scheme.validate("scheme").map_err(|e| match e {
+            Error::Scene { key, reason } => Failure::arg(format!("{key}: {reason}")),
+            e => e.into(),
+        })?;
+        self.scheme = scheme;
+        Ok(())
+    }
+
+    pub(crate) fn set_viscosity(&mut self, alpha: f64, beta: f64, epsilon: f64) -> FfiResult<()> {
+        for (name, v) in [("alpha", alpha), ("beta", beta)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Failure::arg(format!(
+                    "viscosity {name} must be finite and >= 0, got {v}"
+                )));
+            }
+        }
+        if !finite_positive(epsilon) {
+            return Err(Failure::arg(format!(
+                "viscosity epsilon must be finite and > 0, got {epsilon}"
+            )));
+        }
+        self.scheme_change("viscosity", |s| {
+            s.viscosity.alpha = alpha;
+            s.viscosity.beta = beta;
+            s.viscosity.epsilon = epsilon;
+        })
+    }
+
+    pub(crate) fn set_courant(&mut self, k: f64) -> FfiResult<()> {
+        if !(k.is_finite() && k > 0.0 && k <= 1.0) {
+            return Err(Failure::arg(format!(
+                "the Courant number must be in (0, 1], got {k}"
+            )));
+        }
+        self.scheme_change("Courant number", |s| s.courant = k)
+    }
+
+    pub(crate) fn set_smoothing_length(&mut self, h: f64) -> FfiResult<()> {
+        if !finite_positive(h) {
+            return Err(Failure::arg(format!(
+                "the smoothing length must be finite and > 0, got {h}"
+            )));
+        }
+        self.scheme_change("smoothing length", |s| {
+            s.smoothing = SmoothingRule::Fixed;
+            s.smoothing_length = Some(h);
+        })
+    }
+
+    pub(crate) fn set_adaptive_smoothing(&mut self, eta: f64) -> FfiResult<()> {
+        if !finite_positive(eta) {
+            return Err(Failure::arg(format!(
+                "eta must be finite and > 0, got {eta}"
+            )));
+        }
+        self.scheme_change("smoothing length", |s| {
+            s.smoothing = SmoothingRule::Adaptive;
+            s.eta = Some(eta);
+            s.smoothing_length = None;
+        })
+    }
+
+    pub(crate) fn set_density_method(&mut self, method: SphgasDensityMethod) -> FfiResult<()> {
+        let method = match method {
+            SPHGAS_DENSITY_SUMMATION => DensityMethod::Summation,
+            SPHGAS_DENSITY_CONTINUITY => DensityMethod::Continuity,
+            m => return Err(Failure::arg(format!("unknown density method {m}"))),
+        };
+        self.scheme_change("density method", |s| s.density = method)
+    }
+
+    pub(crate) fn set_boundary(
+        &mut self,
+        axis: u32,
+        side: SphgasSide,
+        kind: SphgasBoundaryKind,
+        params: Option<&SphgasBoundaryParams>,
+    ) -> FfiResult<()> {
+        let a = axis as usize;
+        if a >= D {
+            return Err(Failure::arg(format!(
+                "axis {axis} is not below the dimension {D}"
+            )));
+        }
+        let side = match side {
+            SPHGAS_SIDE_LOW => Side::Low,
+            SPHGAS_SIDE_HIGH => Side::High,
+            s => return Err(Failure::arg(format!("unknown side {s}"))),
+        };
+        let kind = match kind {
+            SPHGAS_BOUNDARY_FREE => BoundaryKind::Free,
+            SPHGAS_BOUNDARY_PERIODIC => BoundaryKind::Periodic,
+            SPHGAS_BOUNDARY_MONAGHAN_WALL => BoundaryKind::MonaghanWall,
+            SPHGAS_BOUNDARY_MORRIS_WALL => BoundaryKind::MorrisWall,
+            SPHGAS_BOUNDARY_INFLOW => BoundaryKind::Inflow,
+            SPHGAS_BOUNDARY_OUTFLOW => BoundaryKind::Outflow,
+            SPHGAS_BOUNDARY_RECYCLE => BoundaryKind::Recycle,
+            k => return Err(Failure::arg(format!("unknown boundary kind {k}"))),
+        };
+        let axis_params = params.map(|p| axis_params::<D>(p, a)).transpose()?;
+        self.configurable("boundary")?;
+        self.boundaries.set(a, side, kind);
+        if let Some((inflow, repulsion)) = axis_params {
+            self.boundaries.inflow[a] = inflow;
+            self.boundaries.repulsion[a] = repulsion;
+        }
+        Ok(())
+    }
+
+    /// Check every particle, then add them all (a refused call adds none).
+    pub(crate) fn add_particles(&mut self, gas: &NewGas) -> FfiResult<()> {
+        let vector = |s: &[f64], i: usize| Vector::<D>::from_fn(|a, _| s[i * D + a]);
+        for i in 0..gas.n {
+            let bad = |what: &str, v: f64| {
+                Failure::arg(format!("particle {i} of this call: {what}, got {v}"))
+            };
+            for a in 0..D {
+                let x = gas.position[i * D + a];
+                if !x.is_finite() {
+                    return Err(bad("position must be finite", x));
+                }
+                if let Some(v) = gas.velocity {
+                    if !v[i * D + a].is_finite() {
+                        return Err(bad("velocity must be finite", v[i * D + a]));
+                    }
+                }
+            }
+            for (what, v) in [
+                ("mass must be finite and > 0", gas.mass[i]),
+                ("density must be finite and > 0", gas.density[i]),
+                (
+                    "internal energy must be finite and > 0",
+                    gas.internal_energy[i],
+                ),
+            ] {
+                if !finite_positive(v) {
+                    return Err(bad(what, v));
+                }
+            }
+        }
+        let velocity = |i: usize| gas.velocity.map_or(Vector::<D>::zeros(), |v| vector(v, i));
+        match &mut self.sim {
+            Some(sim) => {
+                for i in 0..gas.n {
+                    sim.add_gas(
+                        vector(gas.position, i),
+                        velocity(i),
+                        gas.mass[i],
+                        gas.density[i],
+                        gas.internal_energy[i],
+                    )?;
+                }
+                if gas.n > 0 {
+                    self.prepared = false;
+                }
+            }
+            None => {
+                let p = &mut self.pending;
+                for i in 0..gas.n {
+                    p.position.push(vector(gas.position, i));
+                    p.velocity.push(velocity(i));
+                    p.mass.push(gas.mass[i]);
+                    p.density.push(gas.density[i]);
+                    p.internal_energy.push(gas.internal_energy[i]);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    pub(crate) fn set_external_acceleration(&mut self, external: Option<HostAcceleration>) {
+        self.external = external;
+        if let Some(sim) = &mut self.sim {
+            sim.set_external_acceleration(
+                external.map(|e| Box::new(e) as Box<dyn ExternalAcceleration<D>>),
+            );
+        }
+    }
+
+    pub(crate) fn set_threads(&mut self, threads: u32) -> FfiResult<()> {
+        const MAX_THREADS: u32 = 1024;
+        if threads > MAX_THREADS {
+            return Err(Failure::arg(format!(
+                "threads must be at most {MAX_THREADS}, got {threads}"
+            )));
+        }
+        if let Some(sim) = &mut self.sim {
+            sim.set_threads(threads as usize)?;
+        }
+        self.threads = threads as usize;
+        Ok(())
+    }
+
+    /// The engine simulation from the configuration: `Sim::new`, then
+    /// `add_gas` per particle in the order added, then `prepare`.
+    fn build(&self) -> FfiResult<Sim<D>> {
+        let Some((lo, hi)) = self.domain else {
+            return Err(Failure::not_ready(
+                "the domain is not set: call sphgas_set_domain before the first step",
+            ));
+        };
+        let mut sim = Sim::<D>::new(self.gamma, lo, hi, self.boundaries, self.scheme).map_err(
+            |e| match e {
+                Error::Scene { key, reason } => Failure::new(
+                    SPHGAS_ERROR_INVALID_SCENE,
+                    format!("inconsistent configuration: `{key}`: {reason}"),
+                ),
+                e => e.into(),
+            },
+        )?;
+        if self.threads != 0 {
+            sim.set_threads(self.threads)?;
+        }
+        let p = &self.pending;
+        for i in 0..p.mass.len() {
+            sim.add_gas(
+                p.position[i],
+                p.velocity[i],
+                p.mass[i],
+                p.density[i],
+                p.internal_energy[i],
+            )?;
+        }
+        if let Some(e) = self.external {
+            sim.set_external_acceleration(Some(Box::new(e)));
+        }
+        sim.prepare()?;
+        Ok(sim)
+    }
+
+    /// Build the simulation if needed and bring the derived fields up to date.
+    /// A failed build leaves the handle as it was (still configurable).
+    pub(crate) fn prepare(&mut self) -> FfiResult<&mut Sim<D>> {
+        if self.sim.is_none() {
+            let sim = self.build()?;
+            self.sim = Some(sim);
+            self.pending = PendingGas::default();
+            self.prepared = true;
+        }
+        let sim = self.sim.as_mut().expect("built above");
+        if !self.prepared {
+            sim.prepare()?;
+            self.prepared = true;
+        }
+        Ok(sim)
+    }
+
+    pub(crate) fn step(&mut self) -> FfiResult<SphgasStepInfo> {
+        let sim = self.prepare()?;
+        let info = sim.step()?;
+        Ok(step_info(
+            sim,
+            &info,
+            info.created as u64,
+            info.removed as u64,
+        ))
+    }
+
+    pub(crate) fn advance_to(&mut self, t_end: f64) -> FfiResult<SphgasStepInfo> {
+        if !t_end.is_finite() {
+            return Err(Failure::arg(format!("t_end must be finite, got {t_end}")));
+        }
+        let sim = self.prepare()?;
+        let (mut created, mut removed) = (0u64, 0u64);
+        let mut last = None;
+        while sim.time() < t_end {
+            let info = sim.step_until(t_end)?;
+            created += info.created as u64;
+            removed += info.removed as u64;
+            last = Some(info);
+        }
+        Ok(match last {
+            Some(info) => step_info(sim, &info, created, removed),
+            None => {
+                let (total_created, total_removed) = sim.created_removed();
+                SphgasStepInfo {
+                    time: sim.time(),
+                    step: sim.steps(),
+                    particle_count: sim.gas_count() as u64,
+                    total_created,
+                    total_removed,
+                    limiter: SPHGAS_LIMITER_NONE,
+                    ..Default::default()
+                }
+            }
+        })
+    }
+
+    pub(crate) fn particle_count(&self) -> usize {
+        match &self.sim {
+            Some(sim) => sim.gas_count(),
+            None => self.pending.mass.len(),
+        }
+    }
+
+    pub(crate) fn time(&self) -> f64 {
+        self.sim.as_ref().map_or(0.0, |s| s.time())
+    }
+
+    pub(crate) fn steps(&self) -> u64 {
+        self.sim.as_ref().map_or(0, |s| s.steps())
+    }
+
+    /// The gas rows of a field, borrowed: `n * D` interleaved doubles for
+    /// vectors, `n` for scalars.
+    pub(crate) fn field(&self, field: SphgasField) -> FfiResult<&[f64]> {
+        let derived = matches!(
+            field,
+            SPHGAS_FIELD_PRESSURE | SPHGAS_FIELD_SMOOTHING_LENGTH | SPHGAS_FIELD_SOUND_SPEED
+        );
+        if field > SPHGAS_FIELD_SOUND_SPEED {
+            return Err(Failure::arg(format!("unknown field {field}")));
+        }
+        if derived && !self.prepared {
+            return Err(Failure::not_ready(if self.sim.is_none() {
+                "pressure, smoothing length and sound speed are computed by sphgas_prepare \
+                 or the first step"
+            } else {
+                "particles were added since the last step: call sphgas_prepare to compute \
+                 pressure, smoothing length and sound speed"
+            }));
+        }
+        let Some(sim) = &self.sim else {
+            let p = &self.pending;
+            return Ok(match field {
+                SPHGAS_FIELD_POSITION => as_doubles(&p.position),
+                SPHGAS_FIELD_VELOCITY => as_doubles(&p.velocity),
+                SPHGAS_FIELD_DENSITY => &p.density,
+                SPHGAS_FIELD_INTERNAL_ENERGY => &p.internal_energy,
+                SPHGAS_FIELD_MASS => &p.mass,
+                _ => unreachable!("derived fields refused above"),
+            });
+        };
+        let p = sim.particles();
+        let n = sim.gas_count();
+        Ok(match field {
+            SPHGAS_FIELD_POSITION => as_doubles(&p.position[..n]),
+            SPHGAS_FIELD_VELOCITY => as_doubles(&p.velocity[..n]),
+            SPHGAS_FIELD_DENSITY => &p.density[..n],
+            SPHGAS_FIELD_PRESSURE => &p.pressure[..n],
+            SPHGAS_FIELD_INTERNAL_ENERGY => &p.internal_energy[..n],
+            SPHGAS_FIELD_MASS => &p.mass[..n],
+            SPHGAS_FIELD_SMOOTHING_LENGTH => &p.smoothing_length[..n],
+            _ => &p.sound_speed[..n],
+        })
+    }
+
+    /// Ids of the gas rows, in the order of the fields.
+    pub(crate) fn ids(&self, out: &mut [u64]) {
+        match &self.sim {
+            Some(sim) => out.copy_from_slice(&sim.particles().id[..sim.gas_count()]),
+            None => out
+                .iter_mut()
+                .enumerate()
+                .for_each(|(i, id)| *id = i as u64),
+        }
+    }
+
+    pub(crate) fn totals(&self) -> SphgasTotals {
+        let mut t = SphgasTotals::default();
+        match &self.sim {
+            Some(sim) => {
+                let s = sim.totals();
+                t.mass = s.mass;
+                t.momentum = s.momentum;
+                t.kinetic_energy = s.kinetic_energy;
+                t.internal_energy = s.internal_energy;
+                t.wall_energy = s.wall_energy;
+            }
+            None => {
+                let p = &self.pending;
+                for i in 0..p.mass.len() {
+                    let m = p.mass[i];
+                    t.mass += m;
+                    for a in 0..D {
+                        t.momentum[a] += m * p.velocity[i][a];
+                    }
+                    t.kinetic_energy += 0.5 * m * p.velocity[i].norm_squared();
+                    t.internal_energy += m * p.internal_energy[i];
+                }
+            }
+        }
+        t.energy = t.kinetic_energy + t.internal_energy + t.wall_energy;
+        t
+    }
+}
+
+/// The axis's inflow state and repulsion from a host's parameters.
+fn axis_params<const D: usize>(
+    p: &SphgasBoundaryParams,
+    axis: usize,
+) -> FfiResult<(Option<InflowState<D>>, Repulsion)> {
+    let name = AXIS_NAMES[axis];
+    let inflow = if p.inflow_density == 0.0 {
+        None
+    } else {
+        if !finite_positive(p.inflow_density) || !finite_positive(p.inflow_pressure) {
+            return Err(Failure::arg(format!(
+                "boundary {name}: inflow density and pressure must be finite and > 0 \
+                 (density 0 for no inflow state), got {} and {}",
+                p.inflow_density, p.inflow_pressure
+            )));
+        }
+        if !p.inflow_velocity[..D].iter().all(|v| v.is_finite()) {
+            return Err(Failure::arg(format!(
+                "boundary {name}: inflow velocity must be finite"
+            )));
+        }
+        Some(InflowState {
+            density: p.inflow_density,
+            pressure: p.inflow_pressure,
+            velocity: Vector::<D>::from_fn(|a, _| p.inflow_velocity[a]),
+        })
+    };
+    let optional = |what: &str, v: f64| -> FfiResult<Option<f64>> {
+        if v == 0.0 {
+            Ok(None)
+        } else if finite_positive(v) {
+            Ok(Some(v))
+        } else {
+            Err(Failure::arg(format!(
+                "boundary {name}: repulsion {what} must be finite and > 0 (0 = derived), got {v}"
+            )))
+        }
+    };
+    let default = Repulsion::default();
+    let repulsion = Repulsion {
+        strength: optional("strength", p.repulsion_strength)?,
+        range: optional("range", p.repulsion_range)?,
+        p1: if p.repulsion_p1 == 0 {
+            default.p1
+        } else {
+            p.repulsion_p1
+        },
+        p2: if p.repulsion_p2 == 0 {
+            default.p2
+        } else {
+            p.repulsion_p2
+        },
+    };
+    if repulsion.p1 <= repulsion.p2 {
+        return Err(Failure::arg(format!(
+            "boundary {name}: repulsion exponents need p1 > p2, got {} and {}",
+            repulsion.p1, repulsion.p2
+        )));
+    }
+    Ok((inflow, repulsion))
+}
+
+fn step_info<const D: usize>(
+    sim: &Sim<D>,
+    info: &StepInfo,
+    created: u64,
+    removed: u64,
+) -> SphgasStepInfo {
+    let (total_created, total_removed) = sim.created_removed();
+    SphgasStepInfo {
+        time: info.time,
+        dt: info.dt,
+        dt_force: info.dt_force,
+        dt_courant: info.dt_courant,
+        max_mu: info.max_mu,
+        max_signal_speed: info.max_signal_speed,
+        step: info.step,
+        particle_count: info.particle_count as u64,
+        created,
+        removed,
+        total_created,
+        total_removed,
+        limiter: match info.limiter {
+            TimestepLimiter::Force => SPHGAS_LIMITER_FORCE,
+            TimestepLimiter::Courant => SPHGAS_LIMITER_COURANT,
+            TimestepLimiter::Output => SPHGAS_LIMITER_OUTPUT,
+        },
+    }
+}

@@ -1,0 +1,88 @@
+//! Status codes for engine errors, and this thread's last error message.
+
+use super::types::*;
+use crate::Error;
+use std::cell::RefCell;
+use std::ffi::{c_char, CString};
+
+/// A failed call: the status to return and the message to keep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Failure {
+    pub status: SphgasStatus,
+    pub message: String,
+}
+
+impl Failure {
+    pub fn new(status: SphgasStatus, message: impl Into<String>) -> Self {
+        Failure {
+            status,
+            message: message.into(),
+        }
+    }
+    pub fn null(name: &str) -> Self {
+        Failure::new(SPHGAS_ERROR_NULL_POINTER, format!("`{name}` is NULL"))
+    }
+    pub fn arg(message: impl Into<String>) -> Self {
+        Failure::new(SPHGAS_ERROR_INVALID_ARGUMENT, message)
+    }
+    pub fn not_ready(message: impl Into<String>) -> Self {
+        Failure::new(SPHGAS_ERROR_NOT_READY, message)
+    }
+}
+
+impl From<Error> for Failure {
+    fn from(e: Error) -> Self {
+        let status = match &e {
+            Error::Scene { .. } => SPHGAS_ERROR_INVALID_SCENE,
+            Error::InvalidArgument { .. } => SPHGAS_ERROR_INVALID_ARGUMENT,
+            Error::Unstable { .. } => SPHGAS_ERROR_UNSTABLE,
+            Error::NotReady(_) => SPHGAS_ERROR_NOT_READY,
+            Error::Io(_) => SPHGAS_ERROR_IO,
+        };
+        let message = match &e {
+            // The step's own Δt has no particle to name.
+            Error::Unstable {
+                time,
+                particle: u64::MAX,
+                quantity,
+                value,
+            } => format!("unstable step at t = {time}: {quantity} = {value}"),
+            _ => e.to_string(),
+        };
+        Failure { status, message }
+    }
+}
+
+pub type FfiResult<T> = std::result::Result<T, Failure>;
+
+thread_local! {
+    static LAST_ERROR: RefCell<CString> = RefCell::new(CString::default());
+}
+
+/// Keep `message` as this thread's last error.
+pub fn set_last_error(message: &str) {
+    let c = CString::new(message.replace('\0', "\\0")).unwrap_or_default();
+    LAST_ERROR.with(|e| *e.borrow_mut() = c);
+}
+
+/// This thread's last error; the pointer stays valid until the next failing
+/// call on this thread replaces it (or the thread ends).
+pub fn last_error_ptr() -> *const c_char {
+    LAST_ERROR.with(|e| e.borrow().as_ptr())
+}
+
+/// The static name of a status code.
+pub fn status_str(status: SphgasStatus) -> &'static std::ffi::CStr {
+    match status {
+        SPHGAS_OK => c"ok",
+        SPHGAS_ERROR_NULL_POINTER => c"null pointer",
+        SPHGAS_ERROR_INVALID_ARGUMENT => c"invalid argument",
+        SPHGAS_ERROR_INVALID_SCENE => c"invalid scene",
+        SPHGAS_ERROR_UNSTABLE => c"unstable step",
+        SPHGAS_ERROR_BUFFER_SIZE => c"buffer too small",
+        SPHGAS_ERROR_INTERNAL => c"internal error (a caught panic)",
+        SPHGAS_ERROR_IO => c"i/o error",
+        SPHGAS_ERROR_NOT_READY => c"not ready",
+        _ => c"unknown status",
+    }
+}

@@ -1,0 +1,203 @@
+//! Plain data of the C ABI: typedefs, named constants and `repr(C)` structs.
+
+use std::ffi::c_void;
+
+/// The version of the binary interface: changes whenever an existing
+/// function's signature, a struct's layout or a constant's value changes
+/// (additions keep it). The shared library's soname is
+/// `libsphgas.so.<SPHGAS_ABI_VERSION>`. Compare with sphgas_abi_version() at
+/// run time to catch a header/library mismatch.
+pub const SPHGAS_ABI_VERSION: u32 = 1;
+
+/// A status code: every fallible function returns one; ::SPHGAS_OK (0) is
+/// success, anything else an error whose text sphgas_last_error_message()
+/// gives on the same thread.
+pub type SphgasStatus = i32;
+/// Success.
+pub const SPHGAS_OK: SphgasStatus = 0;
+/// A pointer argument that must not be NULL was NULL.
+pub const SPHGAS_ERROR_NULL_POINTER: SphgasStatus = 1;
+/// A value out of range (non-finite, non-positive mass, axis >= dimension,
+/// an unknown enum value, ...), or a configuration call after the
+/// simulation was prepared.
+pub const SPHGAS_ERROR_INVALID_ARGUMENT: SphgasStatus = 2;
+/// The scene text, or the configuration made by calls, is unusable or
+/// contradictory (e.g. periodic on one side of an axis only). The message
+/// names the scene key.
+pub const SPHGAS_ERROR_INVALID_SCENE: SphgasStatus = 3;
+/// A step produced a non-finite or non-positive density, internal energy,
+/// time step, or a non-finite position or external acceleration. The state
+/// before the step is kept and readable; the message names the particle id
+/// and the quantity.
+pub const SPHGAS_ERROR_UNSTABLE: SphgasStatus = 4;
+/// A caller's buffer is too small for the data asked for.
+pub const SPHGAS_ERROR_BUFFER_SIZE: SphgasStatus = 5;
+/// A bug in sphgas (a caught panic). The simulation is poisoned: every
+/// later call that would change it returns this code again; destroy it.
+pub const SPHGAS_ERROR_INTERNAL: SphgasStatus = 6;
+/// Reading or writing a file failed.
+pub const SPHGAS_ERROR_IO: SphgasStatus = 7;
+/// The simulation is not in a state for this call: no domain set or no gas
+/// particles at preparation, or a derived field (pressure, sound speed,
+/// smoothing length) read before sphgas_prepare() or a step.
+pub const SPHGAS_ERROR_NOT_READY: SphgasStatus = 8;
+
+/// Which side of an axis: ::SPHGAS_SIDE_LOW or ::SPHGAS_SIDE_HIGH.
+pub type SphgasSide = u32;
+/// The side at the low end of the axis (`lo[axis]`).
+pub const SPHGAS_SIDE_LOW: SphgasSide = 0;
+/// The side at the high end of the axis (`hi[axis]`).
+pub const SPHGAS_SIDE_HIGH: SphgasSide = 1;
+
+/// What happens at one side of one axis (see README, "Boundaries").
+pub type SphgasBoundaryKind = u32;
+/// Gas–vacuum: particles may leave (and are removed one box length out).
+pub const SPHGAS_BOUNDARY_FREE: SphgasBoundaryKind = 0;
+/// Periodic: set on both sides of the axis.
+pub const SPHGAS_BOUNDARY_PERIODIC: SphgasBoundaryKind = 1;
+/// Monaghan wall: one layer of fixed particles pushing gas away with the
+/// repulsion of ::SphgasBoundaryParams.
+pub const SPHGAS_BOUNDARY_MONAGHAN_WALL: SphgasBoundaryKind = 2;
+/// Morris wall: fixed virtual particles mirroring the gas near the wall.
+pub const SPHGAS_BOUNDARY_MORRIS_WALL: SphgasBoundaryKind = 3;
+/// Inflow: an upstream buffer feeding the inflow state of ::SphgasBoundaryParams.
+pub const SPHGAS_BOUNDARY_INFLOW: SphgasBoundaryKind = 4;
+/// Outflow: particles that cross are removed and counted.
+pub const SPHGAS_BOUNDARY_OUTFLOW: SphgasBoundaryKind = 5;
+/// Recycle (in = out): a particle leaving one side re-enters at the other
+/// with the inflow state of ::SphgasBoundaryParams; set on both sides.
+pub const SPHGAS_BOUNDARY_RECYCLE: SphgasBoundaryKind = 6;
+
+/// A per-particle quantity, for sphgas_read_field() and sphgas_field_view().
+/// Vector fields hold `n * dimension` doubles, interleaved by particle
+/// (`[n][dimension]` in C, `x(dimension, n)` in Fortran); scalar fields `n`.
+pub type SphgasField = u32;
+/// Position (vector, length units).
+pub const SPHGAS_FIELD_POSITION: SphgasField = 0;
+/// Velocity (vector).
+pub const SPHGAS_FIELD_VELOCITY: SphgasField = 1;
+/// Mass density ρ.
+pub const SPHGAS_FIELD_DENSITY: SphgasField = 2;
+/// Pressure p = (γ − 1) ρ E (derived: after sphgas_prepare() or a step).
+pub const SPHGAS_FIELD_PRESSURE: SphgasField = 3;
+/// Specific internal energy E (per unit mass).
+pub const SPHGAS_FIELD_INTERNAL_ENERGY: SphgasField = 4;
+/// Particle mass.
+pub const SPHGAS_FIELD_MASS: SphgasField = 5;
+/// Smoothing length h (derived: after sphgas_prepare() or a step).
+pub const SPHGAS_FIELD_SMOOTHING_LENGTH: SphgasField = 6;
+/// Adiabatic sound speed c = sqrt(γ p / ρ) (derived: after sphgas_prepare() or a step).
+pub const SPHGAS_FIELD_SOUND_SPEED: SphgasField = 7;
+
+/// Which criterion limited a time step (::SphgasStepInfo.limiter).
+pub type SphgasLimiter = u32;
+/// No step was taken (sphgas_advance_to() already at `t_end`).
+pub const SPHGAS_LIMITER_NONE: SphgasLimiter = 0;
+/// The force criterion Δt1 = min sqrt(h/|a|).
+pub const SPHGAS_LIMITER_FORCE: SphgasLimiter = 1;
+/// The Courant criterion Δt2 = min h / (c + 1.2(αc + β max|μ|)).
+pub const SPHGAS_LIMITER_COURANT: SphgasLimiter = 2;
+/// Shortened to land exactly on the requested time.
+pub const SPHGAS_LIMITER_OUTPUT: SphgasLimiter = 3;
+
+/// How density is obtained (sphgas_set_density_method()).
+pub type SphgasDensityMethod = u32;
+/// ρ_i = Σ_j m_j W(r_ij, h_i), from the positions at every stage (the default).
+pub const SPHGAS_DENSITY_SUMMATION: SphgasDensityMethod = 0;
+/// ρ integrated with the continuity equation (the seed paper's choice).
+pub const SPHGAS_DENSITY_CONTINUITY: SphgasDensityMethod = 1;
+
+/// Parameters of a boundary side for sphgas_set_boundary(). They belong to
+/// the axis (both sides share them). A zero-initialised struct means "no
+/// inflow state, derived repulsion": every 0 is a default.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SphgasBoundaryParams {
+    /// Inflow state density (> 0), for ::SPHGAS_BOUNDARY_RECYCLE and
+    /// ::SPHGAS_BOUNDARY_INFLOW; 0 = no inflow state.
+    pub inflow_density: f64,
+    /// Inflow state pressure (> 0 when `inflow_density` > 0).
+    pub inflow_pressure: f64,
+    /// Inflow state velocity; the first `dimension` components are used.
+    pub inflow_velocity: [f64; 3],
+    /// Monaghan-wall repulsion strength D (about the square of the largest
+    /// expected speed); 0 = derived from the gas at preparation.
+    pub repulsion_strength: f64,
+    /// Repulsion range r0 (about the particle spacing); 0 = derived.
+    pub repulsion_range: f64,
+    /// Repulsion exponent p1 of (r0/r)^p1 − (r0/r)^p2; 0 = 12.
+    pub repulsion_p1: u32,
+    /// Repulsion exponent p2; 0 = 6. Must be below p1.
+    pub repulsion_p2: u32,
+}
+
+/// What a step (or a sphgas_advance_to() call) did.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SphgasStepInfo {
+    /// Simulation time after the call.
+    pub time: f64,
+    /// The last step's time step (0 if no step was taken).
+    pub dt: f64,
+    /// The last step's force criterion Δt1 and Courant criterion Δt2, before
+    /// the Courant factor K.
+    pub dt_force: f64,
+    pub dt_courant: f64,
+    /// max_ij |μ_ij| at the start of the last step.
+    pub max_mu: f64,
+    /// The largest signal speed c_i + 1.2(α c_i + β max_j|μ_ij|) of the last step.
+    pub max_signal_speed: f64,
+    /// Steps taken since the start of the simulation.
+    pub step: u64,
+    /// Gas particles after the call.
+    pub particle_count: u64,
+    /// Particles the boundaries created and removed during this call.
+    pub created: u64,
+    pub removed: u64,
+    /// Particles created and removed since the start of the simulation.
+    pub total_created: u64,
+    pub total_removed: u64,
+    /// The criterion that limited the last step (a ::SphgasLimiter value).
+    pub limiter: SphgasLimiter,
+}
+
+/// Conserved totals of the gas (sphgas_totals()).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SphgasTotals {
+    /// Total gas mass.
+    pub mass: f64,
+    /// Total gas momentum; components beyond the dimension are 0.
+    pub momentum: [f64; 3],
+    /// Σ ½ m |v|² of the gas.
+    pub kinetic_energy: f64,
+    /// Σ m E of the gas.
+    pub internal_energy: f64,
+    /// Σ m E of the wall particles (which exchange energy with the gas).
+    pub wall_energy: f64,
+    /// kinetic + internal + wall energy: conserved by the scheme.
+    pub energy: f64,
+}
+
+/// A host's body force on the gas, evaluated in batches.
+///
+/// Called with `n` gas particles: `position` holds `n * dimension` doubles
+/// (interleaved, `[n][dimension]`), and the callback writes the acceleration
+/// (force per unit mass) of each into `acceleration_out` (same layout,
+/// zeroed before the call). It is called twice per step (at the start and
+/// at the end of the step: the two Runge–Kutta stages), on the thread that
+/// called sphgas_step() or sphgas_advance_to(), never concurrently for one
+/// simulation. Particle rows are in the engine's current order, which
+/// changes between steps: do not keep per-row state. The pointers are valid
+/// only during the call. A non-finite output makes the step fail with
+/// ::SPHGAS_ERROR_UNSTABLE. The callback must not call back into sphgas for
+/// the same simulation, and must not unwind (no C++ exception, no longjmp).
+pub type SphgasAccelerationFn = Option<
+    unsafe extern "C" fn(
+        user_data: *mut c_void,
+        n: usize,
+        dimension: u32,
+        position: *const f64,
+        acceleration_out: *mut f64,
+    ),
+>;
