@@ -104,6 +104,7 @@ module sphgas
         integer(c_int64_t) :: total_created
         integer(c_int64_t) :: total_removed
         integer(c_int32_t) :: limiter
+        integer(c_int32_t) :: reserved
     end type sphgas_step_info
 
     ! SphgasTotals.

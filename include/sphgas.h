@@ -211,6 +211,11 @@ typedef struct SphgasStepInfo {
      * The criterion that limited the last step (a ::SphgasLimiter value).
      */
     SphgasLimiter limiter;
+    /**
+     * Always 0: makes the struct's size a multiple of 8 without padding, so
+     * that every byte is written (memcmp-able, valgrind-clean).
+     */
+    uint32_t reserved;
 } SphgasStepInfo;
 
 /**

@@ -196,3 +196,35 @@ fn c_example_is_valgrind_clean() {
         .env("LD_LIBRARY_PATH", prefix().join("lib")));
     check_output(&out);
 }
+
+/// The C test programs (the `c_api` test binary built with this one) under
+/// memcheck: the error paths, views, callbacks and the poisoned handle.
+#[test]
+fn c_tests_are_valgrind_clean() {
+    if !have("valgrind") {
+        return;
+    }
+    let deps = built_libraries();
+    let newest = std::fs::read_dir(&deps)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| {
+            let name = e.file_name().to_string_lossy().to_string();
+            name.starts_with("c_api-") && !name.ends_with(".d")
+        })
+        .max_by_key(|e| e.metadata().and_then(|m| m.modified()).ok());
+    let Some(binary) = newest else {
+        eprintln!("NOTICE: the c_api test binary is not built: skipping");
+        return;
+    };
+    run(Command::new("valgrind")
+        .args([
+            "-q",
+            "--error-exitcode=1",
+            "--leak-check=full",
+            "--errors-for-leak-kinds=definite",
+            "--show-leak-kinds=definite",
+        ])
+        .arg(binary.path())
+        .args(["--test-threads=1", "-q"]));
+}

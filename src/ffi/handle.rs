@@ -750,5 +750,6 @@ fn step_info<const D: usize>(
             TimestepLimiter::Courant => SPHGAS_LIMITER_COURANT,
             TimestepLimiter::Output => SPHGAS_LIMITER_OUTPUT,
         },
+        reserved: 0,
     }
 }

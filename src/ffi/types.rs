@@ -159,6 +159,9 @@ pub struct SphgasStepInfo {
     pub total_removed: u64,
     /// The criterion that limited the last step (a ::SphgasLimiter value).
     pub limiter: SphgasLimiter,
+    /// Always 0: makes the struct's size a multiple of 8 without padding, so
+    /// that every byte is written (memcmp-able, valgrind-clean).
+    pub reserved: u32,
 }
 
 /// Conserved totals of the gas (sphgas_totals()).
@@ -178,6 +181,13 @@ pub struct SphgasTotals {
     /// kinetic + internal + wall energy: conserved by the scheme.
     pub energy: f64,
 }
+
+// The layouts are part of the ABI (and of include/sphgas.f90): no padding.
+const _: () = {
+    assert!(std::mem::size_of::<SphgasBoundaryParams>() == 64);
+    assert!(std::mem::size_of::<SphgasStepInfo>() == 104);
+    assert!(std::mem::size_of::<SphgasTotals>() == 64);
+};
 
 /// A host's body force on the gas, evaluated in batches.
 ///
