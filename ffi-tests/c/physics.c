@@ -403,3 +403,21 @@ int ctest_last_error_is_per_thread(void) {
     sphgas_destroy(sim);
     return 0;
 }
+
+/* A scene-made simulation is configurable until its first step, like one
+ * made by calls. */
+int ctest_scene_then_configure(const char *scene_path) {
+    SphgasSim *sim;
+    double lo[1], hi[1];
+    SphgasStepInfo info;
+    CHECK_OK(sphgas_create_from_scene_file(scene_path, &sim));
+    CHECK_OK(sphgas_get_domain(sim, lo, hi));
+    CHECK(lo[0] == -0.5 && hi[0] == 0.5);
+    CHECK_OK(sphgas_set_courant(sim, 0.1));
+    CHECK_OK(sphgas_set_boundary(sim, 0, SPHGAS_SIDE_HIGH, SPHGAS_BOUNDARY_OUTFLOW, NULL));
+    CHECK_OK(sphgas_step(sim, &info));
+    CHECK(info.particle_count == 1000);
+    CHECK_STATUS(sphgas_set_courant(sim, 0.3), SPHGAS_ERROR_INVALID_ARGUMENT);
+    sphgas_destroy(sim);
+    return 0;
+}

@@ -33,12 +33,22 @@ c_tests!(
     cpptest_header,
 );
 
+fn sod_scene_path() -> CString {
+    let path = root().join("examples/scenes/sod_seed_1d.toml");
+    CString::new(path.to_str().unwrap()).unwrap()
+}
+
 #[test]
 fn ctest_sod_calls_versus_scene() {
-    let path = root().join("examples/scenes/sod_seed_1d.toml");
-    let path = CString::new(path.to_str().unwrap()).unwrap();
     // SAFETY: a NUL-terminated path.
-    let line = unsafe { sphgas_ffi_tests::ctest_sod_calls_versus_scene(path.as_ptr()) };
+    let line = unsafe { sphgas_ffi_tests::ctest_sod_calls_versus_scene(sod_scene_path().as_ptr()) };
+    assert_eq!(line, 0, "C check failed at line {line} (see stderr)");
+}
+
+#[test]
+fn ctest_scene_then_configure() {
+    // SAFETY: a NUL-terminated path.
+    let line = unsafe { sphgas_ffi_tests::ctest_scene_then_configure(sod_scene_path().as_ptr()) };
     assert_eq!(line, 0, "C check failed at line {line} (see stderr)");
 }
 
