@@ -332,6 +332,8 @@ pub struct FlowSetup<const D: usize> {
     pub eta: f64,
     /// Kernel support in units of h (2 for the cubic spline).
     pub support: f64,
+    /// Fixed smoothing: particles keep their h (a re-entering particle too).
+    pub fixed_smoothing: bool,
     /// Depth of the inflow buffer per axis (a whole number of lattice
     /// spacings, so that a re-created buffer particle continues the lattice).
     pub inflow_depth: [f64; D],
@@ -394,8 +396,10 @@ pub fn apply_flow_boundaries<const D: usize>(
                     p.velocity[i] = state.velocity;
                     p.density[i] = state.density;
                     p.internal_energy[i] = inflow_energy(&state, setup.gamma);
-                    p.smoothing_length[i] =
-                        setup.eta * (p.mass[i] / state.density).powf(1.0 / D as f64);
+                    if !setup.fixed_smoothing {
+                        p.smoothing_length[i] =
+                            setup.eta * (p.mass[i] / state.density).powf(1.0 / D as f64);
+                    }
                     events.created += 1;
                     events.removed += 1;
                 }
@@ -721,10 +725,10 @@ pub fn create_inflow_buffers<const D: usize>(
     lo: &Vector<D>,
     hi: &Vector<D>,
     reach: f64,
-    gamma: f64,
-    eta: f64,
+    setup: &FlowSetup<D>,
     next_id: &mut u64,
 ) -> Result<[f64; D]> {
+    let (gamma, eta) = (setup.gamma, setup.eta);
     let mut depth = [0.0; D];
     for (a, side) in boundaries.sides(BoundaryKind::Inflow) {
         let key = format!("boundary.{}.{}", AXIS_NAMES[a], side.name());
@@ -763,7 +767,11 @@ pub fn create_inflow_buffers<const D: usize>(
                     mass,
                     density: state.density,
                     internal_energy: e,
-                    smoothing_length: eta * (mass / state.density).powf(1.0 / D as f64),
+                    smoothing_length: if setup.fixed_smoothing {
+                        particles.smoothing_length[i]
+                    } else {
+                        eta * (mass / state.density).powf(1.0 / D as f64)
+                    },
                 },
             );
             *next_id += 1;

@@ -16,6 +16,8 @@
 
 // Index loops over axes read like the equations they implement.
 #![allow(clippy::needless_range_loop)]
+// The engine is safe Rust; `unsafe` lives only in the C boundary (`ffi`).
+#![deny(unsafe_code)]
 
 pub mod boundary;
 pub mod config;
@@ -23,6 +25,8 @@ pub mod diagnostics;
 pub mod eos;
 pub mod error;
 pub mod exact;
+#[allow(unsafe_code)]
+pub mod ffi;
 pub mod io;
 pub mod kernel;
 pub mod math;
@@ -30,6 +34,7 @@ pub mod neighbours;
 pub mod pairs;
 pub mod parallel;
 pub mod particles;
+pub mod potential;
 pub mod scene;
 pub mod scheme;
 pub mod sim;
@@ -40,5 +45,6 @@ pub use diagnostics::{riemann_l1, L1Errors, Snapshot, Totals};
 pub use error::{Error, Result};
 pub use kernel::{CubicSpline, Kernel, KernelKind, WendlandC2};
 pub use math::Vector;
+pub use potential::{ExternalAcceleration, Uniform};
 pub use scene::Scene;
 pub use sim::{Sim, Simulation, StepInfo, TimestepLimiter};
