@@ -879,3 +879,50 @@ pub fn wall_timestep<const D: usize>(
         f64::min,
     )
 }
+
+/// What wall reflection did in one step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Reflections {
+    /// Gas particles found beyond a wall plane and reflected.
+    pub count: usize,
+    /// The largest distance beyond a wall plane found.
+    pub deepest: f64,
+}
+
+/// The last line of defence of a wall: a gas particle found beyond a wall
+/// plane after a step (the pressure of the wall particles should stop it,
+/// but a few can slip a fraction of a spacing past the plane when the gas
+/// is compressed far below the wall lattice's spacing) is mirrored back
+/// across the plane with its normal velocity reversed, which keeps its
+/// speed and so its kinetic energy. The count and depth are reported so a
+/// run can judge its walls (tests/walls.rs measures them).
+pub fn reflect_at_walls<const D: usize>(
+    p: &mut Particles<D>,
+    gas: usize,
+    boundaries: &Boundaries<D>,
+    lo: &Vector<D>,
+    hi: &Vector<D>,
+) -> Reflections {
+    let mut out = Reflections::default();
+    for i in 0..gas {
+        for a in 0..D {
+            for side in [Side::Low, Side::High] {
+                if !matches!(
+                    boundaries.get(a, side),
+                    BoundaryKind::MorrisWall | BoundaryKind::MonaghanWall
+                ) {
+                    continue;
+                }
+                let depth = -inside(&p.position[i], a, side, lo, hi);
+                if depth > 0.0 {
+                    let wall = plane(a, side, lo, hi);
+                    p.position[i][a] = 2.0 * wall - p.position[i][a];
+                    p.velocity[i][a] = -p.velocity[i][a];
+                    out.count += 1;
+                    out.deepest = out.deepest.max(depth);
+                }
+            }
+        }
+    }
+    out
+}

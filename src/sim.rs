@@ -5,7 +5,7 @@
 
 use crate::boundary::{
     add_wall_repulsion, apply_flow_boundaries, create_inflow_buffers, create_monaghan_walls,
-    create_morris_walls, update_morris_walls, wall_potential_energy, wall_timestep, Boundaries,
+    create_morris_walls, reflect_at_walls, update_morris_walls, Reflections, wall_potential_energy, wall_timestep, Boundaries,
     BoundaryEvents, BoundaryKind, FlowSetup, WallForce,
 };
 use crate::config::{DensityMethod, SchemeConfig, SmoothingRule};
@@ -128,6 +128,8 @@ pub struct Sim<const D: usize> {
     /// Per row, how it takes part as a neighbour (see [`scheme::rates`]);
     /// filled only when the box has boundary particles.
     roles: Vec<NeighbourRole<D>>,
+    /// Wall reflections since the start (count, deepest).
+    reflections: Reflections,
     /// Body force on the gas and its output buffer (kept: no allocation per step).
     external: Option<Box<dyn ExternalAcceleration<D>>>,
     external_out: Vec<Vector<D>>,
@@ -201,6 +203,7 @@ impl<const D: usize> Sim<D> {
                 inflow_depth: [0.0; D],
             },
             roles: Vec::new(),
+            reflections: Reflections::default(),
             external: None,
             external_out: Vec::new(),
         })
@@ -313,6 +316,12 @@ impl<const D: usize> Sim<D> {
     /// Boundary particles: walls and flow buffers.
     pub fn wall_count(&self) -> usize {
         self.particles.len() - self.gas
+    }
+    /// Gas particles found beyond a wall plane after a step and reflected
+    /// back, since the start, and the deepest of them (see
+    /// [`crate::boundary::reflect_at_walls`]).
+    pub fn wall_reflections(&self) -> Reflections {
+        self.reflections
     }
     /// Particles created and removed by the boundaries since the start.
     pub fn created_removed(&self) -> (u64, u64) {
@@ -814,6 +823,17 @@ impl<const D: usize> Sim<D> {
             return Err(e);
         }
         self.advance_stage(dt, true);
+        let reflected = if self.boundaries.has_walls() {
+            reflect_at_walls(
+                &mut self.particles,
+                self.gas,
+                &self.boundaries,
+                &self.lo,
+                &self.hi,
+            )
+        } else {
+            Reflections::default()
+        };
         let events = if self.boundaries.has_events() {
             apply_flow_boundaries(
                 &mut self.particles,
@@ -846,6 +866,8 @@ impl<const D: usize> Sim<D> {
             self.time + dt
         };
         self.steps += 1;
+        self.reflections.count += reflected.count;
+        self.reflections.deepest = self.reflections.deepest.max(reflected.deepest);
         self.created += events.created as u64;
         self.removed += events.removed as u64;
         Ok(StepInfo {
