@@ -1,16 +1,32 @@
 //! `sphgas run`: headless run with a progress bar, CSV snapshots and a summary.
+//! Scene loading and the summary are shared with `sphgas watch`.
 
 use crate::Failure;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use sphgas::{io, riemann_l1, Scene, StepInfo, TimestepLimiter};
+use sphgas::exact::RiemannSolution;
+use sphgas::{io, riemann_l1, Scene, Simulation, StepInfo, TimestepLimiter};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// The seed's 1D shock tube, built into the binary: `sphgas watch` without a
+/// scene shows it.
+pub const BUILTIN_SCENE: &str = include_str!("../../examples/scenes/sod_seed_1d.toml");
+/// The file stem the built-in scene would have (names the default output directory).
+pub const BUILTIN_STEM: &str = "sod_seed_1d";
 
 #[derive(Args, Debug)]
 pub struct RunArgs {
     /// Scene file (TOML).
     pub scene: PathBuf,
+    #[command(flatten)]
+    pub options: RunOptions,
+}
+
+/// The options `run` and `watch` share.
+#[derive(Args, Debug, Clone, Default)]
+pub struct RunOptions {
     /// Rescale the lattice so the run has about N gas particles.
     #[arg(long, value_name = "N")]
     pub particles: Option<usize>,
@@ -32,52 +48,207 @@ pub struct RunArgs {
     pub quiet: bool,
 }
 
-/// Load a scene and apply the command-line overrides.
-pub fn load_scene(
-    path: &Path,
-    particles: Option<usize>,
-    t_end: Option<f64>,
-) -> Result<Scene, Failure> {
-    let mut scene = Scene::from_file(path)?;
-    if let Some(n) = particles {
-        scene.set_particle_count(n)?;
+/// Where a scene comes from.
+#[derive(Clone, Debug)]
+pub enum SceneSource {
+    File(PathBuf),
+    /// [`BUILTIN_SCENE`].
+    Builtin,
+}
+
+impl SceneSource {
+    pub fn from_arg(path: Option<&Path>) -> Self {
+        path.map_or(SceneSource::Builtin, |p| SceneSource::File(p.to_path_buf()))
     }
-    if let Some(t) = t_end {
-        scene.set_t_end(t)?;
+
+    /// File name without `.toml`: the default output directory is out/<stem>.
+    pub fn stem(&self) -> String {
+        match self {
+            SceneSource::File(path) => path
+                .file_stem()
+                .map_or("scene".into(), |s| s.to_string_lossy().into_owned()),
+            SceneSource::Builtin => BUILTIN_STEM.into(),
+        }
     }
-    Ok(scene)
+
+    /// Load the scene and apply the command-line overrides.
+    pub fn load(&self, particles: Option<usize>, t_end: Option<f64>) -> Result<Scene, Failure> {
+        let mut scene = match self {
+            SceneSource::File(path) => Scene::from_file(path)?,
+            SceneSource::Builtin => Scene::from_toml(BUILTIN_SCENE)?,
+        };
+        if let Some(n) = particles {
+            scene.set_particle_count(n)?;
+        }
+        if let Some(t) = t_end {
+            scene.set_t_end(t)?;
+        }
+        Ok(scene)
+    }
+}
+
+impl RunOptions {
+    /// The output directory, or `None` with `--no-output`.
+    pub fn output_dir(&self, source: &SceneSource) -> Option<PathBuf> {
+        if self.no_output {
+            None
+        } else {
+            Some(
+                self.output
+                    .clone()
+                    .unwrap_or_else(|| PathBuf::from("out").join(source.stem())),
+            )
+        }
+    }
+}
+
+/// The exact solution of a `reference = "riemann"` scene.
+pub fn exact_solution(scene: &Scene) -> Result<Option<RiemannSolution>, Failure> {
+    match scene.riemann_problem()? {
+        Some(p) => Ok(Some(p.solve().map_err(|e| Failure {
+            message: format!("exact solution: {e}"),
+            bad_input: true,
+        })?)),
+        None => Ok(None),
+    }
+}
+
+/// Build the simulation and prepare it (walls, initial density), so that bad
+/// input is reported before anything runs.
+pub fn build_sim(scene: &Scene, threads: usize) -> Result<Box<dyn Simulation>, Failure> {
+    let mut sim = scene.build()?;
+    sim.set_threads(threads)?;
+    sim.prepare()?;
+    Ok(sim)
+}
+
+/// Create the output directory if it is missing.
+pub fn create_output_dir(dir: &Path) -> Result<(), Failure> {
+    std::fs::create_dir_all(dir).map_err(|e| Failure {
+        message: format!("{}: {e}", dir.display()),
+        bad_input: true,
+    })
+}
+
+/// What a run did, for the summary.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RunStats {
+    /// Steps taken by this run.
+    pub steps: u64,
+    /// Wall seconds spent running (a paused `watch` does not count).
+    pub wall: f64,
+    /// Σ gas particles over the steps.
+    pub particle_steps: u64,
+    /// Steps limited by force, Courant, output.
+    pub limiters: [u64; 3],
+    pub last: Option<StepInfo>,
+}
+
+pub fn limiter_index(limiter: TimestepLimiter) -> usize {
+    match limiter {
+        TimestepLimiter::Force => 0,
+        TimestepLimiter::Courant => 1,
+        TimestepLimiter::Output => 2,
+    }
+}
+
+impl RunStats {
+    pub fn record(&mut self, info: &StepInfo) {
+        self.steps += 1;
+        self.particle_steps += info.particle_count as u64;
+        self.limiters[limiter_index(info.limiter)] += 1;
+        self.last = Some(*info);
+    }
+    pub fn steps_per_second(&self) -> f64 {
+        self.steps as f64 / self.wall.max(1e-9)
+    }
+    pub fn particle_steps_per_second(&self) -> f64 {
+        self.particle_steps as f64 / self.wall.max(1e-9)
+    }
+}
+
+/// The summary both commands print at the end.
+pub fn write_summary(
+    out: &mut dyn Write,
+    scene: &Scene,
+    sim: &dyn Simulation,
+    threads: usize,
+    stats: &RunStats,
+    output: Option<&Path>,
+    exact: Option<&RiemannSolution>,
+) -> std::io::Result<()> {
+    let totals = sim.totals();
+    writeln!(
+        out,
+        "scene            {}",
+        scene.name.as_deref().unwrap_or("(unnamed)")
+    )?;
+    writeln!(
+        out,
+        "particles        {} gas + {} wall, {}D, threads {}",
+        sim.gas_count(),
+        sim.wall_count(),
+        sim.dimension(),
+        if threads == 0 {
+            "all".to_string()
+        } else {
+            threads.to_string()
+        }
+    )?;
+    writeln!(out, "t                {}", sim.time())?;
+    writeln!(
+        out,
+        "steps            {} (dt limited by force {}, courant {}, output {})",
+        sim.steps(),
+        stats.limiters[0],
+        stats.limiters[1],
+        stats.limiters[2]
+    )?;
+    if let Some(info) = stats.last {
+        writeln!(out, "last dt          {:.4e}", info.dt)?;
+    }
+    writeln!(out, "wall seconds     {:.3}", stats.wall)?;
+    writeln!(out, "steps/s          {:.2}", stats.steps_per_second())?;
+    writeln!(
+        out,
+        "particle-steps/s {:.4e}",
+        stats.particle_steps_per_second()
+    )?;
+    writeln!(
+        out,
+        "totals           mass {:.12}  energy {:.12}  momentum_x {:.3e}",
+        totals.mass,
+        totals.energy(),
+        totals.momentum[0]
+    )?;
+    if let Some(dir) = output {
+        writeln!(out, "snapshots        {}", dir.display())?;
+    }
+    if let Some(exact) = exact {
+        let e = riemann_l1(&sim.snapshot(), exact);
+        writeln!(
+            out,
+            "L1 errors        rho {:.5}  p {:.5}  v {:.5}  (mean over {} gas particles with x in [-0.4, 0.4])",
+            e.density, e.pressure, e.velocity, e.count
+        )?;
+    }
+    Ok(())
 }
 
 pub fn run(args: &RunArgs) -> Result<(), Failure> {
-    let scene = load_scene(&args.scene, args.particles, args.t_end)?;
-    let exact = match scene.riemann_problem()? {
-        Some(p) => Some(p.solve().map_err(|e| Failure {
-            message: format!("exact solution: {e}"),
-            bad_input: true,
-        })?),
-        None => None,
-    };
-    let mut sim = scene.build()?;
-    sim.set_threads(args.threads)?;
-    sim.prepare()?;
-    let output = if args.no_output {
-        None
-    } else {
-        Some(args.output.clone().unwrap_or_else(|| {
-            let stem = args
-                .scene
-                .file_stem()
-                .map_or("scene".into(), |s| s.to_string_lossy().into_owned());
-            PathBuf::from("out").join(stem)
-        }))
-    };
+    run_source(&SceneSource::File(args.scene.clone()), &args.options)
+}
+
+/// Run a scene headless to its t_end.
+pub fn run_source(source: &SceneSource, options: &RunOptions) -> Result<(), Failure> {
+    let scene = source.load(options.particles, options.t_end)?;
+    let exact = exact_solution(&scene)?;
+    let mut sim = build_sim(&scene, options.threads)?;
+    let output = options.output_dir(source);
     if let Some(dir) = &output {
-        std::fs::create_dir_all(dir).map_err(|e| Failure {
-            message: format!("{}: {e}", dir.display()),
-            bad_input: true,
-        })?;
+        create_output_dir(dir)?;
     }
-    let write = |name: String, sim: &dyn sphgas::Simulation| -> Result<(), Failure> {
+    let write = |name: String, sim: &dyn Simulation| -> Result<(), Failure> {
         if let Some(dir) = &output {
             io::write_csv_file(&dir.join(name), &sim.snapshot())?;
         }
@@ -85,7 +256,7 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
     };
     write("snapshot_0000.csv".into(), sim.as_ref())?;
 
-    let bar = if args.quiet {
+    let bar = if options.quiet {
         ProgressBar::hidden()
     } else {
         let bar = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr_with_hz(5));
@@ -104,21 +275,14 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         .collect();
     outputs.push(t_end);
     let started = Instant::now();
-    let mut particle_steps: u64 = 0;
-    let mut limiters = [0u64; 3];
-    let mut last: Option<StepInfo> = None;
+    let mut stats = RunStats::default();
     for (k, &t_out) in outputs.iter().enumerate() {
         while sim.time() < t_out {
             let info = sim.step_until(t_out).map_err(|e| {
                 bar.abandon();
                 Failure::from(e)
             })?;
-            particle_steps += info.particle_count as u64;
-            limiters[match info.limiter {
-                TimestepLimiter::Force => 0,
-                TimestepLimiter::Courant => 1,
-                TimestepLimiter::Output => 2,
-            }] += 1;
+            stats.record(&info);
             if info.step % 16 == 0 {
                 bar.set_position((1000.0 * info.time / t_end) as u64);
                 bar.set_message(format!(
@@ -126,63 +290,26 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
                     info.time, info.step, info.dt
                 ));
             }
-            last = Some(info);
         }
         if k + 1 < outputs.len() {
             write(format!("snapshot_{:04}.csv", k + 1), sim.as_ref())?;
         }
     }
-    let wall = started.elapsed().as_secs_f64();
+    stats.wall = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
     write("final.csv".into(), sim.as_ref())?;
 
-    let totals = sim.totals();
-    println!(
-        "scene            {}",
-        scene.name.as_deref().unwrap_or("(unnamed)")
-    );
-    println!(
-        "particles        {} gas + {} wall, {}D, threads {}",
-        sim.gas_count(),
-        sim.wall_count(),
-        sim.dimension(),
-        if args.threads == 0 {
-            "all".to_string()
-        } else {
-            args.threads.to_string()
-        }
-    );
-    println!("t                {}", sim.time());
-    println!(
-        "steps            {} (dt limited by force {}, courant {}, output {})",
-        sim.steps(),
-        limiters[0],
-        limiters[1],
-        limiters[2]
-    );
-    if let Some(info) = last {
-        println!("last dt          {:.4e}", info.dt);
-    }
-    println!("wall seconds     {wall:.3}");
-    println!(
-        "particle-steps/s {:.4e}",
-        particle_steps as f64 / wall.max(1e-9)
-    );
-    println!(
-        "totals           mass {:.12}  energy {:.12}  momentum_x {:.3e}",
-        totals.mass,
-        totals.energy(),
-        totals.momentum[0]
-    );
-    if let Some(dir) = &output {
-        println!("snapshots        {}", dir.display());
-    }
-    if let Some(exact) = exact {
-        let e = riemann_l1(&sim.snapshot(), &exact);
-        println!(
-            "L1 errors        rho {:.5}  p {:.5}  v {:.5}  (mean over {} gas particles with x in [-0.4, 0.4])",
-            e.density, e.pressure, e.velocity, e.count
-        );
-    }
-    Ok(())
+    write_summary(
+        &mut std::io::stdout().lock(),
+        &scene,
+        sim.as_ref(),
+        options.threads,
+        &stats,
+        output.as_deref(),
+        exact.as_ref(),
+    )
+    .map_err(|e| Failure {
+        message: format!("stdout: {e}"),
+        bad_input: false,
+    })
 }
