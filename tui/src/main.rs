@@ -1,6 +1,11 @@
-//! `sphgas`: run scenes headless (`run`); the live monitor comes with `watch`.
+//! `sphgas`: run scenes headless (`run`) or watch them live in the terminal (`watch`).
 
+mod app;
 mod run;
+mod terminal;
+mod ui;
+mod watch;
+mod worker;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -20,6 +25,9 @@ struct Cli {
 enum Command {
     /// Run a scene headless: progress on stderr, CSV snapshots, a summary.
     Run(run::RunArgs),
+    /// Step a scene live in the terminal: profiles, timestep and CFL stats,
+    /// messages (without a terminal, or with --headless, the same as `run`).
+    Watch(watch::WatchArgs),
 }
 
 fn main() -> ExitCode {
@@ -32,10 +40,11 @@ fn main() -> ExitCode {
         }
     };
     let result = match cli.command {
-        Command::Run(args) => run::run(&args),
+        Command::Run(args) => run::run(&args).map(|()| 0),
+        Command::Watch(args) => watch::watch(&args),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => ExitCode::from(code),
         Err(e) => {
             eprintln!("sphgas: error: {e}");
             ExitCode::from(e.exit_code())

@@ -1,0 +1,223 @@
+//! `sphgas watch`: the live monitor. The engine steps in its own thread
+//! ([`crate::worker`]); this thread owns the terminal, turns keys into
+//! actions on the [`App`] and redraws at a fixed rate from the engine's
+//! latest hand-over. Without a terminal, or with `--headless`, it is `run`.
+
+use crate::app::{action_for_key, App, SceneInfo};
+use crate::run::{self, RunOptions, SceneSource};
+use crate::terminal::{self, Guard, Signals};
+use crate::ui;
+use crate::worker::{Control, EngineConfig, EngineState, Worker};
+use crate::Failure;
+use clap::Args;
+use ratatui::backend::Backend;
+use ratatui::crossterm::event::{self, Event};
+use ratatui::Terminal;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+/// The engine hands over at most this often while running…
+pub const HANDOVER: Duration = Duration::from_millis(100);
+/// …and the screen redraws at this rate (when something changed).
+pub const REDRAW: Duration = Duration::from_millis(100);
+
+#[derive(Args, Debug)]
+pub struct WatchArgs {
+    /// Scene file (TOML); without one, the seed's 1D shock tube (built in).
+    pub scene: Option<PathBuf>,
+    #[command(flatten)]
+    pub options: RunOptions,
+    /// Behave like `run` even in a terminal.
+    #[arg(long)]
+    pub headless: bool,
+    /// Quit when the run reaches t_end (or fails) and print the summary, as `run` does.
+    #[arg(long)]
+    pub exit_at_end: bool,
+    /// Start paused (space starts, n steps).
+    #[arg(long)]
+    pub paused: bool,
+    /// For the tests: panic once the first frame is drawn.
+    #[arg(long, hide = true)]
+    pub panic_after_first_frame: bool,
+}
+
+/// How the screen loop ended.
+#[derive(Debug, PartialEq, Eq)]
+enum Ended {
+    Quit,
+    AtEnd,
+    Signal(i32),
+    /// Some thread panicked (the hook has restored the terminal).
+    Panicked,
+    /// The engine thread is gone.
+    EngineGone,
+}
+
+fn io_failure(what: &str) -> impl Fn(std::io::Error) -> Failure + '_ {
+    move |e| Failure {
+        message: format!("{what}: {e}"),
+        bad_input: false,
+    }
+}
+
+/// Run `watch`; returns the exit code.
+pub fn watch(args: &WatchArgs) -> Result<u8, Failure> {
+    let source = SceneSource::from_arg(args.scene.as_deref());
+    if args.headless || !std::io::stdout().is_terminal() {
+        run::run_source(&source, &args.options)?;
+        return Ok(0);
+    }
+    // Everything that can be bad input fails here, before the screen changes.
+    let options = &args.options;
+    let scene = source.load(options.particles, options.t_end)?;
+    let exact = run::exact_solution(&scene)?;
+    let sim = run::build_sim(&scene, options.threads)?;
+
+    let color = std::env::var_os("NO_COLOR").map_or(true, |v| v.is_empty());
+    let mut app = App::new(SceneInfo::of(&scene), exact, color);
+    app.paused = args.paused;
+    app.interval = HANDOVER;
+    let threads = options.threads;
+    let rebuild = scene.clone();
+    let config = EngineConfig {
+        build: Box::new(move || {
+            let mut sim = rebuild.build()?;
+            sim.set_threads(threads)?;
+            sim.prepare()?;
+            Ok(sim)
+        }),
+        t_end: scene.t_end,
+        output_dir: options.output_dir(&source),
+        interval: HANDOVER,
+        start_paused: args.paused,
+    };
+    let signals = Signals::register().map_err(io_failure("signal handlers"))?;
+    let worker = Worker::spawn(sim, config).map_err(io_failure("engine thread"))?;
+
+    let ended = match Guard::enter() {
+        Ok(mut guard) => {
+            let ended = event_loop(&mut guard.terminal, &mut app, &worker, &signals, args);
+            drop(guard);
+            ended
+        }
+        Err(e) => Err(e),
+    };
+    // The terminal is itself again: stop the engine and report.
+    worker.send(Control::Quit);
+    let outcome = worker.thread.join();
+    let ended = ended.map_err(|e| Failure {
+        message: format!("terminal: {e}"),
+        bad_input: false,
+    });
+    let Ok(outcome) = outcome else {
+        return Err(Failure {
+            message: "the engine thread panicked".into(),
+            bad_input: false,
+        });
+    };
+    let ended = ended?;
+    if ended == Ended::Panicked {
+        return Err(Failure {
+            message: "a thread panicked".into(),
+            bad_input: false,
+        });
+    }
+    // The terminal may be gone (SIGHUP): a summary that cannot be written is no error.
+    let _ = run::write_summary(
+        &mut std::io::stdout().lock(),
+        &scene,
+        outcome.sim.as_ref(),
+        threads,
+        &outcome.stats,
+        if outcome.wrote_snapshot {
+            options.output_dir(&source)
+        } else {
+            None
+        }
+        .as_deref(),
+        app.exact.as_ref(),
+    );
+    match ended {
+        Ended::Signal(sig) => Ok((128 + sig) as u8),
+        _ if outcome.state == EngineState::Failed => Err(Failure {
+            message: outcome.error.unwrap_or_else(|| "the run failed".into()),
+            bad_input: false,
+        }),
+        Ended::EngineGone => Err(Failure {
+            message: "the engine thread stopped".into(),
+            bad_input: false,
+        }),
+        _ => Ok(0),
+    }
+}
+
+fn event_loop<B: Backend>(
+    terminal: &mut Terminal<B>,
+    app: &mut App,
+    worker: &Worker,
+    signals: &Signals,
+    args: &WatchArgs,
+) -> std::io::Result<Ended> {
+    let mut next_draw = Instant::now();
+    let mut dirty = true;
+    loop {
+        if let Some(sig) = signals.received() {
+            return Ok(Ended::Signal(sig));
+        }
+        if terminal::panicked() {
+            return Ok(Ended::Panicked);
+        }
+        if Instant::now() >= next_draw {
+            let outbox = worker.take();
+            if !outbox.is_empty() {
+                app.receive(outbox);
+                dirty = true;
+            }
+            if dirty {
+                terminal.draw(|f| ui::draw(f, app))?;
+                dirty = false;
+            }
+            next_draw = Instant::now() + REDRAW;
+            if args.panic_after_first_frame && app.frame.is_some() {
+                panic!("--panic-after-first-frame");
+            }
+            if args.exit_at_end
+                && matches!(
+                    app.state(),
+                    Some(EngineState::Finished | EngineState::Failed)
+                )
+            {
+                return Ok(Ended::AtEnd);
+            }
+            if worker.thread.is_finished() {
+                return Ok(Ended::EngineGone);
+            }
+        }
+        let timeout = next_draw
+            .saturating_duration_since(Instant::now())
+            .min(Duration::from_millis(50));
+        if event::poll(timeout)? {
+            match event::read()? {
+                Event::Key(key) => {
+                    if let Some(action) = action_for_key(key, app.help) {
+                        for control in app.update(action) {
+                            worker.send(control);
+                        }
+                        // Answer a key at once, not at the next tick.
+                        dirty = true;
+                        next_draw = Instant::now();
+                    }
+                }
+                Event::Resize(..) => {
+                    dirty = true;
+                    next_draw = Instant::now();
+                }
+                _ => {}
+            }
+        }
+        if app.quit {
+            return Ok(Ended::Quit);
+        }
+    }
+}
