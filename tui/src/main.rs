@@ -8,6 +8,7 @@ mod watch;
 mod worker;
 
 use clap::{Parser, Subcommand};
+use std::io::Write;
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -46,7 +47,8 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
-            eprintln!("sphgas: error: {e}");
+            // Not eprintln!: it panics when stderr is gone (a hung-up terminal).
+            let _ = writeln!(std::io::stderr(), "sphgas: error: {e}");
             ExitCode::from(e.exit_code())
         }
     }

@@ -1,7 +1,8 @@
 //! The terminal of `sphgas watch`: raw mode and the alternate screen on
 //! entry, and the way back out on every exit — a normal quit (the guard's
 //! drop), Ctrl-C (a key in raw mode), SIGTERM/SIGINT/SIGHUP (flags the event
-//! loop polls; a second signal ends the process at once), and a panic on any
+//! loop polls; a second signal ends the process at once), a terminal that
+//! hangs up without a signal (the loop polls for that too), and a panic on any
 //! thread (a hook that restores the terminal before the message is printed).
 
 use ratatui::backend::CrosstermBackend;
@@ -12,6 +13,7 @@ use ratatui::crossterm::terminal::{
 };
 use ratatui::Terminal;
 use std::io::{Stdout, Write};
+use std::mem::ManuallyDrop;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Once};
 
@@ -45,6 +47,21 @@ fn install_panic_hook() {
             previous(info);
         }));
     });
+}
+
+/// Whether the terminal has hung up: its other end is gone (SSH dropped,
+/// terminal window or tmux pane closed). That does not always come with a
+/// SIGHUP (a process under `sh -c` may get none), and crossterm then reads
+/// end-of-file in a busy loop, so the event loop asks at every tick.
+pub fn hung_up() -> bool {
+    let mut fd = libc::pollfd {
+        fd: libc::STDOUT_FILENO,
+        events: 0,
+        revents: 0,
+    };
+    // SAFETY: one valid pollfd, no wait.
+    let n = unsafe { libc::poll(&mut fd, 1, 0) };
+    n > 0 && fd.revents & (libc::POLLHUP | libc::POLLERR | libc::POLLNVAL) != 0
 }
 
 /// Signals that ask `watch` to stop.
@@ -87,7 +104,10 @@ impl Signals {
 
 /// The terminal while `watch` owns it; dropping it restores the terminal.
 pub struct Guard {
-    pub terminal: Terminal<CrosstermBackend<Stdout>>,
+    /// Never dropped: ratatui's drop shows the cursor and, on a terminal
+    /// that has hung up, prints the failure to a stderr that is gone too.
+    /// [`restore`] shows the cursor.
+    pub terminal: ManuallyDrop<Terminal<CrosstermBackend<Stdout>>>,
 }
 
 impl Guard {
@@ -103,7 +123,9 @@ impl Guard {
             Ok(terminal)
         })();
         match setup {
-            Ok(terminal) => Ok(Guard { terminal }),
+            Ok(terminal) => Ok(Guard {
+                terminal: ManuallyDrop::new(terminal),
+            }),
             Err(e) => {
                 restore();
                 Err(e)

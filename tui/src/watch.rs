@@ -15,6 +15,7 @@ use ratatui::crossterm::event::{self, Event};
 use ratatui::Terminal;
 use std::io::IsTerminal;
 use std::path::PathBuf;
+use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
 
 /// The engine hands over at most this often while running…
@@ -48,6 +49,8 @@ enum Ended {
     Quit,
     AtEnd,
     Signal(i32),
+    /// The terminal went away.
+    HungUp,
     /// Some thread panicked (the hook has restored the terminal).
     Panicked,
     /// The engine thread is gone.
@@ -140,6 +143,7 @@ pub fn watch(args: &WatchArgs) -> Result<u8, Failure> {
     );
     match ended {
         Ended::Signal(sig) => Ok((128 + sig) as u8),
+        Ended::HungUp => Ok((128 + signal_hook::consts::SIGHUP) as u8),
         _ if outcome.state == EngineState::Failed => Err(Failure {
             message: outcome.error.unwrap_or_else(|| "the run failed".into()),
             bad_input: false,
@@ -159,6 +163,7 @@ fn event_loop<B: Backend>(
     signals: &Signals,
     args: &WatchArgs,
 ) -> std::io::Result<Ended> {
+    let input = spawn_input()?;
     let mut next_draw = Instant::now();
     let mut dirty = true;
     loop {
@@ -167,6 +172,9 @@ fn event_loop<B: Backend>(
         }
         if terminal::panicked() {
             return Ok(Ended::Panicked);
+        }
+        if terminal::hung_up() {
+            return Ok(Ended::HungUp);
         }
         if Instant::now() >= next_draw {
             let outbox = worker.take();
@@ -197,8 +205,15 @@ fn event_loop<B: Backend>(
         let timeout = next_draw
             .saturating_duration_since(Instant::now())
             .min(Duration::from_millis(50));
-        if event::poll(timeout)? {
-            match event::read()? {
+        let event = match input.recv_timeout(timeout) {
+            Ok(event) => Some(event?),
+            Err(RecvTimeoutError::Timeout) => None,
+            Err(RecvTimeoutError::Disconnected) => {
+                return Err(std::io::Error::other("the input thread stopped"))
+            }
+        };
+        if let Some(event) = event {
+            match event {
                 Event::Key(key) => {
                     if let Some(action) = action_for_key(key, app.help) {
                         for control in app.update(action) {
@@ -220,4 +235,22 @@ fn event_loop<B: Backend>(
             return Ok(Ended::Quit);
         }
     }
+}
+
+/// Terminal events, read in their own thread. The screen loop never blocks
+/// in crossterm: once the terminal hangs up, crossterm's reader loops on
+/// end-of-file without returning, and the loop must still see the hang-up
+/// (and end the process, and with it this thread).
+fn spawn_input() -> std::io::Result<Receiver<std::io::Result<Event>>> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::Builder::new()
+        .name("sphgas-input".into())
+        .spawn(move || loop {
+            let event = event::read();
+            let failed = event.is_err();
+            if tx.send(event).is_err() || failed {
+                break;
+            }
+        })?;
+    Ok(rx)
 }

@@ -6,6 +6,7 @@ use portable_pty::{native_pty_system, Child, CommandBuilder, MasterPty, PtySize}
 use std::io::{Read, Write};
 use std::path::Path;
 use std::process::Command;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -23,6 +24,8 @@ struct Session {
     writer: Box<dyn Write + Send>,
     output: Arc<Mutex<Vec<u8>>>,
     reader: Option<std::thread::JoinHandle<()>>,
+    /// Tells the reader to stop (and close its end) after its next read.
+    stop: Arc<AtomicBool>,
     /// The pty's settings before the child ran.
     termios_before: String,
     /// Columns, rows.
@@ -52,6 +55,8 @@ impl Session {
         let writer = pair.master.take_writer().unwrap();
         let output = Arc::new(Mutex::new(Vec::new()));
         let sink = output.clone();
+        let stop = Arc::new(AtomicBool::new(false));
+        let stopped = stop.clone();
         let reader = std::thread::spawn(move || {
             let mut buf = [0u8; 8192];
             // Ends with EOF or EIO once the child has closed the pty.
@@ -60,6 +65,9 @@ impl Session {
                     break;
                 }
                 sink.lock().unwrap().extend_from_slice(&buf[..n]);
+                if stopped.load(Ordering::SeqCst) {
+                    break;
+                }
             }
         });
         Session {
@@ -68,6 +76,7 @@ impl Session {
             writer,
             output,
             reader: Some(reader),
+            stop,
             termios_before,
             size,
         }
@@ -236,6 +245,50 @@ fn sigterm_restores_the_terminal() {
     let (code, out) = s.finish();
     assert_eq!(code, 128 + 15, "{out}");
     assert_restored(&out);
+}
+
+/// The terminal goes away with no signal (as a closed tmux pane or a
+/// dropped SSH link can): watch must notice and exit, not spin.
+#[test]
+fn a_hung_up_terminal_ends_watch() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = Session::start(&["watch", "--paused"], dir.path(), (80, 24));
+    s.wait_for("Profile: ρ(x)");
+    // Close every handle on the pty's master side: the reader's goes after
+    // its next read, which the key's redraw provides.
+    s.stop.store(true, Ordering::SeqCst);
+    s.send("f");
+    let reader = s.reader.take().unwrap();
+    let start = Instant::now();
+    while !reader.is_finished() {
+        assert!(start.elapsed() < TIMEOUT, "the reader did not stop");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let Session {
+        master,
+        mut child,
+        writer,
+        ..
+    } = s;
+    drop(writer);
+    drop(master);
+    let start = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if start.elapsed() > TIMEOUT {
+            let _ = child.kill();
+            panic!("sphgas still running {TIMEOUT:?} after its terminal hung up");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    // SIGHUP's code if it noticed the hang-up itself; killed by the
+    // kernel's SIGHUP is fine too.
+    assert!(
+        status.exit_code() == 128 + 1 || status.signal().is_some(),
+        "{status:?}"
+    );
 }
 
 #[test]
