@@ -13,7 +13,7 @@ use clap::Args;
 use ratatui::backend::Backend;
 use ratatui::crossterm::event::{self, Event};
 use ratatui::Terminal;
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
@@ -106,6 +106,7 @@ pub fn watch(args: &WatchArgs) -> Result<u8, Failure> {
         }
         Err(e) => Err(e),
     };
+    let screen_cpu = thread_cpu_seconds();
     // The terminal is itself again: stop the engine and report.
     worker.send(Control::Quit);
     let outcome = worker.thread.join();
@@ -140,6 +141,15 @@ pub fn watch(args: &WatchArgs) -> Result<u8, Failure> {
         }
         .as_deref(),
         app.exact.as_ref(),
+    );
+    let _ = writeln!(
+        std::io::stdout(),
+        "watching         {} hand-overs took {:.3} s of the engine thread ({:.1} % of the run); \
+         the screen thread used {:.2} s of CPU",
+        outcome.handovers,
+        outcome.handover_seconds,
+        100.0 * outcome.handover_seconds / outcome.stats.wall.max(1e-9),
+        screen_cpu
     );
     match ended {
         Ended::Signal(sig) => Ok((128 + sig) as u8),
@@ -253,4 +263,17 @@ fn spawn_input() -> std::io::Result<Receiver<std::io::Result<Event>>> {
             }
         })?;
     Ok(rx)
+}
+
+/// CPU seconds used by the calling thread.
+fn thread_cpu_seconds() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: a valid timespec to write into.
+    if unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) } != 0 {
+        return f64::NAN;
+    }
+    ts.tv_sec as f64 + 1e-9 * ts.tv_nsec as f64
 }

@@ -120,6 +120,10 @@ pub struct Outcome {
     pub error: Option<String>,
     /// Whether a snapshot file was written.
     pub wrote_snapshot: bool,
+    /// Hand-overs made, and the engine thread's time spent on them (what
+    /// watching costs the engine).
+    pub handovers: u64,
+    pub handover_seconds: f64,
 }
 
 pub struct Worker {
@@ -184,6 +188,8 @@ struct Engine {
     dt_warnings: u32,
     error: Option<String>,
     wrote_snapshot: bool,
+    handovers: u64,
+    handover_seconds: f64,
 }
 
 impl Engine {
@@ -213,6 +219,8 @@ impl Engine {
             dt_warnings: 0,
             error: None,
             wrote_snapshot: false,
+            handovers: 0,
+            handover_seconds: 0.0,
         }
     }
 
@@ -257,6 +265,7 @@ impl Engine {
     }
 
     fn handover(&mut self) {
+        let started = Instant::now();
         let frame = Frame {
             run: self.run,
             snapshot: self.sim.snapshot(),
@@ -274,7 +283,10 @@ impl Engine {
         };
         lock(&self.outbox).frame = Some(frame);
         self.steps_in_frame = 0;
-        self.next_handover = Instant::now() + self.config.interval;
+        let now = Instant::now();
+        self.next_handover = now + self.config.interval;
+        self.handovers += 1;
+        self.handover_seconds += (now - started).as_secs_f64();
     }
 
     fn step(&mut self) {
@@ -474,6 +486,8 @@ impl Engine {
             state,
             error: self.error,
             wrote_snapshot: self.wrote_snapshot,
+            handovers: self.handovers,
+            handover_seconds: self.handover_seconds,
         }
     }
 }
