@@ -237,11 +237,8 @@ fn sigterm_restores_the_terminal() {
     let mut s = Session::start(&["watch", "--paused"], dir.path(), (80, 24));
     s.wait_for("Profile: ρ(x)");
     let pid = s.child.process_id().expect("pid");
-    let status = Command::new("kill")
-        .args(["-TERM", &pid.to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
+    // SAFETY: signals our own child.
+    assert_eq!(unsafe { libc::kill(pid as libc::pid_t, libc::SIGTERM) }, 0);
     let (code, out) = s.finish();
     assert_eq!(code, 128 + 15, "{out}");
     assert_restored(&out);
