@@ -5,8 +5,8 @@
 
 use crate::boundary::{
     add_wall_repulsion, apply_flow_boundaries, create_inflow_buffers, create_monaghan_walls,
-    create_morris_walls, reflect_at_walls, update_morris_walls, Reflections, wall_potential_energy, wall_timestep, Boundaries,
-    BoundaryEvents, BoundaryKind, FlowSetup, WallForce,
+    create_morris_walls, reflect_at_walls, update_morris_walls, wall_potential_energy,
+    wall_timestep, Boundaries, BoundaryEvents, BoundaryKind, FlowSetup, Reflections, WallForce,
 };
 use crate::config::{DensityMethod, SchemeConfig, SmoothingRule};
 use crate::diagnostics::{Snapshot, Totals};

@@ -33,18 +33,39 @@ struct Reflection {
 
 fn reflection() -> Reflection {
     let tube = RiemannProblem::new(
-        State { density: 1.0, velocity: 0.0, pressure: 1.0 },
-        State { density: 1.0, velocity: 0.0, pressure: 0.1 },
+        State {
+            density: 1.0,
+            velocity: 0.0,
+            pressure: 1.0,
+        },
+        State {
+            density: 1.0,
+            velocity: 0.0,
+            pressure: 0.1,
+        },
         GAMMA,
         0.0,
     )
     .solve()
     .unwrap();
-    let (u2, p2, rho2) = (tube.star_velocity(), tube.star_pressure(), tube.star_density_right());
+    let (u2, p2, rho2) = (
+        tube.star_velocity(),
+        tube.star_pressure(),
+        tube.star_density_right(),
+    );
     let t_hit = 0.5 / tube.wave_speeds()[4];
-    let ahead = State { density: rho2, velocity: u2, pressure: p2 };
-    let mirror = State { velocity: -u2, ..ahead };
-    let back = RiemannProblem::new(ahead, mirror, GAMMA, 0.5).solve().unwrap();
+    let ahead = State {
+        density: rho2,
+        velocity: u2,
+        pressure: p2,
+    };
+    let mirror = State {
+        velocity: -u2,
+        ..ahead
+    };
+    let back = RiemannProblem::new(ahead, mirror, GAMMA, 0.5)
+        .solve()
+        .unwrap();
     let speed = back.wave_speeds()[0];
     let t_meet = (0.5 - speed * t_hit) / (u2 - speed);
     let density = back.star_density_left();
@@ -141,7 +162,11 @@ fn shock_position(s: &Snapshot, bin: f64, mid: f64) -> f64 {
         }
     }
     let profile: Vec<String> = (0..nbins).map(|b| format!("{:.2}", mean(b))).collect();
-    panic!("no reflected shock found at t = {}: {}", s.time, profile.join(" "));
+    panic!(
+        "no reflected shock found at t = {}: {}",
+        s.time,
+        profile.join(" ")
+    );
 }
 
 fn run_walls<const D: usize>(text: &str, bin: f64) -> WallRun {
