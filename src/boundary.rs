@@ -243,7 +243,7 @@ impl<const D: usize> Boundaries<D> {
                     Side::High => -1.0,
                 };
                 if let Some(s) = &self.inflow[a] {
-                    if !(s.velocity[a] * inward > 0.0) {
+                    if s.velocity[a] * inward <= 0.0 || s.velocity[a].is_nan() {
                         return Err(Error::scene(
                             format!("{key}.inflow.velocity"),
                             format!(
@@ -258,7 +258,7 @@ impl<const D: usize> Boundaries<D> {
             }
             let r = &self.repulsion[a];
             let positive = |v: Option<f64>| v.map_or(true, |v| v.is_finite() && v > 0.0);
-            if !positive(r.strength) || !positive(r.range) || !(r.p1 > r.p2 && r.p2 >= 1) {
+            if !(positive(r.strength) && positive(r.range) && r.p1 > r.p2 && r.p2 >= 1) {
                 return Err(Error::scene(
                     format!("{key}.repulsion"),
                     format!(
@@ -568,7 +568,7 @@ impl WallForce {
 
 /// Create the Monaghan wall particles: one layer on each wall side, the gas
 /// within one local spacing (m/ρ)^(1/D) of the side projected onto it (for a
-/// lattice, its first row). Axes are treated in turn and earlier Monaghan
+/// lattice, its first row), twice as fine along the wall in 2D and 3D. Axes are treated in turn and earlier Monaghan
 /// particles are projected too, so a corner between two walls gets its
 /// particle. Wall particles keep the projected particle's mass, density,
 /// energy and h, at rest.
@@ -617,7 +617,30 @@ pub fn create_monaghan_walls<const D: usize>(
             }
             let mut y = x;
             y[a] = wall;
-            push_copy(particles, i, Kind::MonaghanWall, y, next_id);
+            if kind == Kind::MonaghanWall {
+                // A corner: the particle is already a fine-spaced wall particle.
+                push_copy(particles, i, Kind::MonaghanWall, y, next_id);
+                continue;
+            }
+            // Along the wall the layer is twice as fine as the gas (2^(D−1)
+            // particles of mass m/2^(D−1) per projected particle), so that the
+            // force zones of neighbouring wall particles overlap and gas
+            // cannot slip between them (with the gas's spacing, gas squeezed
+            // against a 2D wall by the reflected shock passes through).
+            let copies = 1usize << (D - 1);
+            let first = particles.len();
+            for c in 0..copies {
+                let mut z = y;
+                for (bit, t) in (0..D).filter(|&t| t != a).enumerate() {
+                    if c >> bit & 1 == 1 {
+                        z[t] += 0.5 * spacing;
+                    }
+                }
+                push_copy(particles, i, Kind::MonaghanWall, z, next_id);
+            }
+            for k in first..particles.len() {
+                particles.mass[k] /= copies as f64;
+            }
         }
         let r = boundaries.repulsion[a];
         forces[a][side.index()] = WallForce {

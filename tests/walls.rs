@@ -300,7 +300,7 @@ fn morris_walls_2d_strip_hold_the_seed_tube_to_t_4() {
 
 #[test]
 fn monaghan_walls_2d_strip_hold_the_seed_tube_to_t_4() {
-    let run = run_walls::<2>(&strip("monaghan", 0.005), 0.01);
+    let run = run_walls::<2>(&strip("monaghan", 0.004), 0.008);
     assert_walls_hold(&run, 1e-3);
 }
 
