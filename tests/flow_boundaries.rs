@@ -5,7 +5,16 @@
 use sphgas::{Scene, Simulation};
 use std::collections::HashSet;
 
+/// A uniform flow (ρ = 1, p = 1, γ = 1.4, v = 1 along x) filling the unit
+/// box of `dimension` dimensions with an n-per-axis lattice; boundary kind
+/// `kind` on both sides of x, periodic on the other axes.
 fn uniform_flow(dimension: usize, kind: &str, n_per_axis: usize) -> String {
+    uniform_flow_through(dimension, kind, kind, n_per_axis)
+}
+
+/// [`uniform_flow`] with kinds `low` and `high` on the two sides of x; the
+/// inflow state (the initial state) is given when a side needs it.
+fn uniform_flow_through(dimension: usize, low: &str, high: &str, n_per_axis: usize) -> String {
     let axes = ["x", "y", "z"];
     let v: Vec<String> = (0..dimension)
         .map(|a| if a == 0 { "1.0".into() } else { "0.0".into() })
@@ -18,8 +27,11 @@ fn uniform_flow(dimension: usize, kind: &str, n_per_axis: usize) -> String {
     );
     for (a, name) in axes[..dimension].iter().enumerate() {
         if a == 0 {
-            s += &format!("[boundary.x]\nlow = \"{kind}\"\nhigh = \"{kind}\"\n");
-            if kind == "recycle" {
+            s += &format!("[boundary.x]\nlow = \"{low}\"\nhigh = \"{high}\"\n");
+            if [low, high]
+                .iter()
+                .any(|k| *k == "recycle" || *k == "inflow")
+            {
                 s += &format!("inflow = {{ density = 1.0, pressure = 1.0, velocity = [{v}] }}\n");
             }
         } else {
@@ -34,51 +46,88 @@ fn uniform_flow(dimension: usize, kind: &str, n_per_axis: usize) -> String {
 }
 
 struct Flow {
-    /// max |ρ − 1| over all particles and checks.
+    /// max |ρ − 1| over all gas particles and checks.
     max_density_error: f64,
+    /// Where (x) and when the largest |ρ − 1| was.
+    worst_at: (f64, f64),
     /// max |ρ − mean ρ| within one snapshot: the noise.
     max_density_noise: f64,
     count_range: (usize, usize),
+    /// Sums of the per-step `StepInfo::created` / `removed`.
     created: u64,
     removed: u64,
     sim: Box<dyn Simulation>,
 }
 
-/// Run to t = 3 (three box crossings at v = 1), checking every 0.25.
+/// Run to t = 3 (three box crossings at v = 1), checking the density of
+/// every gas particle after every step and accounting for every id: each
+/// step's new gas ids are ids never seen as gas before and as many as the
+/// step says it created, the ids gone are as many as it says it removed,
+/// ids are never duplicated, and the simulation's running totals agree with
+/// the per-step sums.
 fn run_flow(text: &str) -> Flow {
     let scene = Scene::from_toml(text).unwrap();
-    let mut sim = scene.build().unwrap();
+    match scene.dimension {
+        1 => run_flow_in::<1>(&scene),
+        2 => run_flow_in::<2>(&scene),
+        _ => run_flow_in::<3>(&scene),
+    }
+}
+
+fn run_flow_in<const D: usize>(scene: &Scene) -> Flow {
+    let mut sim = scene.build_sim::<D>().unwrap();
     sim.prepare().unwrap();
     let n0 = sim.gas_count();
     let mut worst: f64 = 0.0;
+    let mut worst_at = (f64::NAN, f64::NAN);
     let mut noise: f64 = 0.0;
     let mut range = (n0, n0);
     let (mut created, mut removed) = (0u64, 0u64);
-    let mut t = 0.0;
-    while t < scene.t_end {
-        t += 0.25;
-        while sim.time() < t {
-            let info = sim.step_until(t).unwrap();
-            created += info.created as u64;
-            removed += info.removed as u64;
-        }
+    let mut live: HashSet<u64> = sim.snapshot().id.iter().copied().collect();
+    assert_eq!(live.len(), n0, "duplicated ids at t = 0");
+    let mut ever = live.clone();
+    let mut gone_total = 0usize;
+    while sim.time() < scene.t_end {
+        let info = sim.step_until(scene.t_end).unwrap();
+        created += info.created as u64;
+        removed += info.removed as u64;
         let snap = sim.snapshot();
+        let t = snap.time;
+        let now: HashSet<u64> = snap.id.iter().copied().collect();
+        assert_eq!(now.len(), snap.len(), "duplicated ids at t = {t}");
+        assert_eq!(info.particle_count, snap.len());
+        let new: Vec<u64> = now.difference(&live).copied().collect();
+        let gone = live.difference(&now).count();
+        assert_eq!(new.len(), info.created, "new gas ids at t = {t}");
+        assert_eq!(gone, info.removed, "gas ids gone at t = {t}");
+        for id in new {
+            assert!(ever.insert(id), "id {id} is gas again at t = {t}");
+        }
+        gone_total += gone;
+        live = now;
         let mean = snap.density.iter().sum::<f64>() / snap.len() as f64;
-        for &rho in &snap.density {
-            worst = worst.max((rho - 1.0).abs());
+        for (k, &rho) in snap.density.iter().enumerate() {
+            if (rho - 1.0).abs() > worst {
+                worst = (rho - 1.0).abs();
+                worst_at = (snap.x(k, 0), t);
+            }
             noise = noise.max((rho - mean).abs());
         }
         range = (range.0.min(snap.len()), range.1.max(snap.len()));
-        let ids: HashSet<u64> = snap.id.iter().copied().collect();
-        assert_eq!(ids.len(), snap.len(), "duplicated ids at t = {t}");
     }
+    // Every id ever gas is gas now or was counted removed, once.
+    assert_eq!(ever.len(), live.len() + gone_total);
+    assert_eq!(gone_total as u64, removed);
+    assert_eq!(ever.len() - n0, created as usize);
+    assert_eq!(sim.created_removed(), (created, removed));
     Flow {
         max_density_error: worst,
+        worst_at,
         max_density_noise: noise,
         count_range: range,
         created,
         removed,
-        sim,
+        sim: Box::new(sim),
     }
 }
 
@@ -91,7 +140,8 @@ fn periodic_case(d: usize, n: usize) {
         );
         // The summation density of a square lattice differs from m/Δ² by a
         // constant (−5e-5 in 2D at η = 1.3); what must not appear is noise.
-        // Asked: noise below 1e-3. Measured 9e-14 (1D and 2D); offset 5.3e-5 (2D).
+        // Asked: noise below 1e-3. Measured (after every step) 1.4e-13 (1D), 8e-14
+        // (2D); offset 5.3e-5 (2D).
         assert!(f.max_density_noise < 1e-12);
         assert!(f.max_density_error < 6e-5);
         assert_eq!(f.count_range, (n.pow(d as u32), n.pow(d as u32)));
@@ -104,11 +154,11 @@ fn recycle_case(d: usize, n: usize) {
         let f = run_flow(&uniform_flow(d, "recycle", n));
         let n0 = n.pow(d as u32);
         println!(
-            "{d}D recycle: max |rho - 1| = {:e}, noise {:e}, created {} removed {}",
-            f.max_density_error, f.max_density_noise, f.created, f.removed
+            "{d}D recycle: max |rho - 1| = {:e} (x = {}, t = {}), noise {:e}, created {} removed {}",
+            f.max_density_error, f.worst_at.0, f.worst_at.1, f.max_density_noise, f.created, f.removed
         );
-        // Asked: within 1 % of the inflow state everywhere. Measured 5.3e-5
-        // (2D lattice offset) and noise 7e-14.
+        // Asked: within 1 % of the inflow state everywhere. Measured (after
+        // every step) 5.3e-5 (2D lattice offset) and noise 1.6e-14 (1D), 1.2e-13 (2D).
         assert!(f.max_density_error < 6e-5);
         assert!(f.max_density_noise < 1e-12);
         // Every particle leaves and re-enters three times: it is replaced by
