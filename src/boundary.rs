@@ -734,19 +734,12 @@ pub fn create_inflow_buffers<const D: usize>(
         let key = format!("boundary.{}.{}", AXIS_NAMES[a], side.name());
         let state = boundaries.inflow[a].expect("validated: inflow has a state");
         let n = particles.len();
-        let nearest = (0..n)
-            .filter(|&i| particles.kind[i].is_gas())
-            .map(|i| inside(&particles.position[i], a, side, lo, hi))
-            .filter(|&d| d >= 0.0)
-            .fold(f64::INFINITY, f64::min);
-        if !(nearest.is_finite() && nearest > 0.0) {
+        let Some((spacing, d)) = lattice_depth(particles, a, side, lo, hi, reach) else {
             return Err(Error::scene(
                 key,
                 "inflow needs gas next to the side (a lattice starting half a spacing inside)",
             ));
-        }
-        let spacing = 2.0 * nearest;
-        let d = (reach / spacing).ceil().max(1.0) * spacing;
+        };
         depth[a] = d;
         let e = inflow_energy(&state, gamma);
         for i in 0..n {
@@ -778,6 +771,89 @@ pub fn create_inflow_buffers<const D: usize>(
         }
     }
     Ok(depth)
+}
+
+/// The lattice spacing Δx next to side `side` of axis `a` (twice the
+/// distance of the nearest gas inside, the scenes' lattices being
+/// cell-centred) and the smallest whole number of spacings covering `reach`;
+/// `None` if no gas is inside.
+fn lattice_depth<const D: usize>(
+    particles: &Particles<D>,
+    a: usize,
+    side: Side,
+    lo: &Vector<D>,
+    hi: &Vector<D>,
+    reach: f64,
+) -> Option<(f64, f64)> {
+    let nearest = (0..particles.len())
+        .filter(|&i| particles.kind[i].is_gas())
+        .map(|i| inside(&particles.position[i], a, side, lo, hi))
+        .filter(|&d| d >= 0.0)
+        .fold(f64::INFINITY, f64::min);
+    if !(nearest.is_finite() && nearest > 0.0) {
+        return None;
+    }
+    let spacing = 2.0 * nearest;
+    Some((spacing, (reach / spacing).ceil().max(1.0) * spacing))
+}
+
+/// Create the initial outflow buffers: for each outflow side, the gas within
+/// `reach` of the side is copied one depth downstream (a whole number of
+/// lattice spacings, as for [`create_inflow_buffers`], so the copies continue
+/// the lattice outside the box) as outflow buffer particles with the copied
+/// particle's state and velocity. Copies that land more than one kernel
+/// support (of their h) beyond the side are not made: the step would delete
+/// them. Without this buffer the gas next to an outflow side starts with a
+/// free edge (measured: the summation density of the last particle 40 % low
+/// in 1D, 29 % in 2D, and the gas accelerating out of the box) until gas has
+/// left to fill it. Sides with no gas within `reach` get no buffer.
+/// Returns the number of particles created.
+pub fn create_outflow_buffers<const D: usize>(
+    particles: &mut Particles<D>,
+    boundaries: &Boundaries<D>,
+    lo: &Vector<D>,
+    hi: &Vector<D>,
+    reach: f64,
+    setup: &FlowSetup<D>,
+    next_id: &mut u64,
+) -> usize {
+    let before = particles.len();
+    for (a, side) in boundaries.sides(BoundaryKind::Outflow) {
+        let Some((spacing, d)) = lattice_depth(particles, a, side, lo, hi, reach) else {
+            continue;
+        };
+        if 0.5 * spacing > reach {
+            continue; // the gas does not reach the side
+        }
+        let n = particles.len();
+        for i in 0..n {
+            let x = particles.position[i];
+            let inside_by = inside(&x, a, side, lo, hi);
+            if !particles.kind[i].is_gas() || inside_by < 0.0 || inside_by >= d - 0.25 * spacing {
+                continue;
+            }
+            let h = particles.smoothing_length[i];
+            if d - inside_by > setup.support * h {
+                continue;
+            }
+            let mut y = x;
+            y[a] -= side.inward() * d;
+            particles.push(
+                *next_id,
+                NewParticle {
+                    kind: Kind::OutflowBuffer,
+                    position: y,
+                    velocity: particles.velocity[i],
+                    mass: particles.mass[i],
+                    density: particles.density[i],
+                    internal_energy: particles.internal_energy[i],
+                    smoothing_length: h,
+                },
+            );
+            *next_id += 1;
+        }
+    }
+    particles.len() - before
 }
 
 /// Morris wall particles take the state of the gas next to them: pressure

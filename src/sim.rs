@@ -5,8 +5,8 @@
 
 use crate::boundary::{
     add_wall_repulsion, apply_flow_boundaries, create_inflow_buffers, create_monaghan_walls,
-    create_morris_walls, update_morris_walls, wall_potential_energy, wall_timestep, Boundaries,
-    BoundaryEvents, BoundaryKind, FlowSetup, WallForce,
+    create_morris_walls, create_outflow_buffers, update_morris_walls, wall_potential_energy,
+    wall_timestep, Boundaries, BoundaryEvents, BoundaryKind, FlowSetup, WallForce,
 };
 use crate::config::{DensityMethod, SchemeConfig, SmoothingRule};
 use crate::diagnostics::{Snapshot, Totals};
@@ -320,7 +320,7 @@ impl<const D: usize> Sim<D> {
     }
 
     /// Create the boundary particles the sides need: Morris and Monaghan
-    /// walls, inflow buffers.
+    /// walls, inflow and outflow buffers.
     fn create_boundary_particles(&mut self) -> Result<()> {
         if self.boundaries.any(BoundaryKind::MorrisWall) {
             let h_max = self.max_smoothing_length();
@@ -369,6 +369,21 @@ impl<const D: usize> Sim<D> {
                 &self.flow,
                 &mut self.next_id,
             )?;
+        }
+        if self.boundaries.any(BoundaryKind::Outflow) {
+            // The gas next to the side needs its neighbours downstream from
+            // the start, as later from the gas that has left.
+            let reach = 1.25 * self.flow.support * self.max_smoothing_length();
+            let (lo, hi) = (self.lo, self.hi);
+            create_outflow_buffers(
+                &mut self.particles,
+                &self.boundaries,
+                &lo,
+                &hi,
+                reach,
+                &self.flow,
+                &mut self.next_id,
+            );
         }
         Ok(())
     }

@@ -1,6 +1,6 @@
-//! Periodic and recycling (in = out) flows: a uniform gas moving through the
-//! box for several crossing times stays uniform, and every particle is
-//! accounted for.
+//! Periodic, recycling (in = out) and inflow + outflow flows: a uniform gas
+//! moving through the box for several crossing times stays uniform, and every
+//! particle is accounted for.
 
 use sphgas::{Scene, Simulation};
 use std::collections::HashSet;
@@ -216,4 +216,46 @@ fn uniform_flow_through_a_periodic_box_stays_uniform_2d() {
 #[test]
 fn recycled_uniform_flow_stays_uniform_and_accounts_for_every_particle_2d() {
     recycle_case(2, 40);
+}
+
+fn inflow_outflow_case(d: usize, n: usize, max_error: f64, max_noise: f64) {
+    let f = run_flow(&uniform_flow_through(d, "inflow", "outflow", n));
+    let n0 = n.pow(d as u32);
+    println!(
+        "{d}D inflow + outflow: max |rho - 1| = {:e} (x = {}, t = {}), noise {:e}, count {:?}, created {} removed {}",
+        f.max_density_error, f.worst_at.0, f.worst_at.1, f.max_density_noise, f.count_range,
+        f.created, f.removed
+    );
+    // Asked: within 1 % of the inflow state everywhere.
+    assert!(f.max_density_error < max_error);
+    assert!(f.max_density_noise < max_noise);
+    // Asked: steady within 1 %. A buffer particle enters in the step in
+    // which the gas particle a box length downstream leaves: exactly n0.
+    assert_eq!(f.count_range, (n0, n0));
+    assert_eq!(f.created, f.removed);
+    assert!(
+        f.created as usize >= 3 * n0 - n0 / 10,
+        "created {}",
+        f.created
+    );
+}
+
+/// Measured: max |ρ − 1| 8.6e-14, noise 7.6e-14; 200 particles throughout,
+/// 600 created and 600 removed. (Before the outflow side had a buffer at
+/// t = 0 the last particle's density was 40 % low at the first step, and
+/// the count fell to 192.)
+#[test]
+fn inflow_outflow_uniform_flow_stays_uniform_and_accounts_for_every_particle_1d() {
+    inflow_outflow_case(1, 200, 1e-12, 1e-12);
+}
+
+/// Measured: max |ρ − 1| 7.3e-5 (next to the inflow side), noise 2.4e-5;
+/// 1600 particles throughout, 4800 created and removed. The buffer carries
+/// the inflow density 1 exactly, the lattice's summation density is
+/// 1 − 5.4e-5 (see `periodic_case`): the mismatch makes a steady ripple of
+/// 2e-5 next to the inflow side, 2e-6 downstream; it does not grow (run
+/// to t = 12: the mean settles at 1 − 6.1e-5 by t = 5, the ripple stays 2.1e-5).
+#[test]
+fn inflow_outflow_uniform_flow_stays_uniform_and_accounts_for_every_particle_2d() {
+    inflow_outflow_case(2, 40, 8e-5, 3e-5);
 }
