@@ -515,17 +515,27 @@ fn toml_error_key(text: &str, span: Option<std::ops::Range<usize>>, message: &st
             table = name.trim().to_string();
         }
     }
-    let key =
-        if message.starts_with("missing field") || line.starts_with('[') || !line.contains('=') {
+    let line_key = line
+        .split('=')
+        .next()
+        .unwrap_or("")
+        .trim()
+        .trim_matches('"')
+        .to_string();
+    // A field missing from, or unknown in, an inline table `key = { ... }`
+    // is a field of that key.
+    let inline_table = line
+        .split_once('=')
+        .is_some_and(|(_, value)| value.trim_start().starts_with('{'));
+    let missing = message.starts_with("missing field");
+    let field_error = missing || message.starts_with("unknown field");
+    let key = match named {
+        Some(field) if inline_table && field_error => format!("{line_key}.{field}"),
+        named if missing || line.starts_with('[') || !line.contains('=') => {
             named.unwrap_or_default()
-        } else {
-            line.split('=')
-                .next()
-                .unwrap_or("")
-                .trim()
-                .trim_matches('"')
-                .to_string()
-        };
+        }
+        _ => line_key,
+    };
     match (table.is_empty(), key.is_empty()) {
         (_, true) if table.is_empty() => "scene".to_string(),
         (_, true) => table,

@@ -377,6 +377,200 @@ fn periodic_on_both_sides_is_fine() {
     Scene::from_toml(&text).expect("periodic on both sides is valid");
 }
 
+// ----------------------------------------------------------------------------
+// Contradictory boundary settings (one side periodic: above; a boundary for
+// an axis the scene lacks: `boundary_for_missing_axis`; recycle on one side
+// and recycle without a state: tests/flow_boundaries.rs)
+// ----------------------------------------------------------------------------
+
+/// The 1D scene with `low` and `high` on x and, if given, the extra lines
+/// `extra` (an `inflow = ...` or `repulsion = ...` key) in `[boundary.x]`.
+fn with_x_boundary(low: &str, high: &str, extra: &str) -> String {
+    edit(
+        SOD_1D,
+        "[boundary.x]\nlow = \"morris_wall\"\nhigh = \"morris_wall\"\n",
+        &format!("[boundary.x]\nlow = \"{low}\"\nhigh = \"{high}\"\n{extra}"),
+    )
+}
+
+const INFLOW_RIGHT: &str = "inflow = { density = 1.0, pressure = 1.0, velocity = [1.0] }\n";
+const INFLOW_LEFT: &str = "inflow = { density = 1.0, pressure = 1.0, velocity = [-1.0] }\n";
+
+#[test]
+fn inflow_and_outflow_with_an_inflow_state_are_fine() {
+    Scene::from_toml(&with_x_boundary("inflow", "outflow", INFLOW_RIGHT))
+        .expect("inflow at low with v > 0");
+    Scene::from_toml(&with_x_boundary("outflow", "inflow", INFLOW_LEFT))
+        .expect("inflow at high with v < 0");
+    Scene::from_toml(&with_x_boundary("recycle", "recycle", INFLOW_LEFT))
+        .expect("recycle takes either direction");
+}
+
+#[test]
+fn inflow_velocity_pointing_out_of_the_box() {
+    let text = with_x_boundary("inflow", "outflow", INFLOW_LEFT);
+    assert_refused(
+        &text,
+        "boundary.x.inflow.velocity",
+        &["into the box", "low", "-1"],
+    );
+    let text = with_x_boundary("outflow", "inflow", INFLOW_RIGHT);
+    assert_refused(
+        &text,
+        "boundary.x.inflow.velocity",
+        &["into the box", "high", "1"],
+    );
+    // Parallel to the side: nothing would enter.
+    let text = with_x_boundary(
+        "inflow",
+        "outflow",
+        "inflow = { density = 1.0, pressure = 1.0, velocity = [0.0] }\n",
+    );
+    assert_refused(&text, "boundary.x.inflow.velocity", &["into the box"]);
+    // Inflow on both sides: one of them has the flow leaving.
+    let text = with_x_boundary("inflow", "inflow", INFLOW_RIGHT);
+    assert_refused(&text, "boundary.x.inflow.velocity", &["high"]);
+}
+
+#[test]
+fn inflow_without_an_inflow_state() {
+    for (low, high) in [
+        ("inflow", "outflow"),
+        ("outflow", "inflow"),
+        ("inflow", "free"),
+    ] {
+        let text = with_x_boundary(low, high, "");
+        assert_refused(&text, "boundary.x.inflow", &["inflow state"]);
+    }
+}
+
+#[test]
+fn bad_inflow_state() {
+    for state in [
+        "{ density = 0.0, pressure = 1.0, velocity = [1.0] }",
+        "{ density = 1.0, pressure = -1.0, velocity = [1.0] }",
+        "{ density = nan, pressure = 1.0, velocity = [1.0] }",
+    ] {
+        let text = with_x_boundary("inflow", "outflow", &format!("inflow = {state}\n"));
+        assert_refused(&text, "boundary.x.inflow", &["positive"]);
+    }
+    let text = with_x_boundary(
+        "inflow",
+        "outflow",
+        "inflow = { density = 1.0, pressure = 1.0, velocity = [1.0, 0.0] }\n",
+    );
+    assert_refused(
+        &text,
+        "boundary.x.inflow.velocity",
+        &["needs 1 values", "got 2"],
+    );
+    let text = with_x_boundary(
+        "inflow",
+        "outflow",
+        "inflow = { density = 1.0, pressure = 1.0 }\n",
+    );
+    assert_refused(&text, "boundary.x.inflow.velocity", &["missing"]);
+    let text = with_x_boundary("inflow", "outflow", "inflow = { density = 1.0 }\n");
+    assert_refused(&text, "boundary.x.inflow.pressure", &["missing"]);
+    let text = with_x_boundary(
+        "inflow",
+        "outflow",
+        "inflow = { density = 1.0, pressure = 1.0, velocity = [1.0], temperature = 1.0 }\n",
+    );
+    assert_refused(&text, "boundary.x.inflow.temperature", &["unknown field"]);
+}
+
+#[test]
+fn inflow_state_on_an_axis_without_recycle_or_inflow() {
+    for (low, high) in [
+        ("morris_wall", "morris_wall"),
+        ("outflow", "outflow"),
+        ("free", "outflow"),
+        ("periodic", "periodic"),
+        ("monaghan_wall", "free"),
+    ] {
+        let text = with_x_boundary(low, high, INFLOW_RIGHT);
+        assert_refused(
+            &text,
+            "boundary.x.inflow",
+            &["only used by recycle and inflow"],
+        );
+    }
+}
+
+#[test]
+fn repulsion_with_monaghan_walls_is_fine() {
+    for extra in [
+        "repulsion = { strength = 2.0, range = 0.002, p1 = 12, p2 = 6 }\n",
+        "repulsion = { p1 = 4, p2 = 2 }\n",
+        "repulsion = {}\n",
+    ] {
+        let text = with_x_boundary("monaghan_wall", "free", extra);
+        Scene::from_toml(&text).unwrap_or_else(|e| panic!("{extra}: {e}"));
+    }
+}
+
+#[test]
+fn repulsion_on_an_axis_without_monaghan_walls() {
+    for (low, high) in [
+        ("morris_wall", "morris_wall"),
+        ("free", "free"),
+        ("periodic", "periodic"),
+    ] {
+        let text = with_x_boundary(low, high, "repulsion = { strength = 2.0 }\n");
+        assert_refused(
+            &text,
+            "boundary.x.repulsion",
+            &["only used by monaghan_wall"],
+        );
+    }
+}
+
+#[test]
+fn bad_repulsion() {
+    for r in [
+        "{ p1 = 6, p2 = 12 }",
+        "{ p1 = 6, p2 = 6 }",
+        "{ p1 = 6, p2 = 0 }",
+        "{ strength = -1.0 }",
+        "{ strength = 0.0 }",
+        "{ strength = nan }",
+        "{ range = -0.002 }",
+        "{ range = inf }",
+    ] {
+        let text = with_x_boundary(
+            "monaghan_wall",
+            "monaghan_wall",
+            &format!("repulsion = {r}\n"),
+        );
+        assert_refused(&text, "boundary.x.repulsion", &["p1 > p2"]);
+    }
+    let text = with_x_boundary(
+        "monaghan_wall",
+        "monaghan_wall",
+        "repulsion = { p1 = -12 }\n",
+    );
+    let (key, reason) = scene_error(&text);
+    assert!(key.contains("repulsion"), "key {key:?}: {reason}");
+    // A typo inside the inline table is a key of it.
+    let text = with_x_boundary(
+        "monaghan_wall",
+        "monaghan_wall",
+        "repulsion = { strenght = 2.0 }\n",
+    );
+    assert_refused(&text, "boundary.x.repulsion.strenght", &["unknown field"]);
+}
+
+#[test]
+fn boundary_for_missing_axis_in_2d() {
+    let text = edit(
+        SOD_2D,
+        "[[region]]",
+        "[boundary.z]\nlow = \"periodic\"\nhigh = \"periodic\"\n\n[[region]]",
+    );
+    assert_refused(&text, "boundary.z", &["not an axis", "2D", "x, y"]);
+}
+
 #[test]
 fn overlapping_regions() {
     let text = edit_region(1, "lo = [0.0]", "lo = [-0.1]");
