@@ -1055,12 +1055,32 @@ fn example_scenes_parse_and_validate() {
         "sod_seed_1d.toml",
         "sod_seed_1d_paper.toml",
         "sod_seed_2d.toml",
+        "inflow_outflow_2d.toml",
     ] {
         assert!(
             seen.iter().any(|s| s == name),
             "{name} not found in {}: {seen:?}",
             dir.display()
         );
+    }
+}
+
+/// The flow-through example builds its buffers and steps; the long run is
+/// tests/flow_boundaries.rs on the same flow.
+#[test]
+fn inflow_outflow_example_builds_and_steps() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples/scenes/inflow_outflow_2d.toml");
+    let scene = Scene::from_file(&path).unwrap();
+    let mut sim = scene.build().unwrap();
+    assert_eq!(sim.gas_count(), 80 * 40);
+    sim.prepare().unwrap();
+    // h = 1.3 dx: an inflow buffer of 4 lattice columns (1.25 supports), an
+    // outflow buffer of the 3 columns within one support of the side.
+    assert_eq!(sim.wall_count(), 7 * 40);
+    for _ in 0..10 {
+        let info = sim.step().unwrap();
+        assert_eq!(info.particle_count, 80 * 40);
     }
 }
 
