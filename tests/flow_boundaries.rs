@@ -1,6 +1,7 @@
 //! Periodic, recycling (in = out) and inflow + outflow flows: a uniform gas
 //! moving through the box for several crossing times stays uniform, and every
-//! particle is accounted for.
+//! particle is accounted for. And walls parallel to a uniform flow: they must
+//! not drag the inviscid gas.
 
 use sphgas::{Scene, Simulation};
 use std::collections::HashSet;
@@ -15,9 +16,26 @@ fn uniform_flow(dimension: usize, kind: &str, n_per_axis: usize) -> String {
 /// [`uniform_flow`] with kinds `low` and `high` on the two sides of x; the
 /// inflow state (the initial state) is given when a side needs it.
 fn uniform_flow_through(dimension: usize, low: &str, high: &str, n_per_axis: usize) -> String {
+    uniform_flow_along(dimension, 0, low, high, n_per_axis)
+}
+
+/// [`uniform_flow_through`] with the flow (v = 1) along axis `flow_axis`.
+fn uniform_flow_along(
+    dimension: usize,
+    flow_axis: usize,
+    low: &str,
+    high: &str,
+    n_per_axis: usize,
+) -> String {
     let axes = ["x", "y", "z"];
     let v: Vec<String> = (0..dimension)
-        .map(|a| if a == 0 { "1.0".into() } else { "0.0".into() })
+        .map(|a| {
+            if a == flow_axis {
+                "1.0".into()
+            } else {
+                "0.0".into()
+            }
+        })
         .collect();
     let v = v.join(", ");
     let lo = vec!["0.0"; dimension].join(", ");
@@ -258,4 +276,124 @@ fn inflow_outflow_uniform_flow_stays_uniform_and_accounts_for_every_particle_1d(
 #[test]
 fn inflow_outflow_uniform_flow_stays_uniform_and_accounts_for_every_particle_2d() {
     inflow_outflow_case(2, 40, 8e-5, 3e-5);
+}
+
+/// What walls parallel to a flow do to it.
+struct Drag {
+    /// Relative loss of the total momentum along the flow.
+    loss: f64,
+    /// Mean flow velocity of the gas column next to each wall (both walls)
+    /// and of the two central columns, at the end.
+    first_column: f64,
+    centre: f64,
+}
+
+/// A 2D channel: walls of `kind` on x, periodic along y, the uniform gas
+/// moving at v = (0, 1) through the unit box (40 × 40), to `t_end` in
+/// steps of 0.5.
+fn wall_drag(kind: &str, t_end: f64) -> Drag {
+    let n = 40;
+    let scene = Scene::from_toml(&uniform_flow_along(2, 1, kind, kind, n)).unwrap();
+    let mut sim = scene.build_sim::<2>().unwrap();
+    sim.prepare().unwrap();
+    let p0 = sim.totals().momentum[1];
+    let mut t = 0.0;
+    while t < t_end {
+        t = (t + 0.5).min(t_end);
+        sim.advance_to(t).unwrap();
+    }
+    let loss = (p0 - sim.totals().momentum[1]) / p0;
+    let snap = sim.snapshot();
+    let dx = 1.0 / n as f64;
+    let mean_vy = |near: &dyn Fn(f64) -> bool| {
+        let v: Vec<f64> = (0..snap.len())
+            .filter(|&k| near(snap.x(k, 0)))
+            .map(|k| snap.v(k, 1))
+            .collect();
+        assert_eq!(v.len(), 2 * n, "the columns keep their particles");
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let first_column = mean_vy(&|x| x < dx || x > 1.0 - dx);
+    let centre = mean_vy(&|x| (x - 0.5).abs() < dx);
+    println!(
+        "{kind}: momentum loss {loss:e}, v_y next to the walls {first_column}, at the centre {centre}"
+    );
+    Drag {
+        loss,
+        first_column,
+        centre,
+    }
+}
+
+/// Morris walls parallel to the flow do not drag the inviscid gas: the
+/// viscosity of a gas–wall pair sees only the velocity normal to the wall
+/// (free slip). Measured at t = 3 (three lengths of the channel): the
+/// momentum along the flow changes by −2.5e-5 (relative, a gain), the
+/// column next to the walls moves at 1.0016 (the centre 1.0000: the gas
+/// lattice sliding over the wall lattice starts at the top of the
+/// washboard of the wall particles' pressure, so it oscillates about a
+/// slightly higher mean speed; it is there at t = 0.25 and does not grow).
+/// With the full relative velocity in the gas–wall viscosity instead
+/// (measured once, `slip` all ones in `neighbour_roles`): loss 0.163, the
+/// column next to the walls at 0.25, the centre at 0.91.
+#[test]
+fn morris_walls_parallel_to_the_flow_do_not_drag_it() {
+    let d = wall_drag("morris_wall", 3.0);
+    assert!(d.loss.abs() < 3e-5, "loss {:e}", d.loss);
+    assert!((d.first_column - 1.0).abs() < 2e-3);
+    assert!((d.centre - 1.0).abs() < 1e-4);
+}
+
+/// Monaghan walls parallel to the flow, with free slip as for Morris walls.
+/// The gas next to the single wall layer starts 25 % over-dense (the next
+/// column 6 %: the layer sits half a spacing from it, with nothing behind;
+/// Morris walls: 5e-5, the lattice offset) and sloshes, and the
+/// wall particles' repulsion and pressure have tangential components that
+/// free slip does not remove: the momentum along the flow drops by 2.9e-3
+/// in the first 0.1 and by 7.9e-3 by t = 1; the column next to the walls
+/// oscillates about the centre's speed (0.96 at t = 1). With the full
+/// relative velocity in the gas–wall viscosity (measured once): loss 0.106
+/// at t = 1, the column next to the walls at 0.19. Only to t = 1: the gas
+/// leaks through these walls soon after (see the ignored test below).
+#[test]
+fn monaghan_walls_parallel_to_the_flow_drag_it_little() {
+    let d = wall_drag("monaghan_wall", 1.0);
+    assert!(d.loss > 0.0 && d.loss < 9e-3, "loss {:e}", d.loss);
+    assert!((d.first_column - 1.0).abs() < 0.05);
+    assert!((d.centre - 1.0).abs() < 1e-3);
+}
+
+/// Open: gas at rest between Monaghan walls (the channel above, v = 0)
+/// leaks through them. The wall layer is the first gas row projected onto
+/// the side, so its particles are one lattice spacing Δx apart, and the
+/// default range r0 is Δx/2 (the gas's distance from the wall, so that the
+/// force stores no energy at t = 0): a gas particle reaching the wall
+/// midway between two wall particles is r0 from both and feels no
+/// repulsion. Measured: the sloshing gas sends one through at t = 1.45,
+/// 0.0121 from the nearest wall particle along the wall (Δx/2 = 0.0125),
+/// and the run fails at t ≈ 2 when the escaped particles' h outgrows the
+/// periodic box. (Tried, not kept: two wall particles of half the mass per
+/// projected gas particle, Δx/2 apart, close the gap — gas at rest then
+/// holds to t = 3 — but the flow along the walls then loses 9 % of its
+/// momentum by t = 3.)
+#[test]
+#[ignore = "open: gas leaks through Monaghan walls between wall particles (t = 1.45)"]
+fn monaghan_walls_hold_gas_at_rest() {
+    let text = uniform_flow_along(2, 1, "monaghan_wall", "monaghan_wall", 40)
+        .replace("velocity = [0.0, 1.0]", "velocity = [0.0, 0.0]");
+    let scene = Scene::from_toml(&text).unwrap();
+    let mut sim = scene.build_sim::<2>().unwrap();
+    while sim.time() < 3.0 {
+        let info = sim.step_until(3.0).unwrap();
+        let p = sim.particles();
+        for i in 0..sim.gas_count() {
+            let x = p.position[i][0];
+            assert!(
+                (0.0..=1.0).contains(&x),
+                "gas particle {} at x = {x} at t = {}",
+                p.id[i],
+                info.time
+            );
+        }
+    }
 }
