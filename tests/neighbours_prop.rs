@@ -1,19 +1,25 @@
 //! Property test: the cell list finds exactly the brute-force neighbour sets, with the
 //! same minimum-image separations, in 1, 2 and 3 dimensions and for every combination of
-//! periodic axes (the seed's modified search across periodic boundaries, eq. 26), with
+//! wrapping axes (the seed's modified search across periodic boundaries, eq. 26), with
 //! cells from a quarter of the query radius up to half the period — smaller or larger
-//! than the radius — and with several radii queried from one list.
+//! than the radius — and with several radii queried from one list. The axes that wrap
+//! come from a `Boundaries` value as the simulation builds it (`Boundaries::wrapping`):
+//! periodic or recycle axes wrap, axes with free, outflow, inflow or wall sides do not.
 
 use proptest::collection::vec;
 use proptest::prelude::*;
 use sphgas::neighbours::{brute_force_neighbours, CellList, Vector};
+use sphgas::{Boundaries, BoundaryKind, InflowState, Side};
 
 /// Raw random input; turned into positions once the box and radius are known.
 #[derive(Debug, Clone)]
 struct Case {
     lo: Vec<f64>,
     len: Vec<f64>,
+    /// Axes that wrap (bit a for axis a).
     mask: u32,
+    /// Per axis, which kinds make it wrap or not (see [`boundaries`]).
+    kinds: Vec<(u8, u8, u8)>,
     /// Radius as a fraction of the largest allowed one.
     radius_frac: f64,
     /// Cell size: kinds 0..4 are exactly radius / (kind + 1); otherwise log-uniform between
@@ -54,19 +60,56 @@ fn case_with(
         ),
         (1usize..300).prop_flat_map(move |n| vec((0u8..20, 0.0..1.0f64), n * d)),
         vec((0u8..20, 0.0..1.0f64), 4 * d),
+        vec((0u8..2, 0u8..5, 0u8..4), d),
     )
         .prop_map(
-            |(lo, len, mask, radius_frac, (kind, frac, radius2_frac), coords, queries)| Case {
-                lo,
-                len,
-                mask,
-                radius_frac,
-                cell: (kind, frac),
-                radius2_frac,
-                coords,
-                queries,
+            |(lo, len, mask, radius_frac, (kind, frac, radius2_frac), coords, queries, kinds)| {
+                Case {
+                    lo,
+                    len,
+                    mask,
+                    kinds,
+                    radius_frac,
+                    cell: (kind, frac),
+                    radius2_frac,
+                    coords,
+                    queries,
+                }
             },
         )
+}
+
+/// The boundaries of a box whose axes in `mask` wrap: such an axis is periodic or
+/// recycle (with an inflow state), the others get non-wrapping kinds on each side —
+/// free, outflow, Morris or Monaghan walls, or inflow on the low side (with a state
+/// entering the box). The value is a valid scene's.
+fn boundaries<const D: usize>(mask: u32, kinds: &[(u8, u8, u8)]) -> Boundaries<D> {
+    const OPEN: [BoundaryKind; 5] = [
+        BoundaryKind::Free,
+        BoundaryKind::Outflow,
+        BoundaryKind::MorrisWall,
+        BoundaryKind::MonaghanWall,
+        BoundaryKind::Inflow,
+    ];
+    let mut b = Boundaries::<D>::default();
+    for (a, &(wrap_kind, low, high)) in kinds.iter().enumerate().take(D) {
+        let (lo, hi) = if mask & (1 << a) != 0 {
+            let k = [BoundaryKind::Periodic, BoundaryKind::Recycle][wrap_kind as usize];
+            (k, k)
+        } else {
+            (OPEN[low as usize], OPEN[high as usize]) // high: never inflow
+        };
+        b.set(a, Side::Low, lo);
+        b.set(a, Side::High, hi);
+        if matches!(lo, BoundaryKind::Recycle | BoundaryKind::Inflow) {
+            b.inflow[a] = Some(InflowState {
+                density: 1.0,
+                pressure: 1.0,
+                velocity: Vector::<D>::from_fn(|k, _| if k == a { 1.0 } else { 0.0 }),
+            });
+        }
+    }
+    b
 }
 
 /// A coordinate on one axis: edge cases, clusters at the walls, a coarse lattice (for
@@ -118,7 +161,11 @@ fn min_image<const D: usize>(
 }
 
 fn check<const D: usize>(c: &Case, tiny: bool) -> Result<(), TestCaseError> {
-    let periodic: [bool; D] = std::array::from_fn(|a| c.mask & (1 << a) != 0);
+    let boundaries = boundaries::<D>(c.mask, &c.kinds);
+    prop_assert!(boundaries.validate().is_ok(), "{:?}", boundaries.validate());
+    let periodic = boundaries.wrapping();
+    let wanted: [bool; D] = std::array::from_fn(|a| c.mask & (1 << a) != 0);
+    prop_assert_eq!(periodic, wanted, "wrapping axes of {:?}", boundaries);
     let lo = Vector::<D>::from_fn(|a, _| c.lo[a]);
     let hi = Vector::<D>::from_fn(|a, _| c.lo[a] + c.len[a]);
     let half_period = (0..D)
