@@ -1,5 +1,5 @@
 //! Conservation on the seed tube: mass exact, energy drift < 1e-3 relative,
-//! momentum at round-off where the set-up is symmetric or periodic.
+//! momentum at round-off where the set-up is symmetric or periodic (1D and 2D).
 
 mod common;
 use common::*;
@@ -63,4 +63,50 @@ fn periodic_tube_conserves_momentum() {
     assert!(p.abs() < 1e-13 * scale, "momentum {p:e} vs scale {scale:e}");
     let de = relative_energy_drift(&o);
     assert!(de < 1e-3, "energy drift {de:e}");
+}
+
+/// The seed tube in 2D, periodic in x and y: 100 × 8 lattice (Δ = 0.01 on
+/// [-0.5, 0.5] × [0, 0.08]), the jump 1 | 0.1 at x = 0 and, by periodicity,
+/// a second jump 0.1 | 1 at the box edge. Both shocks and fans cross the
+/// periodic seam in x; every pair force is antisymmetric, so the total
+/// momentum stays zero to round-off in both components. Eight rows, not
+/// four: with four the kernel support (2h = 2.6Δ) is longer than half the
+/// period (2Δ), a neighbour two rows away is within reach through both
+/// images but the minimum-image pair list counts it once, and the initial
+/// density comes out 1 % low (measured 0.9900; momentum still at round-off).
+#[test]
+fn periodic_tube_2d_conserves_momentum() {
+    let text = SOD_2D
+        .replace("\"morris_wall\"", "\"periodic\"")
+        .replace("reference = \"riemann\"\n", "")
+        .replace("hi = [0.5, 0.1]", "hi = [0.5, 0.08]")
+        .replace("hi = [0.0, 0.1]", "hi = [0.0, 0.08]")
+        .replace("particles = 15000", "particles = 400");
+    let s = scene(&text, None);
+    assert_eq!(
+        s.gas_particle_count(),
+        800,
+        "test bug: not a 100 x 8 lattice"
+    );
+    let o = run(&s);
+    let snap = o.sim.snapshot();
+    let scale: f64 = (0..snap.len())
+        .map(|k| snap.mass[k] * snap.v(k, 0).abs())
+        .sum();
+    let [px, py, _] = o.end.momentum;
+    println!("momentum ({px:e}, {py:e}), scale {scale:e}");
+    // Measured: (-4.0e-18, -1.9e-19) against Σ m|v_x| = 3.4e-2 (the mass is 0.08).
+    assert!(scale > 0.3 * o.start.mass);
+    assert!(
+        px.abs() < 1e-13 * scale,
+        "momentum {px:e} vs scale {scale:e}"
+    );
+    assert!(
+        py.abs() < 1e-13 * scale,
+        "momentum {py:e} vs scale {scale:e}"
+    );
+    let de = relative_energy_drift(&o);
+    println!("energy drift {de:e} ({} steps)", o.steps);
+    // Asked: < 1e-3; measured 6.6e-6.
+    assert!(de < 1e-5, "energy drift {de:e}");
 }
