@@ -237,7 +237,12 @@ fn recycled_uniform_flow_stays_uniform_and_accounts_for_every_particle_2d() {
 }
 
 fn inflow_outflow_case(d: usize, n: usize, max_error: f64, max_noise: f64) {
-    let f = run_flow(&uniform_flow_through(d, "inflow", "outflow", n));
+    let text = uniform_flow_through(d, "inflow", "outflow", n);
+    flow_through_case(&text, d, n, max_error, max_noise);
+}
+
+fn flow_through_case(text: &str, d: usize, n: usize, max_error: f64, max_noise: f64) {
+    let f = run_flow(text);
     let n0 = n.pow(d as u32);
     println!(
         "{d}D inflow + outflow: max |rho - 1| = {:e} (x = {}, t = {}), noise {:e}, count {:?}, created {} removed {}",
@@ -396,4 +401,19 @@ fn monaghan_walls_hold_gas_at_rest() {
             );
         }
     }
+}
+
+/// The 1D flow mirrored: inflow on the high side, outflow on the low side,
+/// v = −1 (the other branch of every side-dependent step). Measured: max
+/// |ρ − 1| 1.1e-13; 200 particles throughout.
+#[test]
+fn inflow_on_the_high_side_outflow_on_the_low_side_1d() {
+    let text = uniform_flow_through(1, "outflow", "inflow", 200)
+        .replace("velocity = [1.0]", "velocity = [-1.0]");
+    assert_eq!(
+        text.matches("velocity = [-1.0]").count(),
+        2,
+        "test bug: flow not reversed"
+    );
+    flow_through_case(&text, 1, 200, 1e-12, 1e-12);
 }
