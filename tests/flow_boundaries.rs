@@ -1,14 +1,41 @@
-//! Periodic and recycling (in = out) flows: a uniform gas moving through the
-//! box for several crossing times stays uniform, and every particle is
-//! accounted for.
+//! Periodic, recycling (in = out) and inflow + outflow flows: a uniform gas
+//! moving through the box for several crossing times stays uniform, and every
+//! particle is accounted for. And walls parallel to a uniform flow: they must
+//! not drag the inviscid gas.
 
 use sphgas::{Scene, Simulation};
 use std::collections::HashSet;
 
+/// A uniform flow (ρ = 1, p = 1, γ = 1.4, v = 1 along x) filling the unit
+/// box of `dimension` dimensions with an n-per-axis lattice; boundary kind
+/// `kind` on both sides of x, periodic on the other axes.
 fn uniform_flow(dimension: usize, kind: &str, n_per_axis: usize) -> String {
+    uniform_flow_through(dimension, kind, kind, n_per_axis)
+}
+
+/// [`uniform_flow`] with kinds `low` and `high` on the two sides of x; the
+/// inflow state (the initial state) is given when a side needs it.
+fn uniform_flow_through(dimension: usize, low: &str, high: &str, n_per_axis: usize) -> String {
+    uniform_flow_along(dimension, 0, low, high, n_per_axis)
+}
+
+/// [`uniform_flow_through`] with the flow (v = 1) along axis `flow_axis`.
+fn uniform_flow_along(
+    dimension: usize,
+    flow_axis: usize,
+    low: &str,
+    high: &str,
+    n_per_axis: usize,
+) -> String {
     let axes = ["x", "y", "z"];
     let v: Vec<String> = (0..dimension)
-        .map(|a| if a == 0 { "1.0".into() } else { "0.0".into() })
+        .map(|a| {
+            if a == flow_axis {
+                "1.0".into()
+            } else {
+                "0.0".into()
+            }
+        })
         .collect();
     let v = v.join(", ");
     let lo = vec!["0.0"; dimension].join(", ");
@@ -18,8 +45,11 @@ fn uniform_flow(dimension: usize, kind: &str, n_per_axis: usize) -> String {
     );
     for (a, name) in axes[..dimension].iter().enumerate() {
         if a == 0 {
-            s += &format!("[boundary.x]\nlow = \"{kind}\"\nhigh = \"{kind}\"\n");
-            if kind == "recycle" {
+            s += &format!("[boundary.x]\nlow = \"{low}\"\nhigh = \"{high}\"\n");
+            if [low, high]
+                .iter()
+                .any(|k| *k == "recycle" || *k == "inflow")
+            {
                 s += &format!("inflow = {{ density = 1.0, pressure = 1.0, velocity = [{v}] }}\n");
             }
         } else {
@@ -34,51 +64,88 @@ fn uniform_flow(dimension: usize, kind: &str, n_per_axis: usize) -> String {
 }
 
 struct Flow {
-    /// max |ρ − 1| over all particles and checks.
+    /// max |ρ − 1| over all gas particles and checks.
     max_density_error: f64,
+    /// Where (x) and when the largest |ρ − 1| was.
+    worst_at: (f64, f64),
     /// max |ρ − mean ρ| within one snapshot: the noise.
     max_density_noise: f64,
     count_range: (usize, usize),
+    /// Sums of the per-step `StepInfo::created` / `removed`.
     created: u64,
     removed: u64,
     sim: Box<dyn Simulation>,
 }
 
-/// Run to t = 3 (three box crossings at v = 1), checking every 0.25.
+/// Run to t = 3 (three box crossings at v = 1), checking the density of
+/// every gas particle after every step and accounting for every id: each
+/// step's new gas ids are ids never seen as gas before and as many as the
+/// step says it created, the ids gone are as many as it says it removed,
+/// ids are never duplicated, and the simulation's running totals agree with
+/// the per-step sums.
 fn run_flow(text: &str) -> Flow {
     let scene = Scene::from_toml(text).unwrap();
-    let mut sim = scene.build().unwrap();
+    match scene.dimension {
+        1 => run_flow_in::<1>(&scene),
+        2 => run_flow_in::<2>(&scene),
+        _ => run_flow_in::<3>(&scene),
+    }
+}
+
+fn run_flow_in<const D: usize>(scene: &Scene) -> Flow {
+    let mut sim = scene.build_sim::<D>().unwrap();
     sim.prepare().unwrap();
     let n0 = sim.gas_count();
     let mut worst: f64 = 0.0;
+    let mut worst_at = (f64::NAN, f64::NAN);
     let mut noise: f64 = 0.0;
     let mut range = (n0, n0);
     let (mut created, mut removed) = (0u64, 0u64);
-    let mut t = 0.0;
-    while t < scene.t_end {
-        t += 0.25;
-        while sim.time() < t {
-            let info = sim.step_until(t).unwrap();
-            created += info.created as u64;
-            removed += info.removed as u64;
-        }
+    let mut live: HashSet<u64> = sim.snapshot().id.iter().copied().collect();
+    assert_eq!(live.len(), n0, "duplicated ids at t = 0");
+    let mut ever = live.clone();
+    let mut gone_total = 0usize;
+    while sim.time() < scene.t_end {
+        let info = sim.step_until(scene.t_end).unwrap();
+        created += info.created as u64;
+        removed += info.removed as u64;
         let snap = sim.snapshot();
+        let t = snap.time;
+        let now: HashSet<u64> = snap.id.iter().copied().collect();
+        assert_eq!(now.len(), snap.len(), "duplicated ids at t = {t}");
+        assert_eq!(info.particle_count, snap.len());
+        let new: Vec<u64> = now.difference(&live).copied().collect();
+        let gone = live.difference(&now).count();
+        assert_eq!(new.len(), info.created, "new gas ids at t = {t}");
+        assert_eq!(gone, info.removed, "gas ids gone at t = {t}");
+        for id in new {
+            assert!(ever.insert(id), "id {id} is gas again at t = {t}");
+        }
+        gone_total += gone;
+        live = now;
         let mean = snap.density.iter().sum::<f64>() / snap.len() as f64;
-        for &rho in &snap.density {
-            worst = worst.max((rho - 1.0).abs());
+        for (k, &rho) in snap.density.iter().enumerate() {
+            if (rho - 1.0).abs() > worst {
+                worst = (rho - 1.0).abs();
+                worst_at = (snap.x(k, 0), t);
+            }
             noise = noise.max((rho - mean).abs());
         }
         range = (range.0.min(snap.len()), range.1.max(snap.len()));
-        let ids: HashSet<u64> = snap.id.iter().copied().collect();
-        assert_eq!(ids.len(), snap.len(), "duplicated ids at t = {t}");
     }
+    // Every id ever gas is gas now or was counted removed, once.
+    assert_eq!(ever.len(), live.len() + gone_total);
+    assert_eq!(gone_total as u64, removed);
+    assert_eq!(ever.len() - n0, created as usize);
+    assert_eq!(sim.created_removed(), (created, removed));
     Flow {
         max_density_error: worst,
+        worst_at,
         max_density_noise: noise,
         count_range: range,
         created,
         removed,
-        sim,
+        sim: Box::new(sim),
     }
 }
 
@@ -91,7 +158,8 @@ fn periodic_case(d: usize, n: usize) {
         );
         // The summation density of a square lattice differs from m/Δ² by a
         // constant (−5e-5 in 2D at η = 1.3); what must not appear is noise.
-        // Asked: noise below 1e-3. Measured 9e-14 (1D and 2D); offset 5.3e-5 (2D).
+        // Asked: noise below 1e-3. Measured (after every step) 1.4e-13 (1D), 8e-14
+        // (2D); offset 5.3e-5 (2D).
         assert!(f.max_density_noise < 1e-12);
         assert!(f.max_density_error < 6e-5);
         assert_eq!(f.count_range, (n.pow(d as u32), n.pow(d as u32)));
@@ -104,11 +172,11 @@ fn recycle_case(d: usize, n: usize) {
         let f = run_flow(&uniform_flow(d, "recycle", n));
         let n0 = n.pow(d as u32);
         println!(
-            "{d}D recycle: max |rho - 1| = {:e}, noise {:e}, created {} removed {}",
-            f.max_density_error, f.max_density_noise, f.created, f.removed
+            "{d}D recycle: max |rho - 1| = {:e} (x = {}, t = {}), noise {:e}, created {} removed {}",
+            f.max_density_error, f.worst_at.0, f.worst_at.1, f.max_density_noise, f.created, f.removed
         );
-        // Asked: within 1 % of the inflow state everywhere. Measured 5.3e-5
-        // (2D lattice offset) and noise 7e-14.
+        // Asked: within 1 % of the inflow state everywhere. Measured (after
+        // every step) 5.3e-5 (2D lattice offset) and noise 1.6e-14 (1D), 1.2e-13 (2D).
         assert!(f.max_density_error < 6e-5);
         assert!(f.max_density_noise < 1e-12);
         // Every particle leaves and re-enters three times: it is replaced by
@@ -166,4 +234,178 @@ fn uniform_flow_through_a_periodic_box_stays_uniform_2d() {
 #[test]
 fn recycled_uniform_flow_stays_uniform_and_accounts_for_every_particle_2d() {
     recycle_case(2, 40);
+}
+
+fn inflow_outflow_case(d: usize, n: usize, max_error: f64, max_noise: f64) {
+    let text = uniform_flow_through(d, "inflow", "outflow", n);
+    flow_through_case(&text, d, n, max_error, max_noise);
+}
+
+fn flow_through_case(text: &str, d: usize, n: usize, max_error: f64, max_noise: f64) {
+    let f = run_flow(text);
+    let n0 = n.pow(d as u32);
+    println!(
+        "{d}D inflow + outflow: max |rho - 1| = {:e} (x = {}, t = {}), noise {:e}, count {:?}, created {} removed {}",
+        f.max_density_error, f.worst_at.0, f.worst_at.1, f.max_density_noise, f.count_range,
+        f.created, f.removed
+    );
+    // Asked: within 1 % of the inflow state everywhere.
+    assert!(f.max_density_error < max_error);
+    assert!(f.max_density_noise < max_noise);
+    // Asked: steady within 1 %. A buffer particle enters in the step in
+    // which the gas particle a box length downstream leaves: exactly n0.
+    assert_eq!(f.count_range, (n0, n0));
+    assert_eq!(f.created, f.removed);
+    assert!(
+        f.created as usize >= 3 * n0 - n0 / 10,
+        "created {}",
+        f.created
+    );
+}
+
+/// Measured: max |ρ − 1| 8.6e-14, noise 7.6e-14; 200 particles throughout,
+/// 600 created and 600 removed. (Before the outflow side had a buffer at
+/// t = 0 the last particle's density was 40 % low at the first step, and
+/// the count fell to 192.)
+#[test]
+fn inflow_outflow_uniform_flow_stays_uniform_and_accounts_for_every_particle_1d() {
+    inflow_outflow_case(1, 200, 1e-12, 1e-12);
+}
+
+/// Measured: max |ρ − 1| 7.3e-5 (next to the inflow side), noise 2.4e-5;
+/// 1600 particles throughout, 4800 created and removed. The buffer carries
+/// the inflow density 1 exactly, the lattice's summation density is
+/// 1 − 5.4e-5 (see `periodic_case`): the mismatch makes a steady ripple of
+/// 2e-5 next to the inflow side, 2e-6 downstream; it does not grow (run
+/// to t = 12: the mean settles at 1 − 6.1e-5 by t = 5, the ripple stays 2.1e-5).
+#[test]
+fn inflow_outflow_uniform_flow_stays_uniform_and_accounts_for_every_particle_2d() {
+    inflow_outflow_case(2, 40, 8e-5, 3e-5);
+}
+
+/// What walls parallel to a flow do to it.
+struct Drag {
+    /// Relative loss of the total momentum along the flow.
+    loss: f64,
+    /// Mean flow velocity of the gas column next to each wall (both walls)
+    /// and of the two central columns, at the end.
+    first_column: f64,
+    centre: f64,
+}
+
+/// A 2D channel: walls of `kind` on x, periodic along y, the uniform gas
+/// moving at v = (0, 1) through the unit box (40 × 40), to `t_end` in
+/// steps of 0.5.
+fn wall_drag(kind: &str, t_end: f64) -> Drag {
+    let n = 40;
+    let scene = Scene::from_toml(&uniform_flow_along(2, 1, kind, kind, n)).unwrap();
+    let mut sim = scene.build_sim::<2>().unwrap();
+    sim.prepare().unwrap();
+    let p0 = sim.totals().momentum[1];
+    let mut t = 0.0;
+    while t < t_end {
+        t = (t + 0.5).min(t_end);
+        sim.advance_to(t).unwrap();
+    }
+    let loss = (p0 - sim.totals().momentum[1]) / p0;
+    let snap = sim.snapshot();
+    // The n particles nearest each wall, and the 2n nearest the centre line.
+    let mean_vy_of_nearest = |count: usize, distance: &dyn Fn(f64) -> f64| {
+        let mut by: Vec<(f64, f64)> = (0..snap.len())
+            .map(|k| (distance(snap.x(k, 0)), snap.v(k, 1)))
+            .collect();
+        by.sort_by(|a, b| a.0.total_cmp(&b.0));
+        by[..count].iter().map(|&(_, v)| v).sum::<f64>() / count as f64
+    };
+    let first_column = 0.5 * (mean_vy_of_nearest(n, &|x| x) + mean_vy_of_nearest(n, &|x| 1.0 - x));
+    let centre = mean_vy_of_nearest(2 * n, &|x| (x - 0.5).abs());
+    println!(
+        "{kind}: momentum loss {loss:e}, v_y next to the walls {first_column}, at the centre {centre}"
+    );
+    Drag {
+        loss,
+        first_column,
+        centre,
+    }
+}
+
+/// Morris walls parallel to the flow do not drag the inviscid gas: the
+/// viscosity of a gas–wall pair sees only the velocity normal to the wall
+/// (free slip). Measured at t = 3 (three lengths of the channel): the
+/// momentum along the flow changes by −2.5e-5 (relative, a gain), the
+/// column next to the walls moves at 1.0016 (the centre 1.0000: the gas
+/// lattice sliding over the wall lattice starts at the top of the
+/// washboard of the wall particles' pressure, so it oscillates about a
+/// slightly higher mean speed; it is there at t = 0.25 and does not grow).
+/// With the full relative velocity in the gas–wall viscosity instead
+/// (measured once, `slip` all ones in `neighbour_roles`): loss 0.163, the
+/// column next to the walls at 0.25, the centre at 0.91.
+#[test]
+fn morris_walls_parallel_to_the_flow_do_not_drag_it() {
+    let d = wall_drag("morris_wall", 3.0);
+    assert!(d.loss.abs() < 3e-5, "loss {:e}", d.loss);
+    assert!((d.first_column - 1.0).abs() < 2e-3);
+    assert!((d.centre - 1.0).abs() < 1e-4);
+}
+
+/// Monaghan walls parallel to the flow, with free slip as for Morris walls:
+/// they DO drag the gas, which is measured here and reported in the README
+/// (open). The wall layer is twice as fine along the wall as the gas, so
+/// that gas cannot slip between wall particles (see the test below); the
+/// first gas column, held at r0 by the repulsion, then couples to the layer
+/// through the tangential components of the repulsion and of the wall
+/// particles' pressure, which free slip does not remove. Measured at t = 1:
+/// momentum along the flow −2.74 %, the columns next to the walls at 0.734,
+/// the centre at 0.9996. (With the layer at the gas's spacing: −0.79 % and
+/// 0.96, but gas leaks through the walls at t = 1.45; with the full relative
+/// velocity in the gas–wall viscosity: −10.6 % and 0.19.)
+#[test]
+fn monaghan_walls_parallel_to_the_flow_drag_it_little() {
+    let d = wall_drag("monaghan_wall", 1.0);
+    assert!(d.loss > 0.0 && d.loss < 0.03, "loss {:e}", d.loss);
+    assert!(
+        d.first_column > 0.70,
+        "next to the walls {}",
+        d.first_column
+    );
+    assert!((d.centre - 1.0).abs() < 1e-3);
+}
+
+/// Gas at rest between Monaghan walls (the channel above, v = 0) stays
+/// inside without the walls having to reflect any of it, to t = 3. With the
+/// wall layer at the gas's spacing (Δx apart, range r0 = Δx/2) a particle
+/// reaching the wall midway between two wall particles felt no repulsion
+/// and went through at t = 1.45; the layer is now Δx/2 apart.
+#[test]
+fn monaghan_walls_hold_gas_at_rest() {
+    let text = uniform_flow_along(2, 1, "monaghan_wall", "monaghan_wall", 40)
+        .replace("velocity = [0.0, 1.0]", "velocity = [0.0, 0.0]");
+    let scene = Scene::from_toml(&text).unwrap();
+    let mut sim = scene.build_sim::<2>().unwrap();
+    while sim.time() < 3.0 {
+        let info = sim.step_until(3.0).unwrap();
+        // The walls mirror back gas found beyond them; a leak shows as such
+        // a reflection.
+        let r = sim.wall_reflections();
+        assert_eq!(
+            r.count, 0,
+            "gas reached {:e} beyond a wall by t = {}",
+            r.deepest, info.time
+        );
+    }
+}
+
+/// The 1D flow mirrored: inflow on the high side, outflow on the low side,
+/// v = −1 (the other branch of every side-dependent step). Measured: max
+/// |ρ − 1| 1.1e-13; 200 particles throughout.
+#[test]
+fn inflow_on_the_high_side_outflow_on_the_low_side_1d() {
+    let text = uniform_flow_through(1, "outflow", "inflow", 200)
+        .replace("velocity = [1.0]", "velocity = [-1.0]");
+    assert_eq!(
+        text.matches("velocity = [-1.0]").count(),
+        2,
+        "test bug: flow not reversed"
+    );
+    flow_through_case(&text, 1, 200, 1e-12, 1e-12);
 }
