@@ -45,6 +45,9 @@ pub use diagnostics::{riemann_l1, L1Errors, Snapshot, Totals};
 pub use error::{Error, Result};
 pub use kernel::{CubicSpline, Kernel, KernelKind, WendlandC2};
 pub use math::Vector;
-pub use potential::{ExternalAcceleration, Uniform};
+pub use potential::{
+    plummer, CentralPull, ExternalAcceleration, PointMass, QuasiIsothermalHalo, SphericalMass,
+    Uniform,
+};
 pub use scene::Scene;
 pub use sim::{Sim, Simulation, StepInfo, TimestepLimiter};

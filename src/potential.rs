@@ -24,3 +24,242 @@ impl<const D: usize> ExternalAcceleration<D> for Uniform<D> {
         out.fill(self.0);
     }
 }
+
+/// A spherically symmetric mass distribution centred at `centre`, pulling
+/// the gas towards it with g(r) = G M(<r) / r² (the disk of the seed lies in
+/// a plane through the centre; in 2D r is the distance within the plane).
+pub trait SphericalMass: Send + Sync {
+    /// G M(<r) / r², the magnitude of the pull at radius r.
+    fn pull(&self, r: f64) -> f64;
+}
+
+/// The seed's quasi-isothermal halo ρ(ξ) = ρ_h0 / (1 + ξ²/a²)^k. For k = 1
+/// the enclosed mass is closed-form, M(r) = 4π ρ_h0 a² (r − a atan(r/a));
+/// for other k it is integrated once at set-up (Simpson on a table of
+/// `TABLE` radii up to `r_max`) and interpolated in between (cubic Hermite
+/// with the exact slope 4π G r² ρ).
+#[derive(Clone, Debug)]
+pub struct QuasiIsothermalHalo {
+    pub gravitational_constant: f64,
+    pub central_density: f64,
+    pub core_radius: f64,
+    pub exponent: f64,
+    /// G M(<r) on a uniform table in r (empty for k = 1), and its step.
+    table: Vec<f64>,
+    step: f64,
+}
+
+impl QuasiIsothermalHalo {
+    /// Radii in the enclosed-mass table.
+    pub const TABLE: usize = 4096;
+
+    /// A halo; `r_max` bounds the table for k ≠ 1 (beyond it the mass is
+    /// taken as constant: choose it beyond the gas).
+    pub fn new(
+        gravitational_constant: f64,
+        central_density: f64,
+        core_radius: f64,
+        exponent: f64,
+        r_max: f64,
+    ) -> crate::Result<Self> {
+        let ok = |v: f64| v.is_finite() && v > 0.0;
+        for (name, v) in [
+            ("gravitational_constant", gravitational_constant),
+            ("central_density", central_density),
+            ("core_radius", core_radius),
+            ("exponent", exponent),
+            ("r_max", r_max),
+        ] {
+            if !ok(v) {
+                return Err(crate::Error::arg(
+                    name,
+                    format!("must be positive, got {v}"),
+                ));
+            }
+        }
+        let mut halo = QuasiIsothermalHalo {
+            gravitational_constant,
+            central_density,
+            core_radius,
+            exponent,
+            table: Vec::new(),
+            step: 0.0,
+        };
+        if exponent != 1.0 {
+            halo.tabulate(r_max);
+        }
+        Ok(halo)
+    }
+
+    /// ρ(ξ).
+    pub fn density(&self, xi: f64) -> f64 {
+        let s = xi / self.core_radius;
+        self.central_density / (1.0 + s * s).powf(self.exponent)
+    }
+
+    /// G M(<r) by Simpson's rule on each table interval (its midpoint too).
+    fn tabulate(&mut self, r_max: f64) {
+        let n = Self::TABLE;
+        self.step = r_max / (n - 1) as f64;
+        let shell = |xi: f64| 4.0 * std::f64::consts::PI * xi * xi * self.density(xi);
+        let mut table = Vec::with_capacity(n);
+        let mut mass = 0.0;
+        table.push(0.0);
+        for k in 1..n {
+            let (a, b) = ((k - 1) as f64 * self.step, k as f64 * self.step);
+            mass += (b - a) / 6.0 * (shell(a) + 4.0 * shell(0.5 * (a + b)) + shell(b));
+            table.push(self.gravitational_constant * mass);
+        }
+        self.table = table;
+    }
+
+    /// G M(<r).
+    pub fn enclosed(&self, r: f64) -> f64 {
+        if self.table.is_empty() {
+            let a = self.core_radius;
+            return self.gravitational_constant
+                * 4.0
+                * std::f64::consts::PI
+                * self.central_density
+                * a
+                * a
+                * (r - a * (r / a).atan());
+        }
+        let u = r / self.step;
+        let k = u.floor() as usize;
+        if k + 1 >= self.table.len() {
+            return *self.table.last().expect("tabulated");
+        }
+        // Cubic Hermite between the two table values, with the exact
+        // slope d(G M)/dr = 4π G r² ρ(r) at both ends.
+        let h = self.step;
+        let (r0, r1) = (k as f64 * h, (k + 1) as f64 * h);
+        let slope = |r: f64| {
+            self.gravitational_constant * 4.0 * std::f64::consts::PI * r * r * self.density(r)
+        };
+        let t = u - k as f64;
+        let (t2, t3) = (t * t, t * t * t);
+        (2.0 * t3 - 3.0 * t2 + 1.0) * self.table[k]
+            + (t3 - 2.0 * t2 + t) * h * slope(r0)
+            + (-2.0 * t3 + 3.0 * t2) * self.table[k + 1]
+            + (t3 - t2) * h * slope(r1)
+    }
+
+    /// Circular speed v_c(r) = (r g(r))^½ (no gas pressure).
+    pub fn circular_speed(&self, r: f64) -> f64 {
+        (r * self.pull(r)).sqrt()
+    }
+}
+
+impl SphericalMass for QuasiIsothermalHalo {
+    fn pull(&self, r: f64) -> f64 {
+        if r <= 0.0 {
+            return 0.0;
+        }
+        self.enclosed(r) / (r * r)
+    }
+}
+
+/// A point mass with Plummer softening ε: g = G M r / (r² + ε²)^(3/2)
+/// (ε = 0: Newton's point mass). With ε = b this is also the pull of a
+/// Plummer sphere of mass M and scale radius b.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointMass {
+    /// G M.
+    pub gm: f64,
+    pub softening: f64,
+}
+
+/// A Plummer sphere of mass M and scale b: ρ ∝ (1 + r²/b²)^(−5/2), with
+/// the same pull as a point mass softened by b.
+pub fn plummer(gm: f64, scale_radius: f64) -> PointMass {
+    PointMass {
+        gm,
+        softening: scale_radius,
+    }
+}
+
+impl SphericalMass for PointMass {
+    fn pull(&self, r: f64) -> f64 {
+        let d2 = r * r + self.softening * self.softening;
+        if d2 <= 0.0 {
+            return 0.0;
+        }
+        self.gm * r / (d2 * d2.sqrt())
+    }
+}
+
+/// A spherical mass as an external acceleration: −g(r) r̂ about `centre`.
+#[derive(Clone, Debug)]
+pub struct CentralPull<M, const D: usize> {
+    pub mass: M,
+    pub centre: Vector<D>,
+}
+
+impl<M: SphericalMass, const D: usize> ExternalAcceleration<D> for CentralPull<M, D> {
+    fn accelerations(&mut self, _time: f64, position: &[Vector<D>], out: &mut [Vector<D>]) {
+        for (x, a) in position.iter().zip(out.iter_mut()) {
+            let d = x - self.centre;
+            let r = d.norm();
+            if r > 0.0 {
+                *a = d * (-self.mass.pull(r) / r);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tabulated_halo_matches_the_closed_form_for_k_1() {
+        let closed = QuasiIsothermalHalo::new(1.0, 2.0, 0.5, 1.0, 10.0).unwrap();
+        let mut table = closed.clone();
+        table.tabulate(10.0);
+        for &r in &[0.003, 0.01, 0.1, 0.5, 1.0, 3.7, 9.9] {
+            let (a, b) = (closed.pull(r), table.pull(r));
+            // Measured: 1.4e-6 relative at r = 0.003 (inside the first table
+            // interval), 9e-10 at 0.01, 2e-10 at 0.1, below 1e-12 from 0.5.
+            assert!((a - b).abs() < 2e-6 * a, "r = {r}: {a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn halo_pull_is_finite_at_the_centre_and_flat_far_out() {
+        // k = 1: ρ ~ 1/ξ² far out, so M ~ r and v_c tends to a constant,
+        // (4π G ρ_h0 a²)^½.
+        let h = QuasiIsothermalHalo::new(1.0, 1.0, 1.0, 1.0, 1.0).unwrap();
+        let v_inf = (4.0 * std::f64::consts::PI).sqrt();
+        assert!((h.circular_speed(1e4) - v_inf).abs() < 2e-2 * v_inf);
+        assert!(h.pull(1e-6).is_finite() && h.pull(1e-6) < 1e-5);
+        // Steeper k: the enclosed mass converges (k = 2: M → π² ρ_h0 a³).
+        let h2 = QuasiIsothermalHalo::new(1.0, 1.0, 1.0, 2.0, 200.0).unwrap();
+        let m_inf = std::f64::consts::PI.powi(2);
+        assert!(
+            (h2.enclosed(199.0) - m_inf).abs() < 1e-2 * m_inf,
+            "{}",
+            h2.enclosed(199.0)
+        );
+    }
+
+    #[test]
+    fn point_mass_and_plummer_pull() {
+        let p = PointMass {
+            gm: 2.0,
+            softening: 0.0,
+        };
+        assert!((p.pull(2.0) - 0.5).abs() < 1e-15);
+        let s = plummer(2.0, 1.0);
+        // r = b: G M r / (2 b²)^(3/2).
+        assert!((s.pull(1.0) - 2.0 / 2f64.powf(1.5)).abs() < 1e-15);
+        let mut pull = CentralPull {
+            mass: p,
+            centre: Vector::<2>::zeros(),
+        };
+        let x = [Vector::<2>::new(0.0, 2.0)];
+        let mut a = [Vector::<2>::zeros()];
+        pull.accelerations(0.0, &x, &mut a);
+        assert!((a[0] - Vector::<2>::new(0.0, -0.5)).norm() < 1e-15);
+    }
+}
