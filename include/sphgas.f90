@@ -267,6 +267,16 @@ module sphgas
             integer(c_int32_t) :: sphgas_set_external_acceleration
         end function
 
+        function sphgas_set_halo(sim, gravitational_constant, central_density, &
+                core_radius, exponent, centre) bind(C, name="sphgas_set_halo")
+            import :: c_ptr, c_double, c_int32_t
+            type(c_ptr), value :: sim
+            real(c_double), value :: gravitational_constant, central_density
+            real(c_double), value :: core_radius, exponent
+            real(c_double), intent(in) :: centre(*)
+            integer(c_int32_t) :: sphgas_set_halo
+        end function
+
         function sphgas_set_threads(sim, threads) bind(C, name="sphgas_set_threads")
             import :: c_ptr, c_int32_t
             type(c_ptr), value :: sim

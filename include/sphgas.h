@@ -592,6 +592,25 @@ SphgasStatus sphgas_set_external_acceleration(struct SphgasSim *sim,
                                               void *user_data);
 
 /**
+ * Switch on the seed's quasi-isothermal halo as the body force on the gas:
+ * ρ(ξ) = `central_density` / (1 + ξ²/`core_radius`²)^`exponent`, pulling
+ * with g = G M(<r)/r² towards `centre` (`dimension` values; the distance r
+ * is taken in the simulation's own dimensions, so a 2D disk lies in a plane
+ * through the halo's centre). `gravitational_constant` is G in the
+ * simulation's units. Closed form for `exponent` = 1; otherwise the
+ * enclosed mass is tabulated once here, out to four box diagonals. All four
+ * parameters must be finite and positive; the domain must be set first.
+ * Replaces a callback set by sphgas_set_external_acceleration() (and is
+ * replaced by one). May be called at any time.
+ */
+SphgasStatus sphgas_set_halo(struct SphgasSim *sim,
+                             double gravitational_constant,
+                             double central_density,
+                             double core_radius,
+                             double exponent,
+                             const double *centre);
+
+/**
  * Use `threads` worker threads for this simulation (0 = one per core, the
  * default; at most 1024). Each simulation owns its own pool; results do
  * not depend on the number of threads. May be called at any time.

@@ -421,3 +421,47 @@ int ctest_scene_then_configure(const char *scene_path) {
     sphgas_destroy(sim);
     return 0;
 }
+
+/* The halo as the body force: four cold particles, far from each other, at
+ * r = 1 fall towards the centre with g(1) = G M(<1), 4π(1 − π/4) for k = 1
+ * (closed form) and 2π(π/4 − 1/2) for k = 2 (tabulated). */
+static int halo_fall(double exponent, double g_exact) {
+    SphgasSim *sim;
+    double lo[2] = {-2, -2}, hi[2] = {2, 2}, centre[2] = {0, 0};
+    double x[8] = {1, 0, -1, 0, 0, 1, 0, -1}, m[4], rho[4], e[4];
+    const double *v, *p;
+    size_t i, len;
+    for (i = 0; i < 4; i++) {
+        m[i] = 1e-6;
+        rho[i] = 1.0;
+        e[i] = 1e-9;
+    }
+    CHECK_OK(sphgas_create(2, &sim));
+    CHECK_STATUS(sphgas_set_halo(sim, 1, 1, 1, exponent, centre), SPHGAS_ERROR_NOT_READY);
+    CHECK_OK(sphgas_set_domain(sim, lo, hi));
+    CHECK_STATUS(sphgas_set_halo(sim, 1, 1, 1, exponent, NULL), SPHGAS_ERROR_NULL_POINTER);
+    CHECK_STATUS(sphgas_set_halo(sim, 1, -1, 1, exponent, centre), SPHGAS_ERROR_INVALID_ARGUMENT);
+    CHECK_MESSAGE("central_density");
+    CHECK_OK(sphgas_set_halo(sim, 1, 1, 1, exponent, centre));
+    CHECK_OK(sphgas_add_particles(sim, 4, x, NULL, m, rho, e));
+    CHECK_OK(sphgas_advance_to(sim, 0.01, NULL));
+    v = sphgas_field_view(sim, SPHGAS_FIELD_VELOCITY, &len);
+    p = sphgas_field_view(sim, SPHGAS_FIELD_POSITION, &len);
+    CHECK(v != NULL && p != NULL && len == 8);
+    for (i = 0; i < 4; i++) {
+        double r = sqrt(p[2 * i] * p[2 * i] + p[2 * i + 1] * p[2 * i + 1]);
+        double radial = (v[2 * i] * p[2 * i] + v[2 * i + 1] * p[2 * i + 1]) / r;
+        CHECK(fabs(radial + g_exact * 0.01) < 1e-3 * g_exact * 0.01);
+    }
+    sphgas_destroy(sim);
+    return 0;
+}
+
+int ctest_halo(void) {
+    const double pi = 3.14159265358979323846;
+    int line = halo_fall(1.0, 4.0 * pi * (1.0 - pi / 4.0));
+    if (line != 0) {
+        return line;
+    }
+    return halo_fall(2.0, 2.0 * pi * (pi / 4.0 - 0.5));
+}

@@ -10,7 +10,7 @@
 #![allow(clippy::missing_safety_doc)]
 
 use super::guard::{query, run, with_sim, with_sim_mut};
-use super::handle::{dispatch, AnySim, HostAcceleration, NewGas, SphgasSim};
+use super::handle::{dispatch, AnySim, External, HostAcceleration, NewGas, SphgasSim};
 use super::status::{last_error_ptr, status_str, Failure, FfiResult};
 use super::types::*;
 use crate::Scene;
@@ -349,8 +349,41 @@ pub unsafe extern "C" fn sphgas_set_external_acceleration(
 ) -> SphgasStatus {
     with_sim_mut(sim, |s| {
         let host = HostAcceleration::new(callback, user_data);
-        dispatch!(&mut s.inner, i => i.set_external_acceleration(host));
+        dispatch!(&mut s.inner, i => i.set_external(host.map(External::Host)));
         Ok(())
+    })
+}
+
+/// Switch on the seed's quasi-isothermal halo as the body force on the gas:
+/// ρ(ξ) = `central_density` / (1 + ξ²/`core_radius`²)^`exponent`, pulling
+/// with g = G M(<r)/r² towards `centre` (`dimension` values; the distance r
+/// is taken in the simulation's own dimensions, so a 2D disk lies in a plane
+/// through the halo's centre). `gravitational_constant` is G in the
+/// simulation's units. Closed form for `exponent` = 1; otherwise the
+/// enclosed mass is tabulated once here, out to four box diagonals. All four
+/// parameters must be finite and positive; the domain must be set first.
+/// Replaces a callback set by sphgas_set_external_acceleration() (and is
+/// replaced by one). May be called at any time.
+#[no_mangle]
+pub unsafe extern "C" fn sphgas_set_halo(
+    sim: *mut SphgasSim,
+    gravitational_constant: f64,
+    central_density: f64,
+    core_radius: f64,
+    exponent: f64,
+    centre: *const f64,
+) -> SphgasStatus {
+    with_sim_mut(sim, |s| {
+        let d = s.dimension();
+        // SAFETY: the caller promises `dimension` values at `centre`.
+        let centre = unsafe { slice(centre, d, "centre")? };
+        let params = [
+            gravitational_constant,
+            central_density,
+            core_radius,
+            exponent,
+        ];
+        dispatch!(&mut s.inner, i => i.set_halo(params, centre))
     })
 }
 

@@ -14,7 +14,7 @@ use super::types::*;
 use crate::boundary::{Boundaries, BoundaryKind, InflowState, Repulsion, Side};
 use crate::config::{DensityMethod, SchemeConfig, SmoothingRule};
 use crate::math::{Vector, AXIS_NAMES};
-use crate::potential::ExternalAcceleration;
+use crate::potential::{CentralPull, ExternalAcceleration, QuasiIsothermalHalo};
 use crate::sim::{Sim, StepInfo, TimestepLimiter};
 use crate::{Error, Scene};
 use std::ffi::c_void;
@@ -160,13 +160,29 @@ pub(crate) struct NewGas<'a> {
     pub internal_energy: &'a [f64],
 }
 
+/// The body force of a simulation built by calls.
+#[derive(Clone)]
+pub(crate) enum External<const D: usize> {
+    Host(HostAcceleration),
+    Halo(CentralPull<QuasiIsothermalHalo, D>),
+}
+
+impl<const D: usize> External<D> {
+    fn boxed(self) -> Box<dyn ExternalAcceleration<D>> {
+        match self {
+            External::Host(h) => Box::new(h),
+            External::Halo(h) => Box::new(h),
+        }
+    }
+}
+
 pub(crate) struct Inner<const D: usize> {
     gamma: f64,
     domain: Option<(Vector<D>, Vector<D>)>,
     boundaries: Boundaries<D>,
     scheme: SchemeConfig,
     threads: usize,
-    external: Option<HostAcceleration>,
+    external: Option<External<D>>,
     pending: PendingGas<D>,
     /// The engine simulation, once built.
     sim: Option<Sim<D>>,
@@ -446,13 +462,33 @@ impl<const D: usize> Inner<D> {
         Ok(())
     }
 
-    pub(crate) fn set_external_acceleration(&mut self, external: Option<HostAcceleration>) {
-        self.external = external;
+    /// Replace the body force (a host callback or the halo; None: none).
+    pub(crate) fn set_external(&mut self, external: Option<External<D>>) {
         if let Some(sim) = &mut self.sim {
-            sim.set_external_acceleration(
-                external.map(|e| Box::new(e) as Box<dyn ExternalAcceleration<D>>),
-            );
+            sim.set_external_acceleration(external.clone().map(External::boxed));
         }
+        self.external = external;
+    }
+
+    /// Switch on the quasi-isothermal halo centred at `centre` (D values).
+    pub(crate) fn set_halo(&mut self, params: [f64; 4], centre: &[f64]) -> FfiResult<()> {
+        let [g, rho0, a, k] = params;
+        // The enclosed-mass table (k ≠ 1) reaches well beyond the box.
+        let r_max = match self.domain {
+            Some((lo, hi)) => 4.0 * (hi - lo).norm().max(a),
+            None => {
+                return Err(Failure::not_ready(
+                    "the domain is not set: call sphgas_set_domain before sphgas_set_halo",
+                ))
+            }
+        };
+        let halo = QuasiIsothermalHalo::new(g, rho0, a, k, r_max)?;
+        if !centre.iter().all(|c| c.is_finite()) {
+            return Err(Failure::arg("centre must be finite"));
+        }
+        let centre = Vector::<D>::from_fn(|i, _| centre[i]);
+        self.set_external(Some(External::Halo(CentralPull { mass: halo, centre })));
+        Ok(())
     }
 
     pub(crate) fn set_threads(&mut self, threads: u32) -> FfiResult<()> {
@@ -499,8 +535,8 @@ impl<const D: usize> Inner<D> {
                 p.internal_energy[i],
             )?;
         }
-        if let Some(e) = self.external {
-            sim.set_external_acceleration(Some(Box::new(e)));
+        if let Some(e) = &self.external {
+            sim.set_external_acceleration(Some(e.clone().boxed()));
         }
         sim.prepare()?;
         Ok(sim)
