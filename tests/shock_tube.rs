@@ -45,10 +45,13 @@ fn seed_tube_1d_n1000() {
 #[test]
 fn seed_tube_1d_n30000() {
     let e = l1_1d(SOD_1D, 30_000);
-    // measured: rho 0.00030, p 0.00018, v 0.00013
-    assert!(e.density < 0.00032, "{e:?}");
-    assert!(e.pressure < 0.00020, "{e:?}");
-    assert!(e.velocity < 0.00014, "{e:?}");
+    // measured: rho 0.000311, p 0.000195, v 0.000144 (54 382 steps). With
+    // the Morris walls integrated (before they took the gas's state, and
+    // before wall reflection) it was 0.00030, 0.00018, 0.00013; N <= 10 000
+    // did not change in the printed digits.
+    assert!(e.density < 0.00033, "{e:?}");
+    assert!(e.pressure < 0.00021, "{e:?}");
+    assert!(e.velocity < 0.000155, "{e:?}");
 }
 
 /// The seed's own scheme (continuity density, fixed h = 2Δx) on the same
