@@ -238,10 +238,7 @@ impl<const D: usize> Boundaries<D> {
                     continue;
                 }
                 // The flow must enter the box through an inflow side.
-                let inward = match side {
-                    Side::Low => 1.0,
-                    Side::High => -1.0,
-                };
+                let inward = side.inward();
                 if let Some(s) = &self.inflow[a] {
                     if s.velocity[a] * inward <= 0.0 || s.velocity[a].is_nan() {
                         return Err(Error::scene(
@@ -685,28 +682,54 @@ pub fn add_wall_repulsion<const D: usize>(
     rates: &mut [crate::scheme::Rates<D>],
 ) {
     let reach = forces.iter().flatten().fold(0.0f64, |m, f| m.max(f.range));
-    let p = particles;
     exec.for_each(rates, |i, rate| {
         let acc = &mut rate.acceleration;
-        let x = p.position[i];
-        let near = boundaries
-            .sides(BoundaryKind::MonaghanWall)
-            .any(|(a, side)| inside(&x, a, side, lo, hi) < reach);
-        if !near {
-            return;
-        }
-        cells.for_each_neighbour(&x, reach, |j, dx, r2| {
-            if p.kind[j] != Kind::MonaghanWall {
-                return;
-            }
-            if let Some((a, side)) = wall_side(&p.position[j], boundaries, lo, hi) {
-                let r = r2.sqrt();
-                let f = forces[a][side.index()].magnitude(r);
-                if f != 0.0 {
-                    *acc += dx * (f / r);
-                }
+        let x = particles.position[i];
+        let walls = (particles, cells, boundaries, forces, lo, hi);
+        for_each_wall_particle(walls, &x, reach, |force, dx, r2| {
+            let r = r2.sqrt();
+            let f = force.magnitude(r);
+            if f != 0.0 {
+                *acc += dx * (f / r);
             }
         });
+    });
+}
+
+/// What [`for_each_wall_particle`] looks at: the particles, the cell list,
+/// the boundaries and the resolved wall forces, the box.
+type WallView<'a, const D: usize> = (
+    &'a Particles<D>,
+    &'a crate::neighbours::CellList<D>,
+    &'a Boundaries<D>,
+    &'a [[WallForce; 2]; D],
+    &'a Vector<D>,
+    &'a Vector<D>,
+);
+
+/// Call `f(force, dx, r2)` for every Monaghan wall particle within `reach` of
+/// `x`, with the force of its wall side; nothing when `x` is farther than
+/// `reach` from every Monaghan wall side (most gas, checked first).
+#[inline]
+fn for_each_wall_particle<const D: usize, F: FnMut(&WallForce, Vector<D>, f64)>(
+    (p, cells, boundaries, forces, lo, hi): WallView<D>,
+    x: &Vector<D>,
+    reach: f64,
+    mut f: F,
+) {
+    let near = boundaries
+        .sides(BoundaryKind::MonaghanWall)
+        .any(|(a, side)| inside(x, a, side, lo, hi) < reach);
+    if !near {
+        return;
+    }
+    cells.for_each_neighbour(x, reach, |j, dx, r2| {
+        if p.kind[j] != Kind::MonaghanWall {
+            return;
+        }
+        if let Some((a, side)) = wall_side(&p.position[j], boundaries, lo, hi) {
+            f(&forces[a][side.index()], dx, r2);
+        }
     });
 }
 
@@ -945,28 +968,15 @@ pub fn wall_timestep<const D: usize>(
     hi: &Vector<D>,
 ) -> f64 {
     let reach = 2.0 * forces.iter().flatten().fold(0.0f64, |m, f| m.max(f.range));
-    let p = particles;
     exec.map_reduce(
         gas,
         f64::INFINITY,
         |i| {
-            let x = p.position[i];
-            let near = boundaries
-                .sides(BoundaryKind::MonaghanWall)
-                .any(|(a, side)| inside(&x, a, side, lo, hi) < reach);
-            if !near {
-                return f64::INFINITY;
-            }
             let mut stiffness = 0.0f64;
-            cells.for_each_neighbour(&x, reach, |j, _, r2| {
-                if p.kind[j] != Kind::MonaghanWall {
-                    return;
-                }
-                if let Some((a, side)) = wall_side(&p.position[j], boundaries, lo, hi) {
-                    let f = &forces[a][side.index()];
-                    if r2 < 4.0 * f.range * f.range {
-                        stiffness = stiffness.max(f.stiffness(r2.sqrt().min(f.range)));
-                    }
+            let walls = (particles, cells, boundaries, forces, lo, hi);
+            for_each_wall_particle(walls, &particles.position[i], reach, |f, _, r2| {
+                if r2 < 4.0 * f.range * f.range {
+                    stiffness = stiffness.max(f.stiffness(r2.sqrt().min(f.range)));
                 }
             });
             if stiffness > 0.0 {

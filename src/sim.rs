@@ -546,7 +546,7 @@ impl<const D: usize> Sim<D> {
         if summation {
             self.check_state(exec, true)?;
         }
-        equation_of_state(exec, &self.eos, &mut self.particles);
+        equation_of_state(exec, &self.eos, &mut self.particles, 0);
         if self.boundaries.any(BoundaryKind::MorrisWall) {
             update_morris_walls::<K, D>(
                 &mut self.particles,
@@ -555,7 +555,7 @@ impl<const D: usize> Sim<D> {
                 &self.geometry,
                 self.eos.gamma,
             );
-            equation_of_state(exec, &self.eos, &mut self.particles);
+            equation_of_state(exec, &self.eos, &mut self.particles, self.gas);
         }
         Ok(())
     }
@@ -935,12 +935,22 @@ impl<const D: usize> Sim<D> {
 }
 
 /// Pressure and sound speed from density and energy (eq. 10).
-fn equation_of_state<const D: usize>(exec: Exec, eos: &IdealGas, p: &mut Particles<D>) {
-    let (density, energy) = (&p.density, &p.internal_energy);
-    exec.for_each2(&mut p.pressure, &mut p.sound_speed, |i, pr, c| {
-        *pr = eos.pressure(density[i], energy[i]);
-        *c = eos.sound_speed(density[i], *pr);
-    });
+/// For rows `first..`.
+fn equation_of_state<const D: usize>(
+    exec: Exec,
+    eos: &IdealGas,
+    p: &mut Particles<D>,
+    first: usize,
+) {
+    let (density, energy) = (&p.density[first..], &p.internal_energy[first..]);
+    exec.for_each2(
+        &mut p.pressure[first..],
+        &mut p.sound_speed[first..],
+        |i, pr, c| {
+            *pr = eos.pressure(density[i], energy[i]);
+            *c = eos.sound_speed(density[i], *pr);
+        },
+    );
 }
 
 /// How each row takes part as a neighbour: wall particles (on or outside the
