@@ -22,6 +22,7 @@
 pub mod boundary;
 pub mod config;
 pub mod diagnostics;
+pub mod disk;
 pub mod eos;
 pub mod error;
 pub mod exact;
@@ -46,8 +47,8 @@ pub use error::{Error, Result};
 pub use kernel::{CubicSpline, Kernel, KernelKind, WendlandC2};
 pub use math::Vector;
 pub use potential::{
-    plummer, CentralPull, ExternalAcceleration, PointMass, QuasiIsothermalHalo, SphericalMass,
-    Uniform,
+    plummer, CentralPull, ExternalAcceleration, PointMass, Potential, PotentialComponent,
+    QuasiIsothermalHalo, SphericalMass, Uniform,
 };
 pub use scene::Scene;
 pub use sim::{Sim, Simulation, StepInfo, TimestepLimiter};

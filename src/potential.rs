@@ -1,7 +1,7 @@
 //! External accelerations: a body force on the gas evaluated with the
 //! hydrodynamic rates (gravity of a fixed potential, a host's callback).
 
-use crate::math::Vector;
+use crate::math::{RunningIntegral, Vector};
 
 /// A body force per unit mass acting on the gas particles, added to the
 /// hydrodynamic acceleration of eq. 9 at every rate evaluation (both RK2
@@ -44,9 +44,8 @@ pub struct QuasiIsothermalHalo {
     pub central_density: f64,
     pub core_radius: f64,
     pub exponent: f64,
-    /// G M(<r) on a uniform table in r (empty for k = 1), and its step.
-    table: Vec<f64>,
-    step: f64,
+    /// G M(<r) tabulated in r (None for k = 1).
+    table: Option<RunningIntegral>,
 }
 
 impl QuasiIsothermalHalo {
@@ -82,13 +81,25 @@ impl QuasiIsothermalHalo {
             central_density,
             core_radius,
             exponent,
-            table: Vec::new(),
-            step: 0.0,
+            table: None,
         };
         if exponent != 1.0 {
             halo.tabulate(r_max);
         }
         Ok(halo)
+    }
+
+    /// The table reach for a halo seen by gas in the box [lo, hi]: four box
+    /// diagonals (and at least four core radii), so that gas that leaves the
+    /// box still feels the right pull.
+    pub fn table_radius(lo: &[f64], hi: &[f64], core_radius: f64) -> f64 {
+        let diagonal = lo
+            .iter()
+            .zip(hi)
+            .map(|(l, h)| (h - l) * (h - l))
+            .sum::<f64>()
+            .sqrt();
+        4.0 * diagonal.max(core_radius)
     }
 
     /// ρ(ξ).
@@ -97,52 +108,29 @@ impl QuasiIsothermalHalo {
         self.central_density / (1.0 + s * s).powf(self.exponent)
     }
 
-    /// G M(<r) by Simpson's rule on each table interval (its midpoint too).
+    /// G M(<r) by Simpson's rule on each table interval.
     fn tabulate(&mut self, r_max: f64) {
-        let n = Self::TABLE;
-        self.step = r_max / (n - 1) as f64;
-        let shell = |xi: f64| 4.0 * std::f64::consts::PI * xi * xi * self.density(xi);
-        let mut table = Vec::with_capacity(n);
-        let mut mass = 0.0;
-        table.push(0.0);
-        for k in 1..n {
-            let (a, b) = ((k - 1) as f64 * self.step, k as f64 * self.step);
-            mass += (b - a) / 6.0 * (shell(a) + 4.0 * shell(0.5 * (a + b)) + shell(b));
-            table.push(self.gravitational_constant * mass);
-        }
-        self.table = table;
+        let shell = |xi: f64| {
+            self.gravitational_constant * 4.0 * std::f64::consts::PI * xi * xi * self.density(xi)
+        };
+        self.table = Some(RunningIntegral::new(shell, r_max, Self::TABLE));
     }
 
     /// G M(<r).
     pub fn enclosed(&self, r: f64) -> f64 {
-        if self.table.is_empty() {
-            let a = self.core_radius;
-            return self.gravitational_constant
-                * 4.0
-                * std::f64::consts::PI
-                * self.central_density
-                * a
-                * a
-                * (r - a * (r / a).atan());
+        match &self.table {
+            Some(table) => table.at(r),
+            None => {
+                let a = self.core_radius;
+                self.gravitational_constant
+                    * 4.0
+                    * std::f64::consts::PI
+                    * self.central_density
+                    * a
+                    * a
+                    * (r - a * (r / a).atan())
+            }
         }
-        let u = r / self.step;
-        let k = u.floor() as usize;
-        if k + 1 >= self.table.len() {
-            return *self.table.last().expect("tabulated");
-        }
-        // Cubic Hermite between the two table values, with the exact
-        // slope d(G M)/dr = 4π G r² ρ(r) at both ends.
-        let h = self.step;
-        let (r0, r1) = (k as f64 * h, (k + 1) as f64 * h);
-        let slope = |r: f64| {
-            self.gravitational_constant * 4.0 * std::f64::consts::PI * r * r * self.density(r)
-        };
-        let t = u - k as f64;
-        let (t2, t3) = (t * t, t * t * t);
-        (2.0 * t3 - 3.0 * t2 + 1.0) * self.table[k]
-            + (t3 - 2.0 * t2 + t) * h * slope(r0)
-            + (-2.0 * t3 + 3.0 * t2) * self.table[k + 1]
-            + (t3 - t2) * h * slope(r1)
     }
 
     /// Circular speed v_c(r) = (r g(r))^½ (no gas pressure).
@@ -196,13 +184,74 @@ pub struct CentralPull<M, const D: usize> {
     pub centre: Vector<D>,
 }
 
+impl<M: SphericalMass, const D: usize> CentralPull<M, D> {
+    /// The acceleration at `x` (zero at the centre).
+    #[inline]
+    pub fn at(&self, x: &Vector<D>) -> Vector<D> {
+        let d = x - self.centre;
+        let r = d.norm();
+        if r > 0.0 {
+            d * (-self.mass.pull(r) / r)
+        } else {
+            Vector::<D>::zeros()
+        }
+    }
+}
+
 impl<M: SphericalMass, const D: usize> ExternalAcceleration<D> for CentralPull<M, D> {
+    /// Adds the pull to `out` (so that pulls can be summed).
     fn accelerations(&mut self, _time: f64, position: &[Vector<D>], out: &mut [Vector<D>]) {
         for (x, a) in position.iter().zip(out.iter_mut()) {
-            let d = x - self.centre;
-            let r = d.norm();
-            if r > 0.0 {
-                *a = d * (-self.mass.pull(r) / r);
+            *a += self.at(x);
+        }
+    }
+}
+
+/// One fixed mass distribution of a scene's potential.
+#[derive(Clone, Debug)]
+pub enum PotentialComponent<const D: usize> {
+    Halo(CentralPull<QuasiIsothermalHalo, D>),
+    /// A point mass, softened or not (a Plummer sphere is a softened one).
+    PointMass(CentralPull<PointMass, D>),
+}
+
+impl<const D: usize> PotentialComponent<D> {
+    pub fn centre(&self) -> Vector<D> {
+        match self {
+            PotentialComponent::Halo(p) => p.centre,
+            PotentialComponent::PointMass(p) => p.centre,
+        }
+    }
+
+    pub fn at(&self, x: &Vector<D>) -> Vector<D> {
+        match self {
+            PotentialComponent::Halo(p) => p.at(x),
+            PotentialComponent::PointMass(p) => p.at(x),
+        }
+    }
+}
+
+/// The pull of a sum of fixed mass distributions (the halo of the seed's
+/// galactic disk, a central point mass, ...), as one external acceleration.
+#[derive(Clone, Debug, Default)]
+pub struct Potential<const D: usize> {
+    pub components: Vec<PotentialComponent<D>>,
+}
+
+impl<const D: usize> Potential<D> {
+    /// The acceleration at `x`.
+    pub fn at(&self, x: &Vector<D>) -> Vector<D> {
+        self.components.iter().map(|c| c.at(x)).sum()
+    }
+}
+
+impl<const D: usize> ExternalAcceleration<D> for Potential<D> {
+    fn accelerations(&mut self, time: f64, position: &[Vector<D>], out: &mut [Vector<D>]) {
+        // One pass per component keeps each loop free of the dispatch.
+        for c in &mut self.components {
+            match c {
+                PotentialComponent::Halo(p) => p.accelerations(time, position, out),
+                PotentialComponent::PointMass(p) => p.accelerations(time, position, out),
             }
         }
     }

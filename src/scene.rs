@@ -26,12 +26,38 @@
 //! pressure = 1.0
 //! velocity = [0.0]               # optional, default 0
 //! ```
+//!
+//! Instead of (or beside) lattice regions, a 2D or 3D scene may hold the
+//! seed's galactic gas disk, `[disk]` (keys in [`DiskSpec`]), and any scene
+//! may switch on fixed external potentials, summed, each a `[[potential]]`
+//! table (keys in [`PotentialSpec`]):
+//!
+//! ```toml
+//! [[potential]]
+//! kind = "quasi_isothermal_halo"  # or "point_mass", "plummer"
+//! gravitational_constant = 1.0
+//! central_density = 0.08
+//! core_radius = 1.0
+//! exponent = 1.0
+//! centre = [0.0, 0.0]            # optional, default the origin
+//! [disk]
+//! surface_density = 1.0
+//! scale_length = 1.0
+//! radius = 3.0
+//! particles = 20000
+//! pressure_law = "isothermal"
+//! sound_speed = 0.1
+//! ```
 
 use crate::boundary::{Boundaries, BoundaryKind, InflowState, Repulsion};
 use crate::config::SchemeConfig;
+pub use crate::disk::DiskSpec;
 use crate::eos::IdealGas;
 use crate::exact::{RiemannProblem, State};
 use crate::math::{Vector, AXIS_NAMES};
+use crate::potential::{
+    plummer, CentralPull, PointMass, Potential, PotentialComponent, QuasiIsothermalHalo,
+};
 use crate::sim::{Sim, Simulation};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -53,8 +79,50 @@ pub struct Scene {
     #[serde(default)]
     pub scheme: SchemeConfig,
     pub boundary: BTreeMap<String, AxisBoundary>,
-    #[serde(rename = "region")]
+    #[serde(rename = "region", default)]
     pub regions: Vec<RegionSpec>,
+    /// The seed's galactic gas disk (2D, or thin 3D).
+    #[serde(default)]
+    pub disk: Option<DiskSpec>,
+    /// Fixed external potentials, summed (none: no body force at all).
+    #[serde(rename = "potential", default)]
+    pub potentials: Vec<PotentialSpec>,
+}
+
+/// A fixed mass distribution whose pull acts on the gas, in scene units.
+/// `centre` is optional (default the origin).
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum PotentialSpec {
+    /// The seed's halo, ρ(ξ) = ρ_h0 / (1 + ξ²/a²)^k (eq. 27).
+    QuasiIsothermalHalo {
+        gravitational_constant: f64,
+        /// ρ_h0.
+        central_density: f64,
+        /// a.
+        core_radius: f64,
+        /// k.
+        exponent: f64,
+        #[serde(default)]
+        centre: Option<Vec<f64>>,
+    },
+    /// G M r / (r² + ε²)^(3/2); ε = `softening`, default 0.
+    PointMass {
+        gravitational_constant: f64,
+        mass: f64,
+        #[serde(default)]
+        softening: f64,
+        #[serde(default)]
+        centre: Option<Vec<f64>>,
+    },
+    /// A Plummer sphere of mass `mass` and scale `scale_radius`.
+    Plummer {
+        gravitational_constant: f64,
+        mass: f64,
+        scale_radius: f64,
+        #[serde(default)]
+        centre: Option<Vec<f64>>,
+    },
 }
 
 /// Which exact solution errors are measured against.
@@ -216,8 +284,15 @@ impl Scene {
             }
         }
         self.boundaries::<3>()?.validate()?;
-        if self.regions.is_empty() {
-            return Err(Error::scene("region", "at least one [[region]] is needed"));
+        if self.regions.is_empty() && self.disk.is_none() {
+            return Err(Error::scene(
+                "region",
+                "no gas: give at least one [[region]] or a [disk]",
+            ));
+        }
+        self.potential::<3>()?;
+        if let Some(spec) = &self.disk {
+            self.check_disk(spec)?;
         }
         for (k, r) in self.regions.iter().enumerate() {
             self.lattice(k, r)?;
@@ -362,14 +437,17 @@ impl Scene {
         Ok(lattice)
     }
 
-    /// Number of gas particles the scene creates.
+    /// Number of gas particles the scene creates (for a disk, the number
+    /// it asks for: its rings give within a ring of that).
     pub fn gas_particle_count(&self) -> usize {
+        let disk = self.disk.as_ref().map_or(0, |d| d.particles as usize);
         self.regions
             .iter()
             .enumerate()
             .filter_map(|(k, r)| self.lattice(k, r).ok())
             .map(|l| l.len())
-            .sum()
+            .sum::<usize>()
+            + disk
     }
 
     /// Rescale every region's lattice so that the scene has about `n` gas particles.
@@ -388,6 +466,9 @@ impl Scene {
         for (r, s) in self.regions.iter_mut().zip(spacings) {
             r.particles = None;
             r.spacing = Some(s * factor);
+        }
+        if let Some(d) = &mut self.disk {
+            d.particles = ((d.particles as f64 * n as f64 / current).round() as u64).max(2);
         }
         self.validate()
     }
@@ -488,7 +569,137 @@ impl Scene {
                 sim.add_gas(x, v, mass, r.density, e)?;
             }
         }
+        let potential = self.potential::<D>()?;
+        if let Some(spec) = &self.disk {
+            let disk = spec.disk("disk", self.gas.gamma, D)?;
+            let pull = |x: &Vector<D>| potential.as_ref().map_or(Vector::<D>::zeros(), |p| p.at(x));
+            let gas = disk.particles::<D>(
+                spec.particles as usize,
+                spec.centre::<D>(),
+                self.gas.gamma,
+                pull,
+            )?;
+            for q in gas {
+                sim.add_gas(q.position, q.velocity, q.mass, q.density, q.internal_energy)?;
+            }
+        }
+        if let Some(p) = potential {
+            sim.set_external_acceleration(Some(Box::new(p)));
+        }
         Ok(sim)
+    }
+
+    /// The scene's potential in dimension D (None: no potential).
+    pub fn potential<const D: usize>(&self) -> Result<Option<Potential<D>>> {
+        if self.potentials.is_empty() {
+            return Ok(None);
+        }
+        let mut components = Vec::with_capacity(self.potentials.len());
+        for (k, spec) in self.potentials.iter().enumerate() {
+            let key = |f: &str| format!("potential[{k}].{f}");
+            let positive = |f: &str, v: f64| {
+                if v.is_finite() && v > 0.0 {
+                    Ok(v)
+                } else {
+                    Err(Error::scene(key(f), format!("must be positive, got {v}")))
+                }
+            };
+            let centre = |c: &Option<Vec<f64>>| -> Result<Vector<D>> {
+                if let Some(c) = c {
+                    check_len(&key("centre"), c, self.dimension)?;
+                }
+                Ok(Vector::<D>::from_fn(|a, _| {
+                    c.as_ref().and_then(|c| c.get(a)).copied().unwrap_or(0.0)
+                }))
+            };
+            components.push(match spec {
+                PotentialSpec::QuasiIsothermalHalo {
+                    gravitational_constant,
+                    central_density,
+                    core_radius,
+                    exponent,
+                    centre: c,
+                } => {
+                    let halo = QuasiIsothermalHalo::new(
+                        positive("gravitational_constant", *gravitational_constant)?,
+                        positive("central_density", *central_density)?,
+                        positive("core_radius", *core_radius)?,
+                        positive("exponent", *exponent)?,
+                        QuasiIsothermalHalo::table_radius(
+                            &self.domain.lo,
+                            &self.domain.hi,
+                            *core_radius,
+                        ),
+                    )?;
+                    PotentialComponent::Halo(CentralPull {
+                        mass: halo,
+                        centre: centre(c)?,
+                    })
+                }
+                PotentialSpec::PointMass {
+                    gravitational_constant,
+                    mass,
+                    softening,
+                    centre: c,
+                } => {
+                    if !(softening.is_finite() && *softening >= 0.0) {
+                        return Err(Error::scene(key("softening"), "must be >= 0"));
+                    }
+                    let gm = positive("gravitational_constant", *gravitational_constant)?
+                        * positive("mass", *mass)?;
+                    PotentialComponent::PointMass(CentralPull {
+                        mass: PointMass {
+                            gm,
+                            softening: *softening,
+                        },
+                        centre: centre(c)?,
+                    })
+                }
+                PotentialSpec::Plummer {
+                    gravitational_constant,
+                    mass,
+                    scale_radius,
+                    centre: c,
+                } => {
+                    let gm = positive("gravitational_constant", *gravitational_constant)?
+                        * positive("mass", *mass)?;
+                    PotentialComponent::PointMass(CentralPull {
+                        mass: plummer(gm, positive("scale_radius", *scale_radius)?),
+                        centre: centre(c)?,
+                    })
+                }
+            });
+        }
+        Ok(Some(Potential { components }))
+    }
+
+    /// The disk's own keys, its place in the domain, and a common centre
+    /// with the potentials (rotational equilibrium is about one axis).
+    fn check_disk(&self, spec: &DiskSpec) -> Result<()> {
+        let d = self.dimension;
+        spec.disk("disk", self.gas.gamma, d)?;
+        let centre = spec.centre::<3>();
+        for a in 0..2 {
+            if centre[a] - spec.radius < self.domain.lo[a]
+                || centre[a] + spec.radius > self.domain.hi[a]
+            {
+                return Err(Error::scene(
+                    "disk.radius",
+                    "the disk extends outside the domain",
+                ));
+            }
+        }
+        if let Some(p) = self.potential::<3>()? {
+            for (k, c) in p.components.iter().enumerate() {
+                if (c.centre() - centre).norm() > 1e-12 * spec.radius {
+                    return Err(Error::scene(
+                        format!("potential[{k}].centre"),
+                        "must be the disk's centre (its rotational equilibrium is about one axis)",
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 }
 

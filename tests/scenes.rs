@@ -6,7 +6,7 @@
 //! edit.
 
 use sphgas::exact::State;
-use sphgas::{Error, Scene};
+use sphgas::{Error, QuasiIsothermalHalo, Scene, SphericalMass};
 
 const SOD_1D: &str = include_str!("../examples/scenes/sod_seed_1d.toml");
 const SOD_2D: &str = include_str!("../examples/scenes/sod_seed_2d.toml");
@@ -145,7 +145,7 @@ fn region_with_spacing_and_particles() {
 #[test]
 fn no_regions() {
     let text = SOD_1D.split("[[region]]").next().unwrap().to_string();
-    assert_refused(&text, "region", &["missing"]);
+    assert_refused(&text, "region", &["no gas"]);
 }
 
 // ----------------------------------------------------------------------------
@@ -1088,4 +1088,161 @@ fn inflow_outflow_example_builds_and_steps() {
 fn from_file_missing_is_io_error() {
     let err = Scene::from_file("examples/scenes/no_such_scene.toml".as_ref()).unwrap_err();
     assert!(matches!(err, Error::Io(_)), "got {err:?}");
+}
+
+// ----------------------------------------------------------------------------
+// Potentials and the galactic disk
+// ----------------------------------------------------------------------------
+
+const DISK: &str = include_str!("../examples/scenes/galactic_disk.toml");
+
+#[test]
+fn the_disk_scene_builds_its_rings_and_its_halo() {
+    let mut scene = Scene::from_toml(DISK).unwrap();
+    scene.set_particle_count(3000).unwrap();
+    assert_eq!(scene.gas_particle_count(), 3000);
+    let sim = scene.build_sim::<2>().unwrap();
+    // The rings give within one ring (about 2π R_max / spacing) of it.
+    let n = sim.gas_count() as f64;
+    assert!((n - 3000.0).abs() < 60.0, "{n} particles");
+    // ∫₀⁵ 2πR/cosh R dR, by a midpoint sum of 5e5 steps.
+    let exact: f64 = (0..500_000)
+        .map(|k| {
+            let r = (k as f64 + 0.5) * 1e-5;
+            2.0 * std::f64::consts::PI * r / r.cosh() * 1e-5
+        })
+        .sum();
+    let mass = sim.totals().mass;
+    assert!((mass - exact).abs() < 1e-9 * exact, "{mass} vs {exact}");
+    assert_eq!(scene.potential::<2>().unwrap().unwrap().components.len(), 1);
+}
+
+#[test]
+fn potentials_sum_and_without_them_there_is_none() {
+    let two = format!(
+        "{DISK}\n[[potential]]\nkind = \"plummer\"\ngravitational_constant = 1.0\n\
+         mass = 0.5\nscale_radius = 0.2\n\n[[potential]]\nkind = \"point_mass\"\n\
+         gravitational_constant = 2.0\nmass = 0.25\nsoftening = 0.1\n"
+    );
+    let scene = Scene::from_toml(&two).unwrap();
+    let p = scene.potential::<2>().unwrap().unwrap();
+    let x = sphgas::Vector::<2>::new(0.0, 1.5);
+    let halo = QuasiIsothermalHalo::new(1.0, 0.3708, 1.0, 1.0, 1.0).unwrap();
+    let expected = halo.pull(1.5)
+        + 0.5 * 1.5 / (1.5f64.powi(2) + 0.04).powf(1.5)
+        + 0.5 * 1.5 / (1.5f64.powi(2) + 0.01).powf(1.5);
+    assert!((p.at(&x)[1] + expected).abs() < 1e-14 * expected);
+    assert_eq!(p.at(&x)[0], 0.0);
+    assert!(Scene::from_toml(SOD_1D)
+        .unwrap()
+        .potential::<1>()
+        .unwrap()
+        .is_none());
+}
+
+#[test]
+fn bad_potentials_are_refused_by_key() {
+    let halo = "kind = \"quasi_isothermal_halo\"";
+    let text = edit(DISK, halo, "kind = \"black_hole\"");
+    assert_refused(&text, "potential[0].kind", &["unknown variant", "plummer"]);
+    let text = edit(DISK, "core_radius = 1.0", "core_radius = 1.0\nwidth = 2.0");
+    assert_refused(&text, "potential[0].width", &["unknown field"]);
+    for (key, value) in [
+        ("core_radius", "-1.0"),
+        ("central_density", "0.0"),
+        ("exponent", "nan"),
+        ("gravitational_constant", "inf"),
+    ] {
+        let line = DISK
+            .lines()
+            .find(|l| l.starts_with(key))
+            .expect("test bug: key in the scene");
+        let text = edit(DISK, line, &format!("{key} = {value}"));
+        assert_refused(&text, &format!("potential[0].{key}"), &["positive"]);
+    }
+    let text = edit(DISK, "exponent = 1.0", "exponent = 1.0\ncentre = [0.0]");
+    assert_refused(&text, "potential[0].centre", &["2 values"]);
+    let point = "[[potential]]\nkind = \"point_mass\"\ngravitational_constant = 1.0\nmass = 1.0\n";
+    let text = format!("{DISK}\n{point}softening = -0.1\n");
+    assert_refused(&text, "potential[1].softening", &[">= 0"]);
+}
+
+#[test]
+fn bad_disks_are_refused_by_key() {
+    let cases = [
+        (
+            "radius = 5.0",
+            "radius = 9.0",
+            "disk.radius",
+            "outside the domain",
+        ),
+        ("radius = 5.0", "radius = -5.0", "disk.radius", "positive"),
+        (
+            "scale_length = 1.0",
+            "scale_lenth = 1.0",
+            "disk.scale_lenth",
+            "unknown field",
+        ),
+        (
+            "particles = 20000",
+            "particles = 1",
+            "disk.particles",
+            "at least 2",
+        ),
+        ("sound_speed = 0.1", "", "disk.sound_speed", "missing"),
+        (
+            "sound_speed = 0.1",
+            "sound_speed = 0.1\npolytropic_constant = 1.0",
+            "disk.polytropic_constant",
+            "not used",
+        ),
+        (
+            "pressure_law = \"isothermal\"",
+            "pressure_law = \"polytropic\"",
+            "disk.sound_speed",
+            "not used",
+        ),
+        (
+            "exponent = 1.0",
+            "exponent = 1.0\ncentre = [1.0, 0.0]",
+            "potential[0].centre",
+            "disk's centre",
+        ),
+        ("dimension = 2", "dimension = 1", "domain.lo", "1 values"),
+    ];
+    for (from, to, key, word) in cases {
+        assert_refused(&edit(DISK, from, to), key, &[word]);
+    }
+    // A disk in a 1D scene whose domain is 1D.
+    let one_d = format!(
+        "{SOD_1D}\n[disk]\nsurface_density = 1.0\nscale_length = 1.0\n\
+        radius = 0.4\nparticles = 100\npressure_law = \"isothermal\"\nsound_speed = 0.1\n"
+    );
+    assert_refused(&one_d, "disk", &["dimension 2 or 3"]);
+    // Polytropic: K is needed; Γ defaults to γ.
+    let poly = edit(DISK, "sound_speed = 0.1", "polytropic_constant = 0.01");
+    let poly = edit(
+        &poly,
+        "pressure_law = \"isothermal\"",
+        "pressure_law = \"polytropic\"",
+    );
+    assert!(Scene::from_toml(&poly).is_ok());
+    let text = edit(&poly, "polytropic_constant = 0.01", "");
+    assert_refused(&text, "disk.polytropic_constant", &["missing"]);
+}
+
+#[test]
+fn a_disk_too_hot_for_its_potential_is_refused_with_the_radius() {
+    let text = edit(DISK, "sound_speed = 0.1", "sound_speed = 3.0");
+    let scene = Scene::from_toml(&text).unwrap();
+    match scene.build_sim::<2>() {
+        Err(Error::Scene { key, reason }) => {
+            assert_eq!(key, "disk");
+            assert!(
+                reason.contains("pressure outweighs the pull at R ="),
+                "{reason}"
+            );
+        }
+        other => panic!("expected a refusal, got {:?}", other.map(|s| s.gas_count())),
+    }
 }

@@ -14,7 +14,9 @@ use super::types::*;
 use crate::boundary::{Boundaries, BoundaryKind, InflowState, Repulsion, Side};
 use crate::config::{DensityMethod, SchemeConfig, SmoothingRule};
 use crate::math::{Vector, AXIS_NAMES};
-use crate::potential::{CentralPull, ExternalAcceleration, QuasiIsothermalHalo};
+use crate::potential::{
+    CentralPull, ExternalAcceleration, Potential, PotentialComponent, QuasiIsothermalHalo,
+};
 use crate::sim::{Sim, StepInfo, TimestepLimiter};
 use crate::{Error, Scene};
 use std::ffi::c_void;
@@ -164,14 +166,15 @@ pub(crate) struct NewGas<'a> {
 #[derive(Clone)]
 pub(crate) enum External<const D: usize> {
     Host(HostAcceleration),
-    Halo(CentralPull<QuasiIsothermalHalo, D>),
+    /// The halo of sphgas_set_halo, or a scene's potentials.
+    Potential(Potential<D>),
 }
 
 impl<const D: usize> External<D> {
     fn boxed(self) -> Box<dyn ExternalAcceleration<D>> {
         match self {
             External::Host(h) => Box::new(h),
-            External::Halo(h) => Box::new(h),
+            External::Potential(p) => Box::new(p),
         }
     }
 }
@@ -224,7 +227,7 @@ impl<const D: usize> Inner<D> {
             boundaries: *sim.boundaries(),
             scheme: *sim.scheme(),
             threads: 0,
-            external: None,
+            external: scene.potential::<D>()?.map(External::Potential),
             pending: PendingGas {
                 position: p.position[..n].to_vec(),
                 velocity: p.velocity[..n].to_vec(),
@@ -475,7 +478,7 @@ impl<const D: usize> Inner<D> {
         let [g, rho0, a, k] = params;
         // The enclosed-mass table (k ≠ 1) reaches well beyond the box.
         let r_max = match self.domain {
-            Some((lo, hi)) => 4.0 * (hi - lo).norm().max(a),
+            Some((lo, hi)) => QuasiIsothermalHalo::table_radius(lo.as_slice(), hi.as_slice(), a),
             None => {
                 return Err(Failure::not_ready(
                     "the domain is not set: call sphgas_set_domain before sphgas_set_halo",
@@ -487,7 +490,9 @@ impl<const D: usize> Inner<D> {
             return Err(Failure::arg("centre must be finite"));
         }
         let centre = Vector::<D>::from_fn(|i, _| centre[i]);
-        self.set_external(Some(External::Halo(CentralPull { mass: halo, centre })));
+        self.set_external(Some(External::Potential(Potential {
+            components: vec![PotentialComponent::Halo(CentralPull { mass: halo, centre })],
+        })));
         Ok(())
     }
 
