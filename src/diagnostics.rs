@@ -60,6 +60,45 @@ impl Snapshot {
     pub fn v(&self, k: usize, axis: usize) -> f64 {
         self.velocity[k * self.dimension + axis]
     }
+
+    /// Cylindrical radius of particle `k` about `centre` in the x–y plane
+    /// (2D and 3D).
+    pub fn radius(&self, k: usize, centre: [f64; 2]) -> f64 {
+        (self.x(k, 0) - centre[0]).hypot(self.x(k, 1) - centre[1])
+    }
+
+    /// L_z = Σ m (x v_y − y v_x) about `centre` (2D and 3D).
+    pub fn angular_momentum_z(&self, centre: [f64; 2]) -> f64 {
+        (0..self.len())
+            .map(|k| {
+                let (x, y) = (self.x(k, 0) - centre[0], self.x(k, 1) - centre[1]);
+                self.mass[k] * (x * self.v(k, 1) - y * self.v(k, 0))
+            })
+            .sum()
+    }
+
+    /// The mean of `value(k)` over the particles in each of `bins` equal
+    /// annuli about `centre` out to `r_max` (None for an empty annulus),
+    /// e.g. the surface density Σ(R) of a 2D disk with `value = density`.
+    pub fn radial_profile(
+        &self,
+        centre: [f64; 2],
+        r_max: f64,
+        bins: usize,
+        value: impl Fn(usize) -> f64,
+    ) -> Vec<Option<f64>> {
+        let mut sum = vec![(0.0, 0usize); bins];
+        for k in 0..self.len() {
+            let b = (self.radius(k, centre) / r_max * bins as f64) as usize;
+            if let Some(s) = sum.get_mut(b) {
+                s.0 += value(k);
+                s.1 += 1;
+            }
+        }
+        sum.into_iter()
+            .map(|(s, n)| (n > 0).then(|| s / n as f64))
+            .collect()
+    }
 }
 
 /// Conserved totals of the gas. `wall_energy` is the energy stored in wall

@@ -371,15 +371,26 @@ impl Disk {
             let r = ring.radius;
             let sigma = self.surface_density_at(r);
             let h = if thin { height(r)? } else { 0.0 };
-            for layer in 0..ring.layers {
-                // Equal-mass slices of the Gaussian column, at their middles.
+            // Equal-mass slices of the Gaussian column, at their middles,
+            // spread to keep the column's second moment H².
+            let quantile = |layer: usize| {
                 let q = (layer as f64 + 0.5) / ring.layers as f64;
                 let half = gauss.total();
-                let u = if q >= 0.5 {
+                if q >= 0.5 {
                     gauss.inverse((2.0 * q - 1.0) * half)
                 } else {
                     -gauss.inverse((1.0 - 2.0 * q) * half)
-                };
+                }
+            };
+            let second_moment =
+                (0..ring.layers).map(|l| quantile(l).powi(2)).sum::<f64>() / ring.layers as f64;
+            let spread = if second_moment > 0.0 {
+                second_moment.sqrt().recip()
+            } else {
+                1.0
+            };
+            for layer in 0..ring.layers {
+                let u = quantile(layer) * spread;
                 let z = u * h;
                 let density = if thin {
                     sigma / ((2.0 * PI).sqrt() * h) * (-0.5 * u * u).exp()

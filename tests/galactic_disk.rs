@@ -1,0 +1,202 @@
+//! The seed's galactic gas disk (section 3) in its quasi-isothermal halo:
+//! `examples/scenes/galactic_disk.toml` (2D, 20 000 particles, Σ from 1 at
+//! the centre to 0.013 at R_max = 5 L, so h varies ninefold), run for two
+//! turns at R = L, must keep its radial profile, its mass and angular
+//! momentum, move no particle too fast, and let its edge spread gently into
+//! the vacuum; without the halo it must fly apart. The thin 3D variant
+//! holds its vertical structure for a quarter turn.
+
+use sphgas::{QuasiIsothermalHalo, Scene, Sim, Snapshot, SphericalMass};
+
+const DISK: &str = include_str!("../examples/scenes/galactic_disk.toml");
+const CENTRE: [f64; 2] = [0.0, 0.0];
+const R_MAX: f64 = 5.0;
+
+fn halo() -> QuasiIsothermalHalo {
+    QuasiIsothermalHalo::new(1.0, 0.3708, 1.0, 1.0, 100.0).unwrap()
+}
+
+/// Σ(R) as the mean SPH density in 20 annuli out to R_max.
+fn profile(s: &Snapshot) -> Vec<f64> {
+    s.radial_profile(CENTRE, R_MAX, 20, |k| s.density[k])
+        .into_iter()
+        .map(|v| v.unwrap_or(0.0))
+        .collect()
+}
+
+/// The largest |v| / (2 v_c(R) + c) over the gas particles.
+fn speed_ratio(sim: &Sim<2>) -> f64 {
+    let p = sim.particles();
+    let halo = halo();
+    (0..sim.gas_count())
+        .map(|i| {
+            let r = p.position[i].norm();
+            p.velocity[i].norm() / (2.0 * halo.circular_speed(r) + p.sound_speed[i])
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn the_disk_keeps_its_profile_for_two_turns() {
+    let scene = Scene::from_toml(DISK).unwrap();
+    let mut sim = scene.build_sim::<2>().unwrap();
+    sim.prepare().unwrap();
+    let start = sim.snapshot();
+    let (p0, l0, m0) = (
+        profile(&start),
+        start.angular_momentum_z(CENTRE),
+        sim.totals().mass,
+    );
+    // One turn at R = L: 2π L / v_φ(L).
+    let turn = 2.0 * std::f64::consts::PI / halo().circular_speed(1.0);
+    assert!(
+        (2.0 * turn - scene.t_end).abs() < 0.02 * turn,
+        "t_end = {}",
+        scene.t_end
+    );
+    let (mut fastest, mut outermost) = (0.0f64, 0.0f64);
+    while sim.time() < scene.t_end {
+        sim.step_until(scene.t_end).unwrap();
+        fastest = fastest.max(speed_ratio(&sim));
+        let p = sim.particles();
+        outermost = (0..sim.gas_count()).fold(outermost, |a, i| a.max(p.position[i].norm()));
+    }
+    let end = sim.snapshot();
+    let p1 = profile(&end);
+    let worst = (0..16)
+        .map(|b| (p1[b] / p0[b] - 1.0).abs())
+        .fold(0.0, f64::max);
+    let drift = end.angular_momentum_z(CENTRE) / l0 - 1.0;
+    let beyond: f64 = (0..end.len())
+        .filter(|&k| end.radius(k, CENTRE) > R_MAX)
+        .map(|k| end.mass[k])
+        .sum::<f64>()
+        / m0;
+    let max_radial_speed = (0..end.len())
+        .map(|k| {
+            let (x, y) = (end.x(k, 0), end.x(k, 1));
+            ((x * end.v(k, 0) + y * end.v(k, 1)) / x.hypot(y).max(1e-300)).abs()
+        })
+        .fold(0.0, f64::max);
+    let initial_edge = (0..start.len())
+        .map(|k| start.radius(k, CENTRE))
+        .fold(0.0, f64::max);
+    println!(
+        "{} particles, {} steps: profile within {worst:.4} inside 0.8 R_max, \
+         L_z drift {drift:.3e}, fastest |v|/(2 v_c + c) {fastest:.3}, \
+         outermost R {initial_edge:.3} -> {outermost:.3}, mass beyond R_max {beyond:.4}, \
+         max |v_R| {max_radial_speed:.4}",
+        end.len(),
+        sim.steps()
+    );
+    println!(
+        "Σ(t)/Σ(0) in annuli of 0.25: {:?}",
+        p1.iter()
+            .zip(&p0)
+            .map(|(a, b)| (a / b * 1e3).round() / 1e3)
+            .collect::<Vec<_>>()
+    );
+    // Measured: 0.014 (the issue asks for 0.10; 0.019 after one turn).
+    assert!(worst < 0.02, "profile moved by {worst}");
+    assert_eq!(sim.totals().mass, m0, "mass");
+    // Measured: 2.3e-5 (asked: 1e-3).
+    assert!(drift.abs() < 3e-5, "angular momentum drift {drift}");
+    // Measured: 0.48 (asked: < 1).
+    assert!(fastest < 0.5, "a particle at {fastest} of 2 v_c + c");
+    // The edge spreads gently: the outer ring (R = 4.89) reaches 5.11 at
+    // most; 0.86 % of the mass is beyond R_max after two turns; the fastest
+    // radial motion is 0.037, well below the sound speed 0.13.
+    assert!(outermost < 5.2, "outermost particle at {outermost}");
+    assert!(beyond < 0.011, "{beyond} of the mass beyond R_max");
+    assert!(max_radial_speed < 0.05, "radial speed {max_radial_speed}");
+}
+
+#[test]
+fn without_its_halo_the_disk_flies_apart() {
+    let mut scene = Scene::from_toml(DISK).unwrap();
+    scene.set_particle_count(5000).unwrap();
+    let mut sim = scene.build_sim::<2>().unwrap();
+    sim.set_external_acceleration(None);
+    sim.prepare().unwrap();
+    let start = sim.snapshot();
+    let median = |s: &Snapshot| {
+        let mut r: Vec<f64> = (0..s.len()).map(|k| s.radius(k, CENTRE)).collect();
+        r.sort_by(f64::total_cmp);
+        r[r.len() / 2]
+    };
+    // Each particle alone would coast on its tangent: R(t) = (R0² + v² t²)^½.
+    let turn = 2.0 * std::f64::consts::PI / halo().circular_speed(1.0);
+    sim.advance_to(turn).unwrap();
+    let end = sim.snapshot();
+    let mut coast: Vec<f64> = (0..start.len())
+        .map(|k| {
+            let v2 = start.v(k, 0).powi(2) + start.v(k, 1).powi(2);
+            (start.radius(k, CENTRE).powi(2) + v2 * turn * turn).sqrt()
+        })
+        .collect();
+    coast.sort_by(f64::total_cmp);
+    let inside = (0..end.len())
+        .filter(|&k| end.radius(k, CENTRE) < R_MAX)
+        .count() as f64
+        / end.len() as f64;
+    let (r0, r1, ballistic) = (median(&start), median(&end), coast[coast.len() / 2]);
+    println!("median R {r0:.3} -> {r1:.3} (coasting: {ballistic:.3}); {inside:.3} of the particles inside R_max");
+    // Measured: 1.74 -> 8.67 against 8.4 coasting (pressure adds a little),
+    // 13 % of the particles still inside R_max.
+    assert!(r1 > 4.0 * r0, "median radius {r0} -> {r1}");
+    assert!(
+        (r1 / ballistic - 1.0).abs() < 0.06,
+        "{r1} vs coasting {ballistic}"
+    );
+    assert!(inside < 0.2, "{inside} still inside");
+}
+
+/// The scene in 3D: the thin variant (isothermal layers in z).
+fn thin_3d() -> Scene {
+    let text = DISK
+        .replace("dimension = 2", "dimension = 3")
+        .replace("lo = [-8.0, -8.0]", "lo = [-8.0, -8.0, -4.0]")
+        .replace("hi = [8.0, 8.0]", "hi = [8.0, 8.0, 4.0]")
+        + "\n[boundary.z]\nlow = \"free\"\nhigh = \"free\"\n";
+    Scene::from_toml(&text).unwrap()
+}
+
+#[test]
+fn the_thin_3d_disk_has_the_isothermal_height_and_keeps_it_roughly() {
+    let scene = thin_3d();
+    let mut sim = scene.build_sim::<3>().unwrap();
+    sim.prepare().unwrap();
+    let halo = halo();
+    // H = c / ν with ν² = g(R)/R in a spherical potential.
+    let height = |r: f64| 0.1 / (halo.pull(r) / r).sqrt();
+    // The rms height in annuli of 0.5 out to 2.5, over H at the annulus's middle.
+    let thickness = |s: &Snapshot| -> Vec<f64> {
+        s.radial_profile(CENTRE, 2.5, 5, |k| s.x(k, 2).powi(2))
+            .iter()
+            .enumerate()
+            .map(|(b, z2)| z2.unwrap().sqrt() / height((b as f64 + 0.5) * 0.5))
+            .collect()
+    };
+    let start = sim.snapshot();
+    let (m0, l0, z0) = (
+        sim.totals().mass,
+        start.angular_momentum_z(CENTRE),
+        thickness(&start),
+    );
+    // A third of a vertical oscillation at the centre (2π/ν = 5.0).
+    sim.advance_to(1.6).unwrap();
+    let end = sim.snapshot();
+    let z1 = thickness(&end);
+    let drift = end.angular_momentum_z(CENTRE) / l0 - 1.0;
+    println!("{} particles; rms height / H at t = 0: {z0:.3?}, at t = 1.6: {z1:.3?}; L_z drift {drift:.2e}", end.len());
+    assert_eq!(sim.totals().mass, m0);
+    // Measured: within 1.4 % of H at t = 0 (the layers keep the second
+    // moment); after t = 1.6 the inner disk is 0.85–0.91 H thick: with
+    // h ≈ H (four layers at the centre) the SPH density of the column is
+    // smoothed and the pressure holds it less than the exact state would
+    // (0.88–0.97 H with c = 0.2 and 40 000 particles).
+    assert!(z0.iter().all(|z| (z - 1.0).abs() < 0.02), "{z0:?}");
+    assert!(z1.iter().all(|z| (0.83..1.0).contains(z)), "{z1:?}");
+    // Measured: 1.8e-5.
+    assert!(drift.abs() < 3e-5, "angular momentum drift {drift}");
+}
