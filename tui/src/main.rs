@@ -1,6 +1,7 @@
 //! `sphgas`: run scenes headless (`run`) or watch them live in the terminal (`watch`).
 
 mod app;
+mod disk;
 mod run;
 mod terminal;
 mod ui;
