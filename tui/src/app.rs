@@ -3,6 +3,7 @@
 //! hand-overs are folded in by [`App::receive`]. No terminal here: every
 //! function is plain and tested as such.
 
+use crate::disk::{DiskInfo, DiskTotals};
 use crate::worker::{Control, EngineState, Frame, Level, Message, Outbox};
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 use sphgas::exact::{specific_internal_energy, RiemannSolution, State};
@@ -21,6 +22,8 @@ pub struct SceneInfo {
     pub gamma: f64,
     pub lo: Vec<f64>,
     pub hi: Vec<f64>,
+    /// The `[disk]`, if any: the Profile view is then radial.
+    pub disk: Option<DiskInfo>,
 }
 
 impl SceneInfo {
@@ -33,16 +36,42 @@ impl SceneInfo {
             gamma: scene.gas.gamma,
             lo: scene.domain.lo.clone(),
             hi: scene.domain.hi.clone(),
+            disk: DiskInfo::of(scene),
+        }
+    }
+
+    /// The field's symbol: the density of a 2D disk is its surface density Σ.
+    pub fn symbol(&self, field: Field) -> &'static str {
+        match field {
+            Field::Density if self.disk.is_some() && self.dimension == 2 => "Σ",
+            _ => field.symbol(),
+        }
+    }
+
+    /// The fields `f` cycles through: a disk shows v_φ where others show v_x.
+    pub fn fields(&self) -> [Field; 4] {
+        match &self.disk {
+            Some(d) => [
+                Field::Density,
+                Field::Pressure,
+                Field::Rotation { centre: d.centre },
+                Field::Energy,
+            ],
+            None => Field::ALL,
         }
     }
 }
 
-/// The quantity drawn against x (and in the map).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The quantity drawn against x or R (and in the map).
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Field {
     Density,
     Pressure,
     VelocityX,
+    /// v_φ about `centre` in the x–y plane (disk scenes, instead of v_x).
+    Rotation {
+        centre: [f64; 2],
+    },
     Energy,
 }
 
@@ -54,15 +83,17 @@ impl Field {
         Field::Energy,
     ];
 
-    pub fn next(self) -> Field {
-        let k = Field::ALL.iter().position(|&f| f == self).unwrap_or(0);
-        Field::ALL[(k + 1) % Field::ALL.len()]
+    /// The field after this one in `fields` (the first if it is not there).
+    pub fn next(self, fields: &[Field]) -> Field {
+        let k = fields.iter().position(|&f| f == self);
+        fields[k.map_or(0, |k| (k + 1) % fields.len())]
     }
     pub fn symbol(self) -> &'static str {
         match self {
             Field::Density => "ρ",
             Field::Pressure => "p",
             Field::VelocityX => "v_x",
+            Field::Rotation { .. } => "v_φ",
             Field::Energy => "e",
         }
     }
@@ -72,17 +103,19 @@ impl Field {
             Field::Density => s.density[k],
             Field::Pressure => s.pressure[k],
             Field::VelocityX => s.v(k, 0),
+            Field::Rotation { centre } => crate::disk::rotation_speed(centre, s, k),
             Field::Energy => s.internal_energy[k],
         }
     }
-    /// The value in an exact state.
-    pub fn of_exact(self, s: &State, gamma: f64) -> f64 {
-        match self {
+    /// The value in an exact (1D Riemann) state; v_φ has none.
+    pub fn of_exact(self, s: &State, gamma: f64) -> Option<f64> {
+        Some(match self {
             Field::Density => s.density,
             Field::Pressure => s.pressure,
             Field::VelocityX => s.velocity,
+            Field::Rotation { .. } => return None,
             Field::Energy => specific_internal_energy(s, gamma),
-        }
+        })
     }
 }
 
@@ -113,7 +146,7 @@ pub enum Action {
 pub const KEYS: [(&str, &str); 10] = [
     ("space", "pause / resume"),
     ("n", "one step (pauses)"),
-    ("f", "next field: ρ, p, v_x, e"),
+    ("f", "next field: ρ, p, v_x (disk: v_φ), e"),
     ("m", "density map / profile (2D, 3D)"),
     ("+ -", "more / fewer steps per frame"),
     ("r", "restart from t = 0"),
@@ -188,8 +221,17 @@ pub struct Drift {
     pub energy: f64,
 }
 
+/// (b − a)/|a|, or b − a when a = 0.
+pub fn relative_change(a: f64, b: f64) -> f64 {
+    if a != 0.0 {
+        (b - a) / a.abs()
+    } else {
+        b - a
+    }
+}
+
 pub fn drift(start: &Totals, now: &Totals) -> Drift {
-    let rel = |a: f64, b: f64| if a != 0.0 { (b - a) / a.abs() } else { b - a };
+    let rel = relative_change;
     let dp = (0..3)
         .map(|a| (now.momentum[a] - start.momentum[a]).powi(2))
         .sum::<f64>()
@@ -285,6 +327,16 @@ pub struct Stats {
     pub eta: Option<f64>,
     pub l1: Option<L1Errors>,
     pub steps_per_frame: Option<u32>,
+    pub disk: Option<DiskStats>,
+}
+
+/// The Stats panel's rows of a disk scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiskStats {
+    /// (L_z − L_z0)/|L_z0| since the start of the run.
+    pub angular_momentum: Option<f64>,
+    /// Share of the disk's initial mass still inside R_max.
+    pub mass_within: f64,
 }
 
 /// Warn once per run when |ΔE/E| passes this.
@@ -311,6 +363,9 @@ pub struct App {
     pub frame: Option<Frame>,
     /// Totals at the start of the run.
     pub start: Option<Totals>,
+    /// L_z and mass inside R_max (disk scenes) at the start of the run and now.
+    pub disk_start: Option<DiskTotals>,
+    pub disk_now: Option<DiskTotals>,
     pub l1: Option<L1Errors>,
     pub dt_history: VecDeque<f64>,
     pub samples: VecDeque<Sample>,
@@ -333,6 +388,8 @@ impl App {
             interval: Duration::from_millis(100),
             frame: None,
             start: None,
+            disk_start: None,
+            disk_now: None,
             l1: None,
             dt_history: VecDeque::new(),
             samples: VecDeque::new(),
@@ -390,7 +447,7 @@ impl App {
                 vec![Control::Step]
             }
             Action::NextField => {
-                self.field = self.field.next();
+                self.field = self.field.next(&self.scene.fields());
                 vec![]
             }
             Action::ToggleMap => {
@@ -443,6 +500,10 @@ impl App {
             self.dt_history.clear();
             self.samples.clear();
             self.energy_warned = false;
+        }
+        self.disk_now = self.scene.disk.as_ref().map(|d| d.totals(&frame.snapshot));
+        if new_run {
+            self.disk_start = self.disk_now;
         }
         self.push_dts(&outbox.dts);
         self.l1 = self.exact.as_ref().map(|e| riemann_l1(&frame.snapshot, e));
@@ -511,6 +572,17 @@ impl App {
             eta: eta(f.time, self.scene.t_end, r.as_ref()),
             l1: self.l1,
             steps_per_frame: self.steps_per_frame,
+            disk: self.disk_stats(),
+        })
+    }
+
+    fn disk_stats(&self) -> Option<DiskStats> {
+        let (disk, now) = (self.scene.disk.as_ref()?, self.disk_now?);
+        Some(DiskStats {
+            angular_momentum: self
+                .disk_start
+                .map(|s| relative_change(s.angular_momentum, now.angular_momentum)),
+            mass_within: disk.mass_fraction(&now),
         })
     }
 }

@@ -185,7 +185,7 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         "(x, y)"
     };
     let block = Block::bordered().title(Span::styled(
-        format!(" Map: {}{plane} ", field.symbol()),
+        format!(" Map: {}{plane} ", app.scene.symbol(field)),
         theme.title(),
     ));
     let Some(frame) = &app.frame else {

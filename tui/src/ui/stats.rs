@@ -1,5 +1,6 @@
 //! The Stats panel: time, step, Δt and its limiter, the numbers of eqs. 22–24,
-//! particles, conservation drift, speed, ETA, L1 errors and a Δt sparkline.
+//! particles, conservation drift (for a disk also of L_z, and the share of
+//! its mass inside R_max), speed, ETA, L1 errors and a Δt sparkline.
 
 use super::{sig, Theme};
 use crate::app::{format_duration, App, Stats};
@@ -43,6 +44,10 @@ pub fn rows(s: &Stats) -> Vec<(&'static str, String)> {
     rows.push(("ΔM/M", opt(d.map(|d| d.mass), 2)));
     rows.push(("|ΔP|", opt(d.map(|d| d.momentum), 2)));
     rows.push(("ΔE/E", opt(d.map(|d| d.energy), 2)));
+    if let Some(disk) = s.disk {
+        rows.push(("ΔL_z/L_z", opt(disk.angular_momentum, 2)));
+        rows.push(("M(<R_max)", format!("{} of disk", sig(disk.mass_within, 5))));
+    }
     rows.push((
         "steps/s",
         s.rates.map_or("—".into(), |r| sig(r.steps_per_second, 4)),
