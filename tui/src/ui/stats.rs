@@ -46,7 +46,7 @@ pub fn rows(s: &Stats) -> Vec<(&'static str, String)> {
     rows.push(("ΔE/E", opt(d.map(|d| d.energy), 2)));
     if let Some(disk) = s.disk {
         rows.push(("ΔL_z/L_z", opt(disk.angular_momentum, 2)));
-        rows.push(("M(<R_max)", format!("{} of disk", sig(disk.mass_within, 5))));
+        rows.push(("M(<R_max)", format!("{:.4} of disk", disk.mass_within)));
     }
     rows.push((
         "steps/s",
