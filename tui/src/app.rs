@@ -605,13 +605,9 @@ pub(crate) mod tests {
             .unwrap()
     }
 
-    /// An App fed with frames of a real 1D run stepped `steps` times.
-    pub fn stepped_app(n: usize, steps: u64) -> App {
-        let scene = small_scene(n);
-        let exact = crate::run::exact_solution(&scene).unwrap();
-        let mut sim = crate::run::build_sim(&scene, 1).unwrap();
-        let mut app = App::new(SceneInfo::of(&scene), exact, true);
-        let frame = |sim: &dyn Simulation, stats: RunStats, state| Frame {
+    /// The frame the engine would hand over of `sim` (run 0).
+    pub fn sim_frame(sim: &dyn Simulation, stats: RunStats, state: EngineState) -> Frame {
+        Frame {
             run: 0,
             snapshot: sim.snapshot(),
             totals: sim.totals(),
@@ -622,9 +618,17 @@ pub(crate) mod tests {
             stats,
             created: 0,
             removed: 0,
-        };
+        }
+    }
+
+    /// An App fed with frames of a real 1D run stepped `steps` times.
+    pub fn stepped_app(n: usize, steps: u64) -> App {
+        let scene = small_scene(n);
+        let exact = crate::run::exact_solution(&scene).unwrap();
+        let mut sim = crate::run::build_sim(&scene, 1).unwrap();
+        let mut app = App::new(SceneInfo::of(&scene), exact, true);
         app.receive(Outbox {
-            frame: Some(frame(
+            frame: Some(sim_frame(
                 sim.as_ref(),
                 RunStats::default(),
                 EngineState::Running,
@@ -640,7 +644,7 @@ pub(crate) mod tests {
         }
         stats.wall = 0.5;
         app.receive(Outbox {
-            frame: Some(frame(sim.as_ref(), stats, EngineState::Running)),
+            frame: Some(sim_frame(sim.as_ref(), stats, EngineState::Running)),
             dts,
             messages: vec![Message {
                 level: Level::Warning,
@@ -758,6 +762,111 @@ pub(crate) mod tests {
         assert_eq!(app.view, View::Map);
         app.update(Action::ToggleMap);
         assert_eq!(app.view, View::Profile);
+    }
+
+    /// The galactic disk example's SceneInfo (its disk: Σ₀ = 1, L = 1,
+    /// R_max = 5 about the origin).
+    pub fn disk_scene_info() -> SceneInfo {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../examples/scenes/galactic_disk.toml");
+        SceneInfo::of(&Scene::from_file(&path).unwrap())
+    }
+
+    /// A frame of run `run` holding `snapshot` (totals of its mass only).
+    pub fn frame_of(snapshot: Snapshot, run: u32) -> Frame {
+        Frame {
+            run,
+            totals: Totals {
+                mass: snapshot.mass.iter().sum(),
+                ..Default::default()
+            },
+            wall_count: 0,
+            steps: 0,
+            time: snapshot.time,
+            state: EngineState::Paused,
+            stats: RunStats::default(),
+            created: 0,
+            removed: 0,
+            snapshot,
+        }
+    }
+
+    #[test]
+    fn a_disk_cycles_through_v_phi_and_calls_its_density_sigma() {
+        let mut info = disk_scene_info();
+        assert_eq!(info.symbol(Field::Density), "Σ");
+        assert_eq!(info.symbol(Field::Pressure), "p");
+        let mut app = App::new(info.clone(), None, true);
+        let mut seen = vec![app.field];
+        for _ in 0..4 {
+            app.update(Action::NextField);
+            seen.push(app.field);
+        }
+        let rotation = Field::Rotation { centre: [0.0, 0.0] };
+        assert_eq!(
+            seen,
+            [
+                Field::Density,
+                Field::Pressure,
+                rotation,
+                Field::Energy,
+                Field::Density
+            ]
+        );
+        assert_eq!(rotation.symbol(), "v_φ");
+        // A 3D disk's density is a volume density.
+        info.dimension = 3;
+        assert_eq!(info.symbol(Field::Density), "ρ");
+        // Without a disk, v_x and ρ as before.
+        let tube = SceneInfo::of(&small_scene(100));
+        assert_eq!(tube.fields(), Field::ALL);
+        assert_eq!(tube.symbol(Field::Density), "ρ");
+    }
+
+    #[test]
+    fn disk_stats_follow_l_z_and_the_mass_inside_r_max() {
+        use crate::disk::tests::snapshot;
+        // Four particles of mass 0.5 turning at v_φ = 1 on R = 2 about the
+        // origin: L_z = 4 · 0.5 · 2 · 1 = 4.
+        let ring = |v: f64, out: f64| {
+            snapshot(&[
+                [2.0 + out, 0.0, 0.0, v, 0.5, 1.0],
+                [0.0, 2.0, -v, 0.0, 0.5, 1.0],
+                [-2.0, 0.0, 0.0, -v, 0.5, 1.0],
+                [0.0, -2.0, v, 0.0, 0.5, 1.0],
+            ])
+        };
+        let mut app = App::new(disk_scene_info(), None, true);
+        assert_eq!(app.stats(), None);
+        app.receive(Outbox {
+            frame: Some(frame_of(ring(1.0, 0.0), 0)),
+            ..Default::default()
+        });
+        let disk_mass = app.scene.disk.as_ref().unwrap().profile.total_mass();
+        let d = app.stats().unwrap().disk.unwrap();
+        assert_eq!(d.angular_momentum, Some(0.0));
+        assert!((d.mass_within - 2.0 / disk_mass).abs() < 1e-15);
+        // The first particle moves out to R = 6 at v_y = 1.1 and the others
+        // speed up too: L_z = 0.5 (6 · 1.1 + 3 · 2 · 1.1) = 6.6.
+        app.receive(Outbox {
+            frame: Some(frame_of(ring(1.1, 4.0), 0)),
+            ..Default::default()
+        });
+        assert_eq!(app.disk_start.unwrap().angular_momentum, 4.0);
+        let d = app.stats().unwrap().disk.unwrap();
+        assert!((d.angular_momentum.unwrap() - 0.65).abs() < 1e-12, "{d:?}");
+        assert!((d.mass_within - 1.5 / disk_mass).abs() < 1e-15);
+        // A restart measures from its own start.
+        app.receive(Outbox {
+            frame: Some(frame_of(ring(1.1, 4.0), 1)),
+            ..Default::default()
+        });
+        assert_eq!(
+            app.stats().unwrap().disk.unwrap().angular_momentum,
+            Some(0.0)
+        );
+        // No disk, no disk rows.
+        assert_eq!(stepped_app(100, 1).stats().unwrap().disk, None);
     }
 
     #[test]

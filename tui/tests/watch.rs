@@ -321,6 +321,35 @@ fn a_panic_restores_the_terminal_before_the_message() {
 }
 
 #[test]
+fn a_disk_scene_shows_its_radial_profile() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/scenes/galactic_disk.toml");
+    let mut s = Session::start(
+        &[
+            "watch",
+            scene.to_str().unwrap(),
+            "--particles",
+            "2000",
+            "--paused",
+            "--no-output",
+        ],
+        dir.path(),
+        (80, 24),
+    );
+    s.wait_for("Profile: Σ(R)");
+    s.wait_for("ΔL_z/L_z");
+    s.wait_for("M(<R_max) 1.0000 of disk");
+    s.send("n");
+    s.wait_for("step      1  paused");
+    s.send("ff");
+    s.wait_for("Profile: v_φ(R)");
+    s.send("q");
+    let (code, out) = s.finish();
+    assert_eq!(code, 0, "{out}");
+    assert_restored(&out);
+}
+
+#[test]
 fn a_small_terminal_says_what_it_needs() {
     let dir = tempfile::tempdir().unwrap();
     let mut s = Session::start(&["watch", "--paused"], dir.path(), (50, 12));

@@ -8,6 +8,7 @@ use crate::app::{Action, App, Field, SceneInfo};
 use crate::worker::{Frame as EngineFrame, Level, Message, Outbox};
 use ratatui::backend::TestBackend;
 use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
 use ratatui::Terminal;
 
 fn render(app: &App, width: u16, height: u16) -> Buffer {
@@ -235,8 +236,14 @@ fn a_failed_run_says_why_and_keeps_the_state() {
 
 /// A 2D strip with about `n` particles, stepped once.
 fn app_2d(n: usize, color: bool) -> App {
+    app_of_example("sod_seed_2d", n, 1, color)
+}
+
+/// The example scene `name` with about `n` particles, paused after `steps`
+/// steps (with the frame of t = 0 before, as the engine hands it over).
+fn app_of_example(name: &str, n: usize, steps: usize, color: bool) -> App {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../examples/scenes/sod_seed_2d.toml");
+        .join(format!("../examples/scenes/{name}.toml"));
     let scene = crate::run::SceneSource::File(path)
         .load(Some(n), None)
         .unwrap();
@@ -244,22 +251,22 @@ fn app_2d(n: usize, color: bool) -> App {
     let mut sim = crate::run::build_sim(&scene, 1).unwrap();
     let mut app = App::new(SceneInfo::of(&scene), exact, color);
     let mut stats = crate::run::RunStats::default();
-    let info = sim.step().unwrap();
-    stats.record(&info);
+    let frame = |sim: &dyn sphgas::Simulation, stats| {
+        crate::app::tests::sim_frame(sim, stats, crate::worker::EngineState::Paused)
+    };
     app.receive(Outbox {
-        frame: Some(EngineFrame {
-            run: 0,
-            snapshot: sim.snapshot(),
-            totals: sim.totals(),
-            wall_count: sim.wall_count(),
-            steps: sim.steps(),
-            time: sim.time(),
-            state: crate::worker::EngineState::Paused,
-            stats,
-            created: 0,
-            removed: 0,
-        }),
-        dts: vec![info.dt],
+        frame: Some(frame(sim.as_ref(), stats)),
+        ..Default::default()
+    });
+    let mut dts = vec![];
+    for _ in 0..steps {
+        let info = sim.step().unwrap();
+        stats.record(&info);
+        dts.push(info.dt);
+    }
+    app.receive(Outbox {
+        frame: Some(frame(sim.as_ref(), stats)),
+        dts,
         messages: vec![],
     });
     app
@@ -330,4 +337,200 @@ fn numbers_are_short() {
     assert_eq!(sig(1.7e6, 3), "1.70e6");
     assert_eq!(sig(0.0, 3), "0");
     assert_eq!(sig(-0.5, 3), "-0.500");
+}
+
+/// A synthetic 2D disk of the galactic disk example (Σ₀ = 1, L = 1,
+/// R_max = 5): rings at R = 0.125, 0.375 … 4.875, 6k particles on ring k,
+/// Σ(R) (1 + cos 3φ / 20), turning at v_φ = 2R/(1 + R), masses adding up
+/// to the disk's; the velocities scaled by `spin`.
+fn synthetic_disk(spin: f64) -> sphgas::Snapshot {
+    let info = crate::app::tests::disk_scene_info();
+    let disk = &info.disk.as_ref().unwrap().profile;
+    let mut rows = vec![];
+    for ring in 1..=20 {
+        let r = 0.25 * ring as f64 - 0.125;
+        let count = 6 * ring;
+        for j in 0..count {
+            let (sin, cos) = (2.0 * std::f64::consts::PI * j as f64 / count as f64).sin_cos();
+            let v = spin * 2.0 * r / (1.0 + r);
+            let sigma = disk.surface_density_at(r) * (1.0 + (3.0 * j as f64).cos() / 20.0);
+            rows.push([r * cos, r * sin, -v * sin, v * cos, 1.0, sigma]);
+        }
+    }
+    let n = rows.len() as f64;
+    for row in &mut rows {
+        row[4] = disk.total_mass() / n;
+    }
+    crate::disk::tests::snapshot(&rows)
+}
+
+/// The synthetic disk at its start and after a spin-up of 0.2 %.
+fn disk_app(color: bool) -> App {
+    let mut app = App::new(crate::app::tests::disk_scene_info(), None, color);
+    for spin in [1.0, 1.002] {
+        app.receive(Outbox {
+            frame: Some(crate::app::tests::frame_of(synthetic_disk(spin), 0)),
+            ..Default::default()
+        });
+    }
+    app
+}
+
+/// The cells of `area` as lines of text.
+fn text_of(buf: &Buffer, area: Rect) -> String {
+    let mut out = String::new();
+    for y in area.top()..area.bottom() {
+        for x in area.left()..area.right() {
+            out.push_str(buf[(x, y)].symbol());
+        }
+        out.push('\n');
+    }
+    out
+}
+
+#[test]
+fn radial_profile_of_a_synthetic_snapshot() {
+    use crate::disk::tests::{disk_info, snapshot};
+    // Σ₀ = 2, L = 1, R_max = 3 about (1, −1); particles at R = 0.5 (two),
+    // 1.5, 2.9 and 7, with densities 2, 4, 1, 3, 9.
+    let s = snapshot(&[
+        [1.5, -1.0, 0.0, 0.0, 1.0, 2.0],
+        [1.0, -0.5, 0.0, 0.0, 1.0, 4.0],
+        [2.5, -1.0, 0.0, 0.0, 1.0, 1.0],
+        [1.0, 1.9, 0.0, 0.0, 1.0, 3.0],
+        [8.0, -1.0, 0.0, 0.0, 1.0, 9.0],
+    ]);
+    let d = disk_info();
+    let p = profile::radial_profile(&s, Field::Density, &d, 4, 4);
+    // The axis stops at 2 R_max = 6: four annuli 1.5 wide, the particle at
+    // R = 7 drawn (off the axis) but in no annulus.
+    assert_eq!(p.outer, 6.0);
+    assert_eq!(p.particles.len(), 5);
+    assert_eq!(p.particles[4], (7.0, 9.0));
+    assert_eq!(p.mean.bins.len(), 2);
+    assert_eq!(p.mean.bins[0], (0.75, 3.0, 2.0, 4.0));
+    let (r, mean, min, max) = p.mean.bins[1];
+    assert_eq!((r, min, max), (2.25, 1.0, 3.0));
+    assert!((mean - 2.0).abs() < 1e-15);
+    // The reference: Σ₀/cosh R at R = 0, 1, 2, 3.
+    let reference = p.reference.unwrap();
+    assert_eq!(reference.len(), 4);
+    for (k, &(r, sigma)) in reference.iter().enumerate() {
+        assert_eq!(r, k as f64);
+        assert!((sigma - 2.0 / r.cosh()).abs() < 1e-15);
+    }
+    // Only the density has a reference; a compact disk's axis reaches
+    // 1.1 R_max.
+    let inner = snapshot(&[[1.5, -1.0, 0.0, 2.0, 1.0, 2.0]]);
+    let p = profile::radial_profile(&inner, Field::Pressure, &d, 40, 100);
+    assert!(p.reference.is_none());
+    assert!((p.outer - 3.3).abs() < 1e-15);
+    let rotation = Field::Rotation { centre: d.centre };
+    let p = profile::radial_profile(&inner, rotation, &d, 40, 100);
+    assert_eq!(p.particles, vec![(0.5, 2.0)]);
+    // In 3D the density is no Σ: no reference.
+    let mut thick = inner.clone();
+    thick.dimension = 3;
+    thick.position = vec![1.5, -1.0, 0.2];
+    thick.velocity = vec![0.0, 2.0, 0.0];
+    let p = profile::radial_profile(&thick, Field::Density, &d, 40, 100);
+    assert!(p.reference.is_none());
+    assert_eq!(p.particles, vec![(0.5, 2.0)]);
+}
+
+/// The Profile panel of [`disk_app`] at 80×24.
+const DISK_PROFILE_80X24: &str = "\
+┌ Profile: Σ(R) ─────────────────── R_max 5.00 ┐\n\
+│1.09   │⢠                                     │\n\
+│       │⠑⠦⡀                                   │\n\
+│       │  ⠘⢄⡀                                 │\n\
+│       │   ⠈⢆                                 │\n\
+│       │    ⠈⢢⡀                               │\n\
+│       │     ⠈⢢⡀                              │\n\
+│       │       ⢇                              │\n\
+│0.528  │        ⢱⡀                            │\n\
+│       │         ⠑⡄                           │\n\
+│       │          ⠈⢢                          │\n\
+│       │            ⠑⢄⡀                       │\n\
+│       │              ⠙⠤⡀                     │\n\
+│       │                ⠈⠑⠢⣄⣀                 │\n\
+│       │                    ⠈⠉⠓⠒⠤⠤⢤⣀⣀⣀⣀⡀⡀     │\n\
+│-0.0379│                               ⠈⠉⠉⠁  R│\n\
+│       └──────────────────────────────────────│\n\
+│       0                2.75              5.50│\n\
+└ · particles — mean — Σ₀/cosh(R/L) at t = 0 ──┘\n\
+";
+
+#[test]
+fn disk_profile_80x24() {
+    let app = disk_app(true);
+    let buf = render(&app, 80, 24);
+    let screen = text(&buf);
+    let panel = Rect::new(0, 0, 80 - 32, 24 - 4 - 1);
+    assert_eq!(text_of(&buf, panel), DISK_PROFILE_80X24, "{screen}");
+    // The reference curve is drawn in the exact solution's colour.
+    let reference = buf
+        .content()
+        .iter()
+        .enumerate()
+        .filter(|(k, c)| (*k as u16 % 80) < panel.width && c.fg == Color::LightRed)
+        .count();
+    assert!(reference > 20, "{reference} cells of the reference");
+    // The Stats panel has the disk's rows: L_z grew by 0.2 %, all of the
+    // mass is inside R_max.
+    assert_has(
+        &screen,
+        &[
+            "ΔE/E      ",
+            "ΔL_z/L_z  0.0020",
+            "M(<R_max) 1.0000 of disk",
+            "particles 1260 + 0 wall",
+        ],
+    );
+}
+
+#[test]
+fn every_disk_field_has_its_radial_profile() {
+    let mut app = disk_app(true);
+    for (title, reference) in [
+        ("Profile: Σ(R)", true),
+        ("Profile: p(R)", false),
+        ("Profile: v_φ(R)", false),
+        ("Profile: e(R)", false),
+    ] {
+        let screen = text(&render(&app, 80, 24));
+        assert_has(&screen, &[title, "R_max 5.00", " · particles — mean"]);
+        assert_eq!(
+            screen.contains("Σ₀/cosh(R/L) at t = 0"),
+            reference,
+            "{screen}"
+        );
+        assert!(!screen.contains(" L1 "), "{screen}");
+        app.update(Action::NextField);
+    }
+    // v_φ = 2R/(1 + R) · 1.002 reaches 1.64 on the outer ring: the R axis
+    // runs to 1.1 R_max, the values to just above that.
+    app.field = app.scene.fields()[2];
+    let screen = text(&render(&app, 80, 24));
+    assert_has(&screen, &["5.50", "1.7"]);
+    app.update(Action::ToggleMap);
+    assert_has(&text(&render(&app, 80, 24)), &["Map: v_φ(x, y)"]);
+}
+
+#[test]
+fn a_disk_on_the_smallest_screen_and_without_colour() {
+    let app = disk_app(true);
+    let screen = text(&render(&app, MIN_WIDTH, MIN_HEIGHT));
+    assert_has(
+        &screen,
+        &["Profile: Σ(R)", "Stats", "t =", "ΔM/M", "PAUSED"],
+    );
+    let app = disk_app(false);
+    let buf = render(&app, 80, 24);
+    for cell in buf.content() {
+        assert_eq!(cell.fg, Color::Reset, "{cell:?}");
+        assert!(cell.modifier.is_empty(), "{cell:?}");
+    }
+    // Without colour the reference is drawn with dots.
+    assert!(text(&buf).contains('•'), "{}", text(&buf));
 }
