@@ -231,15 +231,14 @@ pub fn relative_change(a: f64, b: f64) -> f64 {
 }
 
 pub fn drift(start: &Totals, now: &Totals) -> Drift {
-    let rel = relative_change;
     let dp = (0..3)
         .map(|a| (now.momentum[a] - start.momentum[a]).powi(2))
         .sum::<f64>()
         .sqrt();
     Drift {
-        mass: rel(start.mass, now.mass),
+        mass: relative_change(start.mass, now.mass),
         momentum: dp,
-        energy: rel(start.energy(), now.energy()),
+        energy: relative_change(start.energy(), now.energy()),
     }
 }
 
