@@ -3,6 +3,7 @@
 //! hand-overs are folded in by [`App::receive`]. No terminal here: every
 //! function is plain and tested as such.
 
+use crate::disk::{DiskInfo, DiskTotals};
 use crate::worker::{Control, EngineState, Frame, Level, Message, Outbox};
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 use sphgas::exact::{specific_internal_energy, RiemannSolution, State};
@@ -21,6 +22,8 @@ pub struct SceneInfo {
     pub gamma: f64,
     pub lo: Vec<f64>,
     pub hi: Vec<f64>,
+    /// The `[disk]`, if any: the Profile view is then radial.
+    pub disk: Option<DiskInfo>,
 }
 
 impl SceneInfo {
@@ -33,16 +36,42 @@ impl SceneInfo {
             gamma: scene.gas.gamma,
             lo: scene.domain.lo.clone(),
             hi: scene.domain.hi.clone(),
+            disk: DiskInfo::of(scene),
+        }
+    }
+
+    /// The field's symbol: the density of a 2D disk is its surface density Σ.
+    pub fn symbol(&self, field: Field) -> &'static str {
+        match field {
+            Field::Density if self.disk.is_some() && self.dimension == 2 => "Σ",
+            _ => field.symbol(),
+        }
+    }
+
+    /// The fields `f` cycles through: a disk shows v_φ where others show v_x.
+    pub fn fields(&self) -> [Field; 4] {
+        match &self.disk {
+            Some(d) => [
+                Field::Density,
+                Field::Pressure,
+                Field::Rotation { centre: d.centre },
+                Field::Energy,
+            ],
+            None => Field::ALL,
         }
     }
 }
 
-/// The quantity drawn against x (and in the map).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The quantity drawn against x or R (and in the map).
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Field {
     Density,
     Pressure,
     VelocityX,
+    /// v_φ about `centre` in the x–y plane (disk scenes, instead of v_x).
+    Rotation {
+        centre: [f64; 2],
+    },
     Energy,
 }
 
@@ -54,15 +83,17 @@ impl Field {
         Field::Energy,
     ];
 
-    pub fn next(self) -> Field {
-        let k = Field::ALL.iter().position(|&f| f == self).unwrap_or(0);
-        Field::ALL[(k + 1) % Field::ALL.len()]
+    /// The field after this one in `fields` (the first if it is not there).
+    pub fn next(self, fields: &[Field]) -> Field {
+        let k = fields.iter().position(|&f| f == self);
+        fields[k.map_or(0, |k| (k + 1) % fields.len())]
     }
     pub fn symbol(self) -> &'static str {
         match self {
             Field::Density => "ρ",
             Field::Pressure => "p",
             Field::VelocityX => "v_x",
+            Field::Rotation { .. } => "v_φ",
             Field::Energy => "e",
         }
     }
@@ -72,17 +103,19 @@ impl Field {
             Field::Density => s.density[k],
             Field::Pressure => s.pressure[k],
             Field::VelocityX => s.v(k, 0),
+            Field::Rotation { centre } => crate::disk::rotation_speed(centre, s, k),
             Field::Energy => s.internal_energy[k],
         }
     }
-    /// The value in an exact state.
-    pub fn of_exact(self, s: &State, gamma: f64) -> f64 {
-        match self {
+    /// The value in an exact (1D Riemann) state; v_φ has none.
+    pub fn of_exact(self, s: &State, gamma: f64) -> Option<f64> {
+        Some(match self {
             Field::Density => s.density,
             Field::Pressure => s.pressure,
             Field::VelocityX => s.velocity,
+            Field::Rotation { .. } => return None,
             Field::Energy => specific_internal_energy(s, gamma),
-        }
+        })
     }
 }
 
@@ -113,7 +146,7 @@ pub enum Action {
 pub const KEYS: [(&str, &str); 10] = [
     ("space", "pause / resume"),
     ("n", "one step (pauses)"),
-    ("f", "next field: ρ, p, v_x, e"),
+    ("f", "next field: ρ, p, v_x (disk: v_φ), e"),
     ("m", "density map / profile (2D, 3D)"),
     ("+ -", "more / fewer steps per frame"),
     ("r", "restart from t = 0"),
@@ -188,16 +221,24 @@ pub struct Drift {
     pub energy: f64,
 }
 
+/// (b − a)/|a|, or b − a when a = 0.
+pub fn relative_change(a: f64, b: f64) -> f64 {
+    if a != 0.0 {
+        (b - a) / a.abs()
+    } else {
+        b - a
+    }
+}
+
 pub fn drift(start: &Totals, now: &Totals) -> Drift {
-    let rel = |a: f64, b: f64| if a != 0.0 { (b - a) / a.abs() } else { b - a };
     let dp = (0..3)
         .map(|a| (now.momentum[a] - start.momentum[a]).powi(2))
         .sum::<f64>()
         .sqrt();
     Drift {
-        mass: rel(start.mass, now.mass),
+        mass: relative_change(start.mass, now.mass),
         momentum: dp,
-        energy: rel(start.energy(), now.energy()),
+        energy: relative_change(start.energy(), now.energy()),
     }
 }
 
@@ -285,6 +326,16 @@ pub struct Stats {
     pub eta: Option<f64>,
     pub l1: Option<L1Errors>,
     pub steps_per_frame: Option<u32>,
+    pub disk: Option<DiskStats>,
+}
+
+/// The Stats panel's rows of a disk scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiskStats {
+    /// (L_z − L_z0)/|L_z0| since the start of the run.
+    pub angular_momentum: Option<f64>,
+    /// Share of the disk's initial mass still inside R_max.
+    pub mass_within: f64,
 }
 
 /// Warn once per run when |ΔE/E| passes this.
@@ -311,6 +362,9 @@ pub struct App {
     pub frame: Option<Frame>,
     /// Totals at the start of the run.
     pub start: Option<Totals>,
+    /// L_z and mass inside R_max (disk scenes) at the start of the run and now.
+    pub disk_start: Option<DiskTotals>,
+    pub disk_now: Option<DiskTotals>,
     pub l1: Option<L1Errors>,
     pub dt_history: VecDeque<f64>,
     pub samples: VecDeque<Sample>,
@@ -333,6 +387,8 @@ impl App {
             interval: Duration::from_millis(100),
             frame: None,
             start: None,
+            disk_start: None,
+            disk_now: None,
             l1: None,
             dt_history: VecDeque::new(),
             samples: VecDeque::new(),
@@ -390,7 +446,7 @@ impl App {
                 vec![Control::Step]
             }
             Action::NextField => {
-                self.field = self.field.next();
+                self.field = self.field.next(&self.scene.fields());
                 vec![]
             }
             Action::ToggleMap => {
@@ -443,6 +499,10 @@ impl App {
             self.dt_history.clear();
             self.samples.clear();
             self.energy_warned = false;
+        }
+        self.disk_now = self.scene.disk.as_ref().map(|d| d.totals(&frame.snapshot));
+        if new_run {
+            self.disk_start = self.disk_now;
         }
         self.push_dts(&outbox.dts);
         self.l1 = self.exact.as_ref().map(|e| riemann_l1(&frame.snapshot, e));
@@ -511,6 +571,17 @@ impl App {
             eta: eta(f.time, self.scene.t_end, r.as_ref()),
             l1: self.l1,
             steps_per_frame: self.steps_per_frame,
+            disk: self.disk_stats(),
+        })
+    }
+
+    fn disk_stats(&self) -> Option<DiskStats> {
+        let (disk, now) = (self.scene.disk.as_ref()?, self.disk_now?);
+        Some(DiskStats {
+            angular_momentum: self
+                .disk_start
+                .map(|s| relative_change(s.angular_momentum, now.angular_momentum)),
+            mass_within: disk.mass_fraction(&now),
         })
     }
 }
@@ -533,13 +604,9 @@ pub(crate) mod tests {
             .unwrap()
     }
 
-    /// An App fed with frames of a real 1D run stepped `steps` times.
-    pub fn stepped_app(n: usize, steps: u64) -> App {
-        let scene = small_scene(n);
-        let exact = crate::run::exact_solution(&scene).unwrap();
-        let mut sim = crate::run::build_sim(&scene, 1).unwrap();
-        let mut app = App::new(SceneInfo::of(&scene), exact, true);
-        let frame = |sim: &dyn Simulation, stats: RunStats, state| Frame {
+    /// The frame the engine would hand over of `sim` (run 0).
+    pub fn sim_frame(sim: &dyn Simulation, stats: RunStats, state: EngineState) -> Frame {
+        Frame {
             run: 0,
             snapshot: sim.snapshot(),
             totals: sim.totals(),
@@ -550,9 +617,17 @@ pub(crate) mod tests {
             stats,
             created: 0,
             removed: 0,
-        };
+        }
+    }
+
+    /// An App fed with frames of a real 1D run stepped `steps` times.
+    pub fn stepped_app(n: usize, steps: u64) -> App {
+        let scene = small_scene(n);
+        let exact = crate::run::exact_solution(&scene).unwrap();
+        let mut sim = crate::run::build_sim(&scene, 1).unwrap();
+        let mut app = App::new(SceneInfo::of(&scene), exact, true);
         app.receive(Outbox {
-            frame: Some(frame(
+            frame: Some(sim_frame(
                 sim.as_ref(),
                 RunStats::default(),
                 EngineState::Running,
@@ -568,7 +643,7 @@ pub(crate) mod tests {
         }
         stats.wall = 0.5;
         app.receive(Outbox {
-            frame: Some(frame(sim.as_ref(), stats, EngineState::Running)),
+            frame: Some(sim_frame(sim.as_ref(), stats, EngineState::Running)),
             dts,
             messages: vec![Message {
                 level: Level::Warning,
@@ -686,6 +761,111 @@ pub(crate) mod tests {
         assert_eq!(app.view, View::Map);
         app.update(Action::ToggleMap);
         assert_eq!(app.view, View::Profile);
+    }
+
+    /// The galactic disk example's SceneInfo (its disk: Σ₀ = 1, L = 1,
+    /// R_max = 5 about the origin).
+    pub fn disk_scene_info() -> SceneInfo {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../examples/scenes/galactic_disk.toml");
+        SceneInfo::of(&Scene::from_file(&path).unwrap())
+    }
+
+    /// A frame of run `run` holding `snapshot` (totals of its mass only).
+    pub fn frame_of(snapshot: Snapshot, run: u32) -> Frame {
+        Frame {
+            run,
+            totals: Totals {
+                mass: snapshot.mass.iter().sum(),
+                ..Default::default()
+            },
+            wall_count: 0,
+            steps: 0,
+            time: snapshot.time,
+            state: EngineState::Paused,
+            stats: RunStats::default(),
+            created: 0,
+            removed: 0,
+            snapshot,
+        }
+    }
+
+    #[test]
+    fn a_disk_cycles_through_v_phi_and_calls_its_density_sigma() {
+        let mut info = disk_scene_info();
+        assert_eq!(info.symbol(Field::Density), "Σ");
+        assert_eq!(info.symbol(Field::Pressure), "p");
+        let mut app = App::new(info.clone(), None, true);
+        let mut seen = vec![app.field];
+        for _ in 0..4 {
+            app.update(Action::NextField);
+            seen.push(app.field);
+        }
+        let rotation = Field::Rotation { centre: [0.0, 0.0] };
+        assert_eq!(
+            seen,
+            [
+                Field::Density,
+                Field::Pressure,
+                rotation,
+                Field::Energy,
+                Field::Density
+            ]
+        );
+        assert_eq!(rotation.symbol(), "v_φ");
+        // A 3D disk's density is a volume density.
+        info.dimension = 3;
+        assert_eq!(info.symbol(Field::Density), "ρ");
+        // Without a disk, v_x and ρ as before.
+        let tube = SceneInfo::of(&small_scene(100));
+        assert_eq!(tube.fields(), Field::ALL);
+        assert_eq!(tube.symbol(Field::Density), "ρ");
+    }
+
+    #[test]
+    fn disk_stats_follow_l_z_and_the_mass_inside_r_max() {
+        use crate::disk::tests::snapshot;
+        // Four particles of mass 0.5 turning at v_φ = 1 on R = 2 about the
+        // origin: L_z = 4 · 0.5 · 2 · 1 = 4.
+        let ring = |v: f64, out: f64| {
+            snapshot(&[
+                [2.0 + out, 0.0, 0.0, v, 0.5, 1.0],
+                [0.0, 2.0, -v, 0.0, 0.5, 1.0],
+                [-2.0, 0.0, 0.0, -v, 0.5, 1.0],
+                [0.0, -2.0, v, 0.0, 0.5, 1.0],
+            ])
+        };
+        let mut app = App::new(disk_scene_info(), None, true);
+        assert_eq!(app.stats(), None);
+        app.receive(Outbox {
+            frame: Some(frame_of(ring(1.0, 0.0), 0)),
+            ..Default::default()
+        });
+        let disk_mass = app.scene.disk.as_ref().unwrap().profile.total_mass();
+        let d = app.stats().unwrap().disk.unwrap();
+        assert_eq!(d.angular_momentum, Some(0.0));
+        assert!((d.mass_within - 2.0 / disk_mass).abs() < 1e-15);
+        // The first particle moves out to R = 6 at v_y = 1.1 and the others
+        // speed up too: L_z = 0.5 (6 · 1.1 + 3 · 2 · 1.1) = 6.6.
+        app.receive(Outbox {
+            frame: Some(frame_of(ring(1.1, 4.0), 0)),
+            ..Default::default()
+        });
+        assert_eq!(app.disk_start.unwrap().angular_momentum, 4.0);
+        let d = app.stats().unwrap().disk.unwrap();
+        assert!((d.angular_momentum.unwrap() - 0.65).abs() < 1e-12, "{d:?}");
+        assert!((d.mass_within - 1.5 / disk_mass).abs() < 1e-15);
+        // A restart measures from its own start.
+        app.receive(Outbox {
+            frame: Some(frame_of(ring(1.1, 4.0), 1)),
+            ..Default::default()
+        });
+        assert_eq!(
+            app.stats().unwrap().disk.unwrap().angular_momentum,
+            Some(0.0)
+        );
+        // No disk, no disk rows.
+        assert_eq!(stepped_app(100, 1).stats().unwrap().disk, None);
     }
 
     #[test]
