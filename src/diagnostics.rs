@@ -61,19 +61,34 @@ impl Snapshot {
         self.velocity[k * self.dimension + axis]
     }
 
-    /// Cylindrical radius of particle `k` about `centre` in the x–y plane
+    /// Cylindrical radius R of particle `k` about `centre` in the x–y plane
     /// (2D and 3D).
     pub fn radius(&self, k: usize, centre: [f64; 2]) -> f64 {
         (self.x(k, 0) - centre[0]).hypot(self.x(k, 1) - centre[1])
     }
 
-    /// L_z = Σ m (x v_y − y v_x) about `centre` (2D and 3D).
+    /// j = Δx v_y − Δy v_x of particle `k` about the z axis through
+    /// `centre` (= R v_φ).
+    pub fn specific_angular_momentum(&self, k: usize, centre: [f64; 2]) -> f64 {
+        let (dx, dy) = (self.x(k, 0) - centre[0], self.x(k, 1) - centre[1]);
+        dx * self.v(k, 1) - dy * self.v(k, 0)
+    }
+
+    /// v_φ = j/R of particle `k` about `centre`, counter-clockwise positive
+    /// (0 at the centre).
+    pub fn rotation_speed(&self, k: usize, centre: [f64; 2]) -> f64 {
+        let r = self.radius(k, centre);
+        if r > 0.0 {
+            self.specific_angular_momentum(k, centre) / r
+        } else {
+            0.0
+        }
+    }
+
+    /// L_z = Σ m j about `centre` (2D and 3D).
     pub fn angular_momentum_z(&self, centre: [f64; 2]) -> f64 {
         (0..self.len())
-            .map(|k| {
-                let (x, y) = (self.x(k, 0) - centre[0], self.x(k, 1) - centre[1]);
-                self.mass[k] * (x * self.v(k, 1) - y * self.v(k, 0))
-            })
+            .map(|k| self.mass[k] * self.specific_angular_momentum(k, centre))
             .sum()
     }
 

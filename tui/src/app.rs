@@ -103,7 +103,7 @@ impl Field {
             Field::Density => s.density[k],
             Field::Pressure => s.pressure[k],
             Field::VelocityX => s.v(k, 0),
-            Field::Rotation { centre } => crate::disk::rotation_speed(centre, s, k),
+            Field::Rotation { centre } => s.rotation_speed(k, centre),
             Field::Energy => s.internal_energy[k],
         }
     }

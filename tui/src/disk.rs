@@ -1,6 +1,7 @@
 //! What the monitor measures of a disk scene (a scene with a `[disk]`
-//! table): cylindrical radius, rotation speed and angular momentum about the
-//! disk's centre in the x–y plane, and the mass still inside R_max.
+//! table): angular momentum about the disk's centre in the x–y plane and the
+//! mass still inside R_max (the per-particle R, j and v_φ are the library's
+//! `Snapshot` methods).
 
 use sphgas::disk::Disk;
 use sphgas::{Scene, Snapshot};
@@ -43,9 +44,9 @@ impl DiskInfo {
     /// L_z and the mass inside R_max of a snapshot.
     pub fn totals(&self, s: &Snapshot) -> DiskTotals {
         let mut t = DiskTotals::default();
+        t.angular_momentum = s.angular_momentum_z(self.centre);
         for k in 0..s.len() {
-            t.angular_momentum += s.mass[k] * specific_angular_momentum(self.centre, s, k);
-            if radius(self.centre, s, k) <= self.radius() {
+            if s.radius(k, self.centre) <= self.radius() {
                 t.mass_within += s.mass[k];
             }
         }
@@ -55,35 +56,6 @@ impl DiskInfo {
     /// The share of the disk's initial mass inside R_max.
     pub fn mass_fraction(&self, t: &DiskTotals) -> f64 {
         t.mass_within / self.profile.total_mass()
-    }
-}
-
-/// Offset of particle `k` from `centre` in the x–y plane.
-fn offset(centre: [f64; 2], s: &Snapshot, k: usize) -> [f64; 2] {
-    [s.x(k, 0) - centre[0], s.x(k, 1) - centre[1]]
-}
-
-/// Cylindrical radius R = |(x, y) − centre| of particle `k`.
-pub fn radius(centre: [f64; 2], s: &Snapshot, k: usize) -> f64 {
-    let [dx, dy] = offset(centre, s, k);
-    dx.hypot(dy)
-}
-
-/// Angular momentum per unit mass of particle `k` about the z axis through
-/// `centre`: j = Δx v_y − Δy v_x = R v_φ.
-pub fn specific_angular_momentum(centre: [f64; 2], s: &Snapshot, k: usize) -> f64 {
-    let [dx, dy] = offset(centre, s, k);
-    dx * s.v(k, 1) - dy * s.v(k, 0)
-}
-
-/// Rotation speed v_φ = j/R of particle `k` about `centre` (counter-clockwise
-/// positive; 0 at the centre).
-pub fn rotation_speed(centre: [f64; 2], s: &Snapshot, k: usize) -> f64 {
-    let r = radius(centre, s, k);
-    if r > 0.0 {
-        specific_angular_momentum(centre, s, k) / r
-    } else {
-        0.0
     }
 }
 
@@ -139,15 +111,15 @@ pub(crate) mod tests {
             [1.0, -1.0, 4.0, 4.0, 5.0, 1.0],
             [4.0, 3.0, 0.0, 1.0, 1.5, 1.0],
         ]);
-        assert_eq!(radius(d.centre, &s, 0), 1.0);
-        assert_eq!(radius(d.centre, &s, 1), 2.0);
-        assert_eq!(radius(d.centre, &s, 3), 5.0);
-        assert_eq!(rotation_speed(d.centre, &s, 0), 3.0);
-        assert_eq!(rotation_speed(d.centre, &s, 1), -0.5);
-        assert_eq!(rotation_speed(d.centre, &s, 2), 0.0);
+        assert_eq!(s.radius(0, d.centre), 1.0);
+        assert_eq!(s.radius(1, d.centre), 2.0);
+        assert_eq!(s.radius(3, d.centre), 5.0);
+        assert_eq!(s.rotation_speed(0, d.centre), 3.0);
+        assert_eq!(s.rotation_speed(1, d.centre), -0.5);
+        assert_eq!(s.rotation_speed(2, d.centre), 0.0);
         // (3, 4) from the centre moving +y at 1: j = 3, v_φ = 3/5.
-        assert_eq!(specific_angular_momentum(d.centre, &s, 3), 3.0);
-        assert!((rotation_speed(d.centre, &s, 3) - 0.6).abs() < 1e-15);
+        assert_eq!(s.specific_angular_momentum(3, d.centre), 3.0);
+        assert!((s.rotation_speed(3, d.centre) - 0.6).abs() < 1e-15);
         let t = d.totals(&s);
         // L_z = 1·3 + 2·(−2·0.5) + 5·0 + 1.5·3.
         assert_eq!(t.angular_momentum, 3.0 - 2.0 + 4.5);
@@ -177,7 +149,7 @@ pub(crate) mod tests {
         let expected = n as f64 * 0.25 * r * r * omega;
         assert!((t.angular_momentum - expected).abs() < 1e-12, "{t:?}");
         for k in 0..n {
-            assert!((rotation_speed(d.centre, &s, k) - omega * r).abs() < 1e-12);
+            assert!((s.rotation_speed(k, d.centre) - omega * r).abs() < 1e-12);
         }
         // All of the ring's mass is inside R_max; the disk's mass is
         // ∫ 2πR Σ₀/cosh R dR to R = 3, by a fine midpoint sum.

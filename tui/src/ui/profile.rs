@@ -10,7 +10,7 @@
 
 use super::{sig, Theme};
 use crate::app::{App, Field};
-use crate::disk::{radius, DiskInfo};
+use crate::disk::DiskInfo;
 use ratatui::layout::{Alignment, Rect};
 use ratatui::style::Style;
 use ratatui::symbols::Marker;
@@ -122,7 +122,7 @@ pub fn radial_profile(
     annuli: usize,
     points: usize,
 ) -> RadialProfile {
-    let r_of = |s: &Snapshot, k: usize| radius(disk.centre, s, k);
+    let r_of = |s: &Snapshot, k: usize| s.radius(k, disk.centre);
     let particles: Vec<(f64, f64)> = (0..s.len()).map(|k| (r_of(s, k), field.of(s, k))).collect();
     let farthest = particles.iter().map(|p| p.0).fold(0.0, f64::max);
     let outer = farthest.clamp(1.1 * disk.radius(), 2.0 * disk.radius());
