@@ -115,6 +115,7 @@ module sphgas
         real(c_double) :: kinetic_energy
         real(c_double) :: internal_energy
         real(c_double) :: wall_energy
+        real(c_double) :: potential_energy
         real(c_double) :: energy
     end type sphgas_totals_t
 

@@ -250,7 +250,13 @@ typedef struct SphgasTotals {
      */
     double wall_energy;
     /**
-     * kinetic + internal + wall energy: conserved by the scheme.
+     * Σ m Φ of the gas in the external potential (sphgas_set_halo or a
+     * scene's potentials; Φ(0) = 0 for the halo); 0 without one or with a
+     * host callback.
+     */
+    double potential_energy;
+    /**
+     * kinetic + internal + wall + potential energy: conserved by the scheme.
      */
     double energy;
 } SphgasTotals;

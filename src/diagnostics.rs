@@ -116,8 +116,9 @@ impl Snapshot {
     }
 }
 
-/// Conserved totals of the gas. `wall_energy` is the energy stored in wall
-/// forces (Monaghan walls), filled in by the simulation.
+/// Conserved totals of the gas. `wall_energy` (stored in Monaghan wall
+/// forces) and `potential_energy` (in an external potential) are filled in
+/// by the simulation.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Totals {
     pub mass: f64,
@@ -125,6 +126,10 @@ pub struct Totals {
     pub kinetic_energy: f64,
     pub internal_energy: f64,
     pub wall_energy: f64,
+    /// Σ m Φ of the gas in the external potential (0 without one, or when
+    /// the body force is a host's callback whose potential is unknown);
+    /// Φ may be shifted by a constant.
+    pub potential_energy: f64,
 }
 
 impl Totals {
@@ -144,7 +149,7 @@ impl Totals {
         t
     }
     pub fn energy(&self) -> f64 {
-        self.kinetic_energy + self.internal_energy + self.wall_energy
+        self.kinetic_energy + self.internal_energy + self.wall_energy + self.potential_energy
     }
 }
 

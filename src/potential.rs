@@ -13,6 +13,13 @@ pub trait ExternalAcceleration<const D: usize>: Send {
     /// before the call. Rows are in the engine's current order, which changes
     /// between steps: an implementation must not keep per-row state.
     fn accelerations(&mut self, time: f64, position: &[Vector<D>], out: &mut [Vector<D>]);
+
+    /// Σ m Φ(x) of the gas in this field, if it derives from a potential Φ
+    /// (which may be shifted by a constant: only changes are meaningful).
+    /// `None` (the default): not known, as for a host's callback.
+    fn potential_energy(&self, _position: &[Vector<D>], _mass: &[f64]) -> Option<f64> {
+        None
+    }
 }
 
 /// The same acceleration everywhere (uniform gravity).
@@ -23,6 +30,17 @@ impl<const D: usize> ExternalAcceleration<D> for Uniform<D> {
     fn accelerations(&mut self, _time: f64, _position: &[Vector<D>], out: &mut [Vector<D>]) {
         out.fill(self.0);
     }
+
+    /// Φ = −g·x.
+    fn potential_energy(&self, position: &[Vector<D>], mass: &[f64]) -> Option<f64> {
+        Some(
+            position
+                .iter()
+                .zip(mass)
+                .map(|(x, m)| -m * self.0.dot(x))
+                .sum(),
+        )
+    }
 }
 
 /// A spherically symmetric mass distribution centred at `centre`, pulling
@@ -31,6 +49,8 @@ impl<const D: usize> ExternalAcceleration<D> for Uniform<D> {
 pub trait SphericalMass: Send + Sync {
     /// G M(<r) / r², the magnitude of the pull at radius r.
     fn pull(&self, r: f64) -> f64;
+    /// The potential Φ(r), dΦ/dr = `pull(r)`, up to a constant.
+    fn potential(&self, r: f64) -> f64;
 }
 
 /// The seed's quasi-isothermal halo ρ(ξ) = ρ_h0 / (1 + ξ²/a²)^k. For k = 1
@@ -46,6 +66,8 @@ pub struct QuasiIsothermalHalo {
     pub exponent: f64,
     /// G M(<r) tabulated in r (None for k = 1).
     table: Option<RunningIntegral>,
+    /// Φ(r) − Φ(0) = ∫₀ʳ g, tabulated (None for k = 1).
+    potential_table: Option<RunningIntegral>,
 }
 
 impl QuasiIsothermalHalo {
@@ -82,6 +104,7 @@ impl QuasiIsothermalHalo {
             core_radius,
             exponent,
             table: None,
+            potential_table: None,
         };
         if exponent != 1.0 {
             halo.tabulate(r_max);
@@ -114,6 +137,8 @@ impl QuasiIsothermalHalo {
             self.gravitational_constant * 4.0 * std::f64::consts::PI * xi * xi * self.density(xi)
         };
         self.table = Some(RunningIntegral::new(shell, r_max, Self::TABLE));
+        let pull = RunningIntegral::new(|r| self.pull(r), r_max, Self::TABLE);
+        self.potential_table = Some(pull);
     }
 
     /// G M(<r).
@@ -146,6 +171,33 @@ impl SphericalMass for QuasiIsothermalHalo {
         }
         self.enclosed(r) / (r * r)
     }
+
+    /// Φ(r) − Φ(0): for k = 1 in closed form,
+    /// 4πGρ_h0 a² [(a/r) atan(r/a) − 1 + ½ ln(1 + r²/a²)]; otherwise from the
+    /// table, and beyond it that of the constant mass, G M (1/r_max − 1/r).
+    fn potential(&self, r: f64) -> f64 {
+        let r = r.abs();
+        match &self.potential_table {
+            Some(table) if r > table.x_max() => {
+                let edge = table.x_max();
+                table.total() + self.enclosed(edge) * (1.0 / edge - 1.0 / r)
+            }
+            Some(table) => table.at(r),
+            None => {
+                let a = self.core_radius;
+                if r == 0.0 {
+                    return 0.0;
+                }
+                let s = r / a;
+                4.0 * std::f64::consts::PI
+                    * self.gravitational_constant
+                    * self.central_density
+                    * a
+                    * a
+                    * (s.atan() / s - 1.0 + 0.5 * s.mul_add(s, 1.0).ln())
+            }
+        }
+    }
 }
 
 /// A point mass with Plummer softening ε: g = G M r / (r² + ε²)^(3/2)
@@ -175,6 +227,11 @@ impl SphericalMass for PointMass {
         }
         self.gm * r / (d2 * d2.sqrt())
     }
+
+    /// −G M / (r² + ε²)^½.
+    fn potential(&self, r: f64) -> f64 {
+        -self.gm / (r * r + self.softening * self.softening).sqrt()
+    }
 }
 
 /// A spherical mass as an external acceleration: −g(r) r̂ about `centre`.
@@ -196,6 +253,15 @@ impl<M: SphericalMass, const D: usize> CentralPull<M, D> {
             Vector::<D>::zeros()
         }
     }
+
+    /// Σ m Φ(|x − centre|).
+    pub fn potential_energy(&self, position: &[Vector<D>], mass: &[f64]) -> f64 {
+        position
+            .iter()
+            .zip(mass)
+            .map(|(x, m)| m * self.mass.potential((x - self.centre).norm()))
+            .sum()
+    }
 }
 
 impl<M: SphericalMass, const D: usize> ExternalAcceleration<D> for CentralPull<M, D> {
@@ -204,6 +270,10 @@ impl<M: SphericalMass, const D: usize> ExternalAcceleration<D> for CentralPull<M
         for (x, a) in position.iter().zip(out.iter_mut()) {
             *a += self.at(x);
         }
+    }
+
+    fn potential_energy(&self, position: &[Vector<D>], mass: &[f64]) -> Option<f64> {
+        Some(CentralPull::potential_energy(self, position, mass))
     }
 }
 
@@ -227,6 +297,13 @@ impl<const D: usize> PotentialComponent<D> {
         match self {
             PotentialComponent::Halo(p) => p.at(x),
             PotentialComponent::PointMass(p) => p.at(x),
+        }
+    }
+
+    pub fn potential_energy(&self, position: &[Vector<D>], mass: &[f64]) -> f64 {
+        match self {
+            PotentialComponent::Halo(p) => p.potential_energy(position, mass),
+            PotentialComponent::PointMass(p) => p.potential_energy(position, mass),
         }
     }
 }
@@ -254,6 +331,15 @@ impl<const D: usize> ExternalAcceleration<D> for Potential<D> {
                 PotentialComponent::PointMass(p) => p.accelerations(time, position, out),
             }
         }
+    }
+
+    fn potential_energy(&self, position: &[Vector<D>], mass: &[f64]) -> Option<f64> {
+        Some(
+            self.components
+                .iter()
+                .map(|c| c.potential_energy(position, mass))
+                .sum(),
+        )
     }
 }
 
@@ -290,6 +376,32 @@ mod tests {
             "{}",
             h2.enclosed(199.0)
         );
+    }
+
+    #[test]
+    fn potentials_are_the_integrals_of_the_pulls() {
+        // dΦ/dr = g by central differences, for the closed form (k = 1),
+        // the table (k = 2), beyond the table, and the point masses.
+        let closed = QuasiIsothermalHalo::new(1.0, 2.0, 0.5, 1.0, 10.0).unwrap();
+        let table = QuasiIsothermalHalo::new(1.0, 2.0, 0.5, 2.0, 10.0).unwrap();
+        let point = plummer(2.0, 0.3);
+        let masses: [&dyn SphericalMass; 3] = [&closed, &table, &point];
+        for m in masses {
+            for &r in &[0.01, 0.3, 1.0, 4.0, 9.5, 12.0] {
+                let e = 1e-5 * r;
+                let slope = (m.potential(r + e) - m.potential(r - e)) / (2.0 * e);
+                assert!(
+                    (slope - m.pull(r)).abs() < 1e-6 * m.pull(r),
+                    "r = {r}: {slope}"
+                );
+            }
+        }
+        // The table agrees with the closed form for k = 1.
+        let mut tabulated = closed.clone();
+        tabulated.tabulate(10.0);
+        for &r in &[0.2, 3.0, 9.0] {
+            assert!((tabulated.potential(r) - closed.potential(r)).abs() < 1e-9);
+        }
     }
 
     #[test]

@@ -916,10 +916,18 @@ impl<const D: usize> Sim<D> {
         Snapshot::from_particles(&self.particles, self.time)
     }
 
-    /// Conserved totals: the internal energy of Morris wall particles and
-    /// the energy stored in the Monaghan wall repulsion count as wall energy.
+    /// Conserved totals: the energy stored in the Monaghan wall repulsion
+    /// counts as wall energy, the gas's energy in an external potential (if
+    /// it has one) as potential energy.
     pub fn totals(&self) -> Totals {
         let mut t = Totals::of(&self.particles);
+        if let Some(external) = &self.external {
+            let p = &self.particles;
+            let gas = self.gas;
+            t.potential_energy = external
+                .potential_energy(&p.position[..gas], &p.mass[..gas])
+                .unwrap_or(0.0);
+        }
         if let Some(forces) = &self.wall_forces {
             t.wall_energy += wall_potential_energy(
                 &self.particles,

@@ -11,6 +11,9 @@ use sphgas::{QuasiIsothermalHalo, Scene, Sim, Snapshot, SphericalMass};
 const DISK: &str = include_str!("../examples/scenes/galactic_disk.toml");
 const CENTRE: [f64; 2] = [0.0, 0.0];
 const R_MAX: f64 = 5.0;
+/// Relative drift of the total energy, the halo's potential energy included,
+/// over two turns (measured: 2.2e-5).
+const ENERGY_DRIFT: f64 = 3e-5;
 
 fn halo() -> QuasiIsothermalHalo {
     QuasiIsothermalHalo::new(1.0, 0.3708, 1.0, 1.0, 100.0).unwrap()
@@ -42,10 +45,11 @@ fn the_disk_keeps_its_profile_for_two_turns() {
     let mut sim = scene.build_sim::<2>().unwrap();
     sim.prepare().unwrap();
     let start = sim.snapshot();
-    let (p0, l0, m0) = (
+    let (p0, l0, m0, e0) = (
         profile(&start),
         start.angular_momentum_z(CENTRE),
         sim.totals().mass,
+        sim.totals().energy(),
     );
     // One turn at R = L: 2π L / v_φ(L).
     let turn = 2.0 * std::f64::consts::PI / halo().circular_speed(1.0);
@@ -67,6 +71,7 @@ fn the_disk_keeps_its_profile_for_two_turns() {
         .map(|b| (p1[b] / p0[b] - 1.0).abs())
         .fold(0.0, f64::max);
     let drift = end.angular_momentum_z(CENTRE) / l0 - 1.0;
+    let energy_drift = sim.totals().energy() / e0 - 1.0;
     let beyond: f64 = (0..end.len())
         .filter(|&k| end.radius(k, CENTRE) > R_MAX)
         .map(|k| end.mass[k])
@@ -83,7 +88,7 @@ fn the_disk_keeps_its_profile_for_two_turns() {
         .fold(0.0, f64::max);
     println!(
         "{} particles, {} steps: profile within {worst:.4} inside 0.8 R_max, \
-         L_z drift {drift:.3e}, fastest |v|/(2 v_c + c) {fastest:.3}, \
+         L_z drift {drift:.3e}, energy drift (with the halo's) {energy_drift:.3e}, fastest |v|/(2 v_c + c) {fastest:.3}, \
          outermost R {initial_edge:.3} -> {outermost:.3}, mass beyond R_max {beyond:.4}, \
          max |v_R| {max_radial_speed:.4}",
         end.len(),
@@ -101,6 +106,10 @@ fn the_disk_keeps_its_profile_for_two_turns() {
     assert_eq!(sim.totals().mass, m0, "mass");
     // Measured: 2.3e-5 (asked: 1e-3).
     assert!(drift.abs() < 3e-5, "angular momentum drift {drift}");
+    assert!(
+        energy_drift.abs() < ENERGY_DRIFT,
+        "energy drift {energy_drift}"
+    );
     // Measured: 0.48 (asked: < 1).
     assert!(fastest < 0.5, "a particle at {fastest} of 2 v_c + c");
     // The edge spreads gently: the outer ring (R = 4.89) reaches 5.11 at

@@ -424,9 +424,12 @@ int ctest_scene_then_configure(const char *scene_path) {
 
 /* The halo as the body force: four cold particles, far from each other, at
  * r = 1 fall towards the centre with g(1) = G M(<1), 4π(1 − π/4) for k = 1
- * (closed form) and 2π(π/4 − 1/2) for k = 2 (tabulated). */
-static int halo_fall(double exponent, double g_exact) {
+ * (closed form) and 2π(π/4 − 1/2) for k = 2 (tabulated). Their potential
+ * energy is counted, Φ(1) = 4π(π/4 − 1 + ln 2 / 2) for k = 1 (phi_exact;
+ * 0: not checked), and the total energy is conserved as they fall. */
+static int halo_fall(double exponent, double g_exact, double phi_exact) {
     SphgasSim *sim;
+    SphgasTotals t0, t1;
     double lo[2] = {-2, -2}, hi[2] = {2, 2}, centre[2] = {0, 0};
     double x[8] = {1, 0, -1, 0, 0, 1, 0, -1}, m[4], rho[4], e[4];
     const double *v, *p;
@@ -444,7 +447,16 @@ static int halo_fall(double exponent, double g_exact) {
     CHECK_MESSAGE("central_density");
     CHECK_OK(sphgas_set_halo(sim, 1, 1, 1, exponent, centre));
     CHECK_OK(sphgas_add_particles(sim, 4, x, NULL, m, rho, e));
+    CHECK_OK(sphgas_totals(sim, &t0));
+    CHECK(t0.potential_energy > 0); /* Φ(0) = 0 and Φ grows outwards */
+    CHECK(phi_exact == 0 || fabs(t0.potential_energy - 4e-6 * phi_exact) < 1e-12 * 4e-6 * phi_exact);
     CHECK_OK(sphgas_advance_to(sim, 0.01, NULL));
+    CHECK_OK(sphgas_totals(sim, &t1));
+    CHECK(t1.kinetic_energy > 0);
+    /* Measured: 0.9e-5 (k = 1) and 1.0e-5 (k = 2) of the kinetic energy
+     * gained: the RK2 steps' error in the work of a pull that changes by
+     * 7e-5 of itself along the fall. */
+    CHECK(fabs(t1.energy - t0.energy) < 2e-5 * t1.kinetic_energy);
     v = sphgas_field_view(sim, SPHGAS_FIELD_VELOCITY, &len);
     p = sphgas_field_view(sim, SPHGAS_FIELD_POSITION, &len);
     CHECK(v != NULL && p != NULL && len == 8);
@@ -459,9 +471,10 @@ static int halo_fall(double exponent, double g_exact) {
 
 int ctest_halo(void) {
     const double pi = 3.14159265358979323846;
-    int line = halo_fall(1.0, 4.0 * pi * (1.0 - pi / 4.0));
+    int line = halo_fall(1.0, 4.0 * pi * (1.0 - pi / 4.0),
+                         4.0 * pi * (pi / 4.0 - 1.0 + 0.5 * log(2.0)));
     if (line != 0) {
         return line;
     }
-    return halo_fall(2.0, 2.0 * pi * (pi / 4.0 - 0.5));
+    return halo_fall(2.0, 2.0 * pi * (pi / 4.0 - 0.5), 0.0);
 }

@@ -685,6 +685,7 @@ impl<const D: usize> Inner<D> {
                 t.kinetic_energy = s.kinetic_energy;
                 t.internal_energy = s.internal_energy;
                 t.wall_energy = s.wall_energy;
+                t.potential_energy = s.potential_energy;
             }
             None => {
                 let p = &self.pending;
@@ -697,9 +698,14 @@ impl<const D: usize> Inner<D> {
                     t.kinetic_energy += 0.5 * m * p.velocity[i].norm_squared();
                     t.internal_energy += m * p.internal_energy[i];
                 }
+                if let Some(External::Potential(potential)) = &self.external {
+                    t.potential_energy = potential
+                        .potential_energy(&p.position, &p.mass)
+                        .unwrap_or(0.0);
+                }
             }
         }
-        t.energy = t.kinetic_energy + t.internal_energy + t.wall_energy;
+        t.energy = t.kinetic_energy + t.internal_energy + t.wall_energy + t.potential_energy;
         t
     }
 }

@@ -180,7 +180,11 @@ pub struct SphgasTotals {
     pub internal_energy: f64,
     /// Energy stored in the Monaghan wall repulsion (Σ m φ over gas near walls); 0 otherwise.
     pub wall_energy: f64,
-    /// kinetic + internal + wall energy: conserved by the scheme.
+    /// Σ m Φ of the gas in the external potential (sphgas_set_halo or a
+    /// scene's potentials; Φ(0) = 0 for the halo); 0 without one or with a
+    /// host callback.
+    pub potential_energy: f64,
+    /// kinetic + internal + wall + potential energy: conserved by the scheme.
     pub energy: f64,
 }
 
@@ -188,7 +192,7 @@ pub struct SphgasTotals {
 const _: () = {
     assert!(std::mem::size_of::<SphgasBoundaryParams>() == 64);
     assert!(std::mem::size_of::<SphgasStepInfo>() == 104);
-    assert!(std::mem::size_of::<SphgasTotals>() == 64);
+    assert!(std::mem::size_of::<SphgasTotals>() == 72);
 };
 
 /// A host's body force on the gas, evaluated in batches.

@@ -996,6 +996,7 @@ pub(crate) mod tests {
             kinetic_energy: 0.0,
             internal_energy: 4.0,
             wall_energy: 0.0,
+            potential_energy: 0.0,
         };
         let b = Totals {
             mass: 2.0,
@@ -1003,6 +1004,7 @@ pub(crate) mod tests {
             kinetic_energy: 0.5,
             internal_energy: 3.5,
             wall_energy: 0.004,
+            potential_energy: 0.0,
         };
         let d = drift(&a, &b);
         assert_eq!(d.mass, 0.0);
