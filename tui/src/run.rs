@@ -1,6 +1,7 @@
 //! `sphgas run`: headless run with a progress bar, CSV snapshots and a summary.
 //! Scene loading and the summary are shared with `sphgas watch`.
 
+use crate::disk::{DiskInfo, DiskTotals};
 use crate::Failure;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -142,6 +143,8 @@ pub struct RunStats {
     /// Steps limited by each criterion, indexed by `TimestepLimiter::index`.
     pub limiters: [u64; TimestepLimiter::ALL.len()],
     pub last: Option<StepInfo>,
+    /// A disk scene's L_z and mass inside R_max at the start of the run.
+    pub disk_start: Option<DiskTotals>,
 }
 
 impl RunStats {
@@ -217,6 +220,21 @@ pub fn write_summary(
         totals.energy(),
         totals.momentum[0]
     )?;
+    if let Some(disk) = DiskInfo::of(scene) {
+        let now = disk.totals(&sim.snapshot());
+        let drift = stats.disk_start.map_or(String::new(), |start| {
+            format!(
+                " (drift {:.3e} since t = 0)",
+                now.angular_momentum / start.angular_momentum - 1.0
+            )
+        });
+        writeln!(
+            out,
+            "disk             L_z {:.9}{drift}  M(<R_max) {:.4} of the disk",
+            now.angular_momentum,
+            disk.mass_fraction(&now)
+        )?;
+    }
     if let Some(dir) = output {
         writeln!(out, "snapshots        {}", dir.display())?;
     }
@@ -270,8 +288,11 @@ pub fn run_source(source: &SceneSource, options: &RunOptions) -> Result<(), Fail
         .filter(|&t| t < t_end)
         .collect();
     outputs.push(t_end);
+    let mut stats = RunStats {
+        disk_start: DiskInfo::of(&scene).map(|d| d.totals(&sim.snapshot())),
+        ..RunStats::default()
+    };
     let started = Instant::now();
-    let mut stats = RunStats::default();
     for (k, &t_out) in outputs.iter().enumerate() {
         while sim.time() < t_out {
             let info = sim.step_until(t_out).map_err(|e| {

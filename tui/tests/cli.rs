@@ -292,6 +292,29 @@ fn run_2d_header() {
     summary_line(&stdout, "L1 errors");
 }
 
+#[test]
+fn run_galactic_disk_reports_its_angular_momentum() {
+    let out = run(&[
+        "run".as_ref(),
+        scene("galactic_disk.toml").as_os_str(),
+        "--particles".as_ref(),
+        "2000".as_ref(),
+        "--t-end".as_ref(),
+        "1".as_ref(),
+        "--no-output".as_ref(),
+        "--quiet".as_ref(),
+    ]);
+    assert_success(&out);
+    let stdout = text(&out.stdout);
+    let disk = summary_line(&stdout, "disk");
+    // The halo's potential keeps the disk together: L_z holds (measured
+    // 3e-5 at 2000 particles by t = 1), no mass has left R_max yet.
+    let drift = number_after(disk, "(drift");
+    assert!(drift.abs() < 1e-4, "{disk}");
+    assert_eq!(number_after(disk, "M(<R_max)"), 1.0, "{disk}");
+    assert!(!stdout.contains("L1 errors"), "not a Riemann scene:\n{stdout}");
+}
+
 // ----------------------------------------------------------------------------
 // Bad input: exit 2, one line `sphgas: error: ...`, no panic.
 // ----------------------------------------------------------------------------
