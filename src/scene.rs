@@ -36,7 +36,7 @@
 //! [[potential]]
 //! kind = "quasi_isothermal_halo"  # or "point_mass", "plummer"
 //! gravitational_constant = 1.0
-//! central_density = 0.08
+//! central_density = 0.3708
 //! core_radius = 1.0
 //! exponent = 1.0
 //! centre = [0.0, 0.0]            # optional, default the origin
