@@ -39,9 +39,35 @@ fn speed_ratio(sim: &Sim<2>) -> f64 {
         .fold(0.0, f64::max)
 }
 
-#[test]
-fn the_disk_keeps_its_profile_for_two_turns() {
-    let scene = Scene::from_toml(DISK).unwrap();
+/// What two turns of the disk did.
+struct TwoTurns {
+    particles: usize,
+    steps: u64,
+    wall_seconds: f64,
+    /// Worst |Σ(t)/Σ(0) − 1| over the annuli inside 0.8 R_max.
+    profile: f64,
+    /// Σ(t)/Σ(0) in every annulus.
+    ratios: Vec<f64>,
+    mass_change: f64,
+    angular_momentum_drift: f64,
+    energy_drift: f64,
+    /// Largest |v| / (2 v_c + c) after any step.
+    fastest: f64,
+    initial_edge: f64,
+    /// Largest R of any particle after any step.
+    outermost: f64,
+    /// Share of the mass beyond R_max at the end.
+    beyond: f64,
+    /// Largest |v_R| at the end.
+    radial_speed: f64,
+}
+
+/// Run the scene's disk with about `particles` particles for two turns at R = L.
+fn two_turns(particles: Option<usize>) -> TwoTurns {
+    let mut scene = Scene::from_toml(DISK).unwrap();
+    if let Some(n) = particles {
+        scene.set_particle_count(n).unwrap();
+    }
     let mut sim = scene.build_sim::<2>().unwrap();
     sim.prepare().unwrap();
     let start = sim.snapshot();
@@ -59,65 +85,110 @@ fn the_disk_keeps_its_profile_for_two_turns() {
         scene.t_end
     );
     let (mut fastest, mut outermost) = (0.0f64, 0.0f64);
+    let clock = std::time::Instant::now();
     while sim.time() < scene.t_end {
         sim.step_until(scene.t_end).unwrap();
         fastest = fastest.max(speed_ratio(&sim));
         let p = sim.particles();
         outermost = (0..sim.gas_count()).fold(outermost, |a, i| a.max(p.position[i].norm()));
     }
+    let wall_seconds = clock.elapsed().as_secs_f64();
     let end = sim.snapshot();
     let p1 = profile(&end);
-    let worst = (0..16)
-        .map(|b| (p1[b] / p0[b] - 1.0).abs())
-        .fold(0.0, f64::max);
-    let drift = end.angular_momentum_z(CENTRE) / l0 - 1.0;
-    let energy_drift = sim.totals().energy() / e0 - 1.0;
-    let beyond: f64 = (0..end.len())
-        .filter(|&k| end.radius(k, CENTRE) > R_MAX)
-        .map(|k| end.mass[k])
-        .sum::<f64>()
-        / m0;
-    let max_radial_speed = (0..end.len())
-        .map(|k| {
-            let (x, y) = (end.x(k, 0), end.x(k, 1));
-            ((x * end.v(k, 0) + y * end.v(k, 1)) / x.hypot(y).max(1e-300)).abs()
-        })
-        .fold(0.0, f64::max);
-    let initial_edge = (0..start.len())
-        .map(|k| start.radius(k, CENTRE))
-        .fold(0.0, f64::max);
+    let ratios: Vec<f64> = p1.iter().zip(&p0).map(|(a, b)| a / b).collect();
+    TwoTurns {
+        particles: end.len(),
+        steps: sim.steps(),
+        wall_seconds,
+        profile: ratios[..16]
+            .iter()
+            .map(|r| (r - 1.0).abs())
+            .fold(0.0, f64::max),
+        ratios,
+        mass_change: sim.totals().mass - m0,
+        angular_momentum_drift: end.angular_momentum_z(CENTRE) / l0 - 1.0,
+        energy_drift: sim.totals().energy() / e0 - 1.0,
+        fastest,
+        initial_edge: (0..start.len())
+            .map(|k| start.radius(k, CENTRE))
+            .fold(0.0, f64::max),
+        outermost,
+        beyond: (0..end.len())
+            .filter(|&k| end.radius(k, CENTRE) > R_MAX)
+            .map(|k| end.mass[k])
+            .sum::<f64>()
+            / m0,
+        radial_speed: (0..end.len())
+            .map(|k| {
+                let (x, y) = (end.x(k, 0), end.x(k, 1));
+                ((x * end.v(k, 0) + y * end.v(k, 1)) / x.hypot(y).max(1e-300)).abs()
+            })
+            .fold(0.0, f64::max),
+    }
+}
+
+#[test]
+fn the_disk_keeps_its_profile_for_two_turns() {
+    let r = two_turns(None);
     println!(
-        "{} particles, {} steps: profile within {worst:.4} inside 0.8 R_max, \
-         L_z drift {drift:.3e}, energy drift (with the halo's) {energy_drift:.3e}, fastest |v|/(2 v_c + c) {fastest:.3}, \
-         outermost R {initial_edge:.3} -> {outermost:.3}, mass beyond R_max {beyond:.4}, \
-         max |v_R| {max_radial_speed:.4}",
-        end.len(),
-        sim.steps()
+        "{} particles, {} steps: profile within {:.4} inside 0.8 R_max, L_z drift {:.3e}, \
+         energy drift (with the halo's) {:.3e}, fastest |v|/(2 v_c + c) {:.3}, outermost R \
+         {:.3} -> {:.3}, mass beyond R_max {:.4}, max |v_R| {:.4}",
+        r.particles,
+        r.steps,
+        r.profile,
+        r.angular_momentum_drift,
+        r.energy_drift,
+        r.fastest,
+        r.initial_edge,
+        r.outermost,
+        r.beyond,
+        r.radial_speed
     );
-    println!(
-        "Σ(t)/Σ(0) in annuli of 0.25: {:?}",
-        p1.iter()
-            .zip(&p0)
-            .map(|(a, b)| (a / b * 1e3).round() / 1e3)
-            .collect::<Vec<_>>()
-    );
+    println!("Σ(t)/Σ(0) in annuli of 0.25: {:.3?}", r.ratios);
     // Measured: 0.014 (the issue asks for 0.10; 0.019 after one turn).
-    assert!(worst < 0.02, "profile moved by {worst}");
-    assert_eq!(sim.totals().mass, m0, "mass");
+    assert!(r.profile < 0.02, "profile moved by {}", r.profile);
+    assert_eq!(r.mass_change, 0.0, "mass");
     // Measured: 2.3e-5 (asked: 1e-3).
+    let drift = r.angular_momentum_drift;
     assert!(drift.abs() < 3e-5, "angular momentum drift {drift}");
     assert!(
-        energy_drift.abs() < ENERGY_DRIFT,
-        "energy drift {energy_drift}"
+        r.energy_drift.abs() < ENERGY_DRIFT,
+        "energy drift {}",
+        r.energy_drift
     );
     // Measured: 0.48 (asked: < 1).
-    assert!(fastest < 0.5, "a particle at {fastest} of 2 v_c + c");
+    assert!(r.fastest < 0.5, "a particle at {} of 2 v_c + c", r.fastest);
     // The edge spreads gently: the outer ring (R = 4.89) reaches 5.11 at
     // most; 0.86 % of the mass is beyond R_max after two turns; the fastest
     // radial motion is 0.037, well below the sound speed 0.13.
-    assert!(outermost < 5.2, "outermost particle at {outermost}");
-    assert!(beyond < 0.011, "{beyond} of the mass beyond R_max");
-    assert!(max_radial_speed < 0.05, "radial speed {max_radial_speed}");
+    assert!(r.outermost < 5.2, "outermost particle at {}", r.outermost);
+    assert!(r.beyond < 0.011, "{} of the mass beyond R_max", r.beyond);
+    assert!(r.radial_speed < 0.05, "radial speed {}", r.radial_speed);
+}
+
+/// Speed against error: the two-turn run at several resolutions (prints a
+/// table; wall times are the machine's, so nothing is asserted on them).
+/// `cargo test --release --test galactic_disk -- --ignored --nocapture`
+#[test]
+#[ignore]
+fn speed_against_error() {
+    println!("| particles | steps | wall s | particle-steps/s | Σ worst inside 0.8 R_max | L_z drift | energy drift | outermost R |");
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for n in [5_000, 10_000, 20_000, 40_000] {
+        let r = two_turns(Some(n));
+        println!(
+            "| {} | {} | {:.1} | {:.3e} | {:.4} | {:.2e} | {:.2e} | {:.3} |",
+            r.particles,
+            r.steps,
+            r.wall_seconds,
+            r.particles as f64 * r.steps as f64 / r.wall_seconds,
+            r.profile,
+            r.angular_momentum_drift,
+            r.energy_drift,
+            r.outermost
+        );
+    }
 }
 
 #[test]

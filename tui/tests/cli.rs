@@ -312,7 +312,10 @@ fn run_galactic_disk_reports_its_angular_momentum() {
     let drift = number_after(disk, "(drift");
     assert!(drift.abs() < 1e-4, "{disk}");
     assert_eq!(number_after(disk, "M(<R_max)"), 1.0, "{disk}");
-    assert!(!stdout.contains("L1 errors"), "not a Riemann scene:\n{stdout}");
+    assert!(
+        !stdout.contains("L1 errors"),
+        "not a Riemann scene:\n{stdout}"
+    );
 }
 
 // ----------------------------------------------------------------------------
