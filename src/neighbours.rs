@@ -550,8 +550,7 @@ impl<const D: usize> CellList<D> {
     }
 
     /// The query loop for stencils wider than the fixed arrays: the same cells in the
-    /// same order as the fast path, with the cell and image of every axis advanced in
-    /// place instead of read from a table.
+    /// same order as the fast path (see [`Self::walk`]).
     #[inline(never)]
     fn visit_wide<F: FnMut(usize, Vector<D>, f64)>(
         &self,
@@ -560,6 +559,22 @@ impl<const D: usize> CellList<D> {
         rr: f64,
         wrap: &Wrap<D>,
         f: &mut F,
+    ) {
+        self.walk(xq, span, |begin, end, xs, img| {
+            self.scan(begin, end, xs, rr, wrap, img, f)
+        });
+    }
+
+    /// Call `run(begin, end, xs, img)` for every run of contiguous cells of the query
+    /// (slice `begin..end` of the sorted particles, query point shifted to `xs` by image
+    /// `img`), in the fast path's order, with the cell and image of every axis advanced
+    /// in place instead of read from a table (any stencil width).
+    #[inline(always)]
+    fn walk<R: FnMut(usize, usize, &Vector<D>, &[f64; D])>(
+        &self,
+        xq: &Vector<D>,
+        span: &[AxisSpan; D],
+        mut run: R,
     ) {
         let g = &self.grid;
         let starts = &self.cell_start[..];
@@ -588,7 +603,7 @@ impl<const D: usize> CellList<D> {
                 xs[0] = xq[0] - img[0] * g.period[0];
                 let begin = starts[base + first] as usize;
                 let end = starts[base + first + take] as usize;
-                self.scan(begin, end, &xs, rr, wrap, &img, f);
+                run(begin, end, &xs, &img);
                 len -= take;
                 first = 0;
                 m += 1;
@@ -612,6 +627,31 @@ impl<const D: usize> CellList<D> {
                 a += 1;
             }
         }
+    }
+
+    /// The number of particles in the cells a query of `radius` at `x` visits: the
+    /// candidates it tests (diagnostics).
+    pub fn candidates(&self, x: &Vector<D>, radius: f64) -> usize {
+        if self.pos.is_empty() {
+            return 0;
+        }
+        let (xq, span) = self.spans(x, radius);
+        let mut total = 0;
+        self.walk(&xq, &span, |begin, end, _, _| total += end - begin);
+        total
+    }
+
+    /// Whether a query of `radius` at `x` visits cells through a periodic boundary
+    /// (some of its candidates are then seen under a shifted image). A query of a
+    /// smaller radius at `x` does so only if this one does.
+    pub fn wraps(&self, x: &Vector<D>, radius: f64) -> bool {
+        let g = &self.grid;
+        (0..D).any(|a| {
+            g.periodic[a] && {
+                let (_, s) = g.axis_span(a, x[a], radius);
+                s.image != 0 || s.first + s.len > g.n[a]
+            }
+        })
     }
 
     /// Report the particles `begin..end` (in cell order) within the radius of `xs` (the
@@ -1257,6 +1297,39 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn wraps_and_candidates_describe_the_query() {
+        let (lo, hi) = (Vector::zeros(), Vector2::new(1.0, 2.0));
+        let pts = scatter::<2>(800, 0.0, 1.0, 10)
+            .into_iter()
+            .map(|p| Vector2::new(p[0], 2.0 * p[1]))
+            .collect::<Vec<_>>();
+        let mut cl = CellList::new();
+        for per in masks::<2>() {
+            cl.rebuild(&pts, &lo, &hi, per, 0.04).unwrap();
+            let (mut wrapping, mut plain) = (0, 0);
+            for (i, x) in pts.iter().enumerate() {
+                let r = [0.03, 0.1, 0.25, 0.5][i % 4];
+                let found = query(&cl, x, r);
+                // A query that does not wrap sees every candidate unshifted.
+                if cl.wraps(x, r) {
+                    wrapping += 1;
+                } else {
+                    plain += 1;
+                    assert!(found.iter().all(|&(j, d, _)| d == x - pts[j]));
+                }
+                // Smaller radii wrap only if larger ones do.
+                assert!(!cl.wraps(x, r) || cl.wraps(x, 1.5 * r));
+                assert!(cl.candidates(x, r) >= found.len());
+                assert!(cl.candidates(x, r) <= cl.candidates(x, 1.5 * r));
+            }
+            assert!(plain > 0);
+            assert_eq!(wrapping > 0, per.iter().any(|&p| p), "{per:?}");
+        }
+        cl.rebuild(&pts, &lo, &hi, [false; 2], 10.0).unwrap();
+        assert_eq!(cl.candidates(&pts[0], 0.01), pts.len()); // one cell
     }
 
     #[test]
