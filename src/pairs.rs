@@ -48,21 +48,47 @@ impl<const D: usize> Geometry<D> {
     }
 }
 
-/// The neighbours of every particle within one radius (the particle itself
-/// included), `stride` slots per particle.
+/// Flag bit of a gathered entry whose pair the other particle's own search misses.
+const ONE_SIDED: u32 = 1 << 31;
+
+/// Per particle, the entries of one build.
+#[derive(Clone, Copy, Debug, Default)]
+struct Tally {
+    /// Entries found by the particle's own search (the first ones of its list).
+    gathered: u32,
+    /// Of those, the ones flagged [`ONE_SIDED`].
+    one_sided: u32,
+}
+
+/// The neighbours of every particle (the particle itself included), `stride`
+/// slots per particle.
+///
+/// Built as gather + transpose: each particle i searches the cell list with
+/// its own radius reach·h_i and records what it finds, in the cell list's
+/// order; a pair that only the particle with the larger h finds (r_ij ≥
+/// reach·h_i) is then appended to the other particle's list, in increasing
+/// index. Particles whose search crosses a periodic boundary search with the
+/// largest radius instead and need nothing appended: across the boundary the
+/// separations two particles compute of each other can differ in the last
+/// bit, and a pair decided from both sides could then be listed twice.
 #[derive(Clone, Debug, Default)]
 pub struct PairList {
     stride: usize,
     count: Vec<u32>,
     index: Vec<u32>,
+    tally: Vec<Tally>,
+    /// Per particle: its search crosses a periodic boundary.
+    wraps: Vec<bool>,
     radius: f64,
     reach: f64,
 }
 
 impl PairList {
-    /// Record, for every particle i, the particles j within `reach`·max(h_i, h_j)
-    /// (the cell list may have cells of any size). Reuses its buffers; grows
-    /// the stride when a particle has more neighbours than fit.
+    /// Record, for every particle i, every particle j with r_ij <
+    /// `reach`·max(h_i, h_j), once (the cell list may have cells of any size;
+    /// every radius on a periodic axis must be ≤ half the period). Reuses its
+    /// buffers; grows the stride when a particle has more neighbours than fit.
+    /// The result does not depend on the number of threads.
     pub fn build<const D: usize>(
         &mut self,
         exec: Exec,
@@ -71,46 +97,109 @@ impl PairList {
         smoothing_length: &[f64],
         reach: f64,
     ) {
-        let radius = reach * smoothing_length.iter().fold(0.0f64, |a, &h| a.max(h));
+        let h = smoothing_length;
+        let radius = reach * h.iter().fold(0.0f64, |a, &h| a.max(h));
         let n = position.len();
+        assert!(n < ONE_SIDED as usize, "too many particles for u32 indices");
         self.radius = radius;
         self.reach = reach;
         self.count.resize(n, 0);
+        self.tally.resize(n, Tally::default());
+        self.wraps.resize(n, false);
+        exec.for_each(&mut self.wraps, |i, w| {
+            *w = cells.wraps(&position[i], radius)
+        });
         if self.stride == 0 {
             self.stride = 16;
         }
         loop {
             let stride = self.stride;
             self.index.resize(n * stride, 0);
+            let wraps = &self.wraps;
             exec.for_each_chunk(
                 &mut self.index,
                 stride,
-                &mut self.count,
-                |i, slots, count| {
-                    let mut k = 0usize;
-                    let hi = smoothing_length[i];
+                &mut self.tally,
+                |i, slots, tally| {
+                    let hi = h[i];
+                    let own = if wraps[i] { radius } else { reach * hi };
                     let last = slots.len() - 1;
-                    cells.for_each_neighbour(&position[i], radius, |j, _dx, r2| {
+                    let (mut k, mut one_sided) = (0usize, 0u32);
+                    cells.for_each_neighbour(&position[i], own, |j, _dx, r2| {
                         // Written unconditionally, kept by advancing k: whether a
                         // candidate is kept is unpredictable, a store is cheap.
-                        let reach_ij = reach * hi.max(smoothing_length[j]);
-                        slots[k.min(last)] = j as u32;
-                        k += (r2 < reach_ij * reach_ij) as usize;
+                        // Only a search of the largest radius rejects any.
+                        let reach_j = reach * h[j];
+                        let reach_ij = reach * hi.max(h[j]);
+                        let keep = r2 < reach_ij * reach_ij;
+                        // j's own search (the same test, the same r2 unless one
+                        // of the two crosses a periodic boundary) misses i.
+                        let one = (r2 >= reach_j * reach_j) & !wraps[j];
+                        slots[k.min(last)] = j as u32 | (ONE_SIDED * one as u32);
+                        k += keep as usize;
+                        one_sided += (keep & one) as u32;
                     });
-                    *count = k as u32;
+                    *tally = Tally {
+                        gathered: k as u32,
+                        one_sided,
+                    };
                 },
             );
             // The last slot is scratch for rejected candidates: a particle
             // that filled it has lost an entry, and the lists are rebuilt wider.
-            let most = self.count.iter().copied().max().unwrap_or(0) as usize;
-            if most < stride {
+            let most = self.tally.iter().map(|t| t.gathered).max().unwrap_or(0) as usize;
+            if most >= stride {
+                self.stride = most + most / 4 + 2;
+                continue;
+            }
+            let most = self.transpose();
+            if most <= stride {
                 break;
             }
             self.stride = most + most / 4 + 2;
         }
     }
 
-    /// Neighbours of particle `i` (itself included), in the cell list's order.
+    /// Append every one-sided entry j of the list of i to the list of j
+    /// (visiting i in increasing order, so appended entries are in increasing
+    /// index) and clear the flags. Work in proportion to the lists holding
+    /// such entries. Returns the longest list: if it exceeds the stride, some
+    /// entries were dropped, and the lists must be rebuilt wider.
+    fn transpose(&mut self) -> usize {
+        let stride = self.stride;
+        for (c, t) in self.count.iter_mut().zip(&self.tally) {
+            *c = t.gathered;
+        }
+        for i in 0..self.tally.len() {
+            let Tally {
+                gathered,
+                mut one_sided,
+            } = self.tally[i];
+            let slots = i * stride..i * stride + gathered as usize;
+            for s in slots {
+                if one_sided == 0 {
+                    break;
+                }
+                let e = self.index[s];
+                if e & ONE_SIDED == 0 {
+                    continue;
+                }
+                one_sided -= 1;
+                let j = (e & !ONE_SIDED) as usize;
+                self.index[s] = j as u32;
+                let at = self.count[j] as usize;
+                if at < stride {
+                    self.index[j * stride + at] = i as u32;
+                }
+                self.count[j] += 1;
+            }
+        }
+        self.count.iter().copied().max().unwrap_or(0) as usize
+    }
+
+    /// Neighbours of particle `i` (itself included): those its own search
+    /// found, in the cell list's order, then those only the other particle's
+    /// search found, in increasing index.
     #[inline(always)]
     pub fn of(&self, i: usize) -> &[u32] {
         let start = i * self.stride;
@@ -122,7 +211,7 @@ impl PairList {
         self.reach
     }
 
-    /// The largest radius the lists were built with.
+    /// The largest search radius, reach · max h.
     pub fn radius(&self) -> f64 {
         self.radius
     }
