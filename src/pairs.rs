@@ -77,8 +77,9 @@ pub struct PairList {
     count: Vec<u32>,
     index: Vec<u32>,
     tally: Vec<Tally>,
-    /// Per particle: its search crosses a periodic boundary.
-    wraps: Vec<bool>,
+    /// Per particle: the squared radius of its own search (∞ for one that
+    /// crosses a periodic boundary).
+    own2: Vec<f64>,
     radius: f64,
     reach: f64,
 }
@@ -105,9 +106,17 @@ impl PairList {
         self.reach = reach;
         self.count.resize(n, 0);
         self.tally.resize(n, Tally::default());
-        self.wraps.resize(n, false);
-        exec.for_each(&mut self.wraps, |i, w| {
-            *w = cells.wraps(&position[i], radius)
+        // A particle's own search finds j iff r_ij² < own2[i], the cell list's
+        // test; one that crosses a periodic boundary searches the largest
+        // radius and needs nothing appended (∞).
+        self.own2.resize(n, 0.0);
+        exec.for_each(&mut self.own2, |i, o| {
+            let own = reach * h[i];
+            *o = if cells.wraps(&position[i], radius) {
+                f64::INFINITY
+            } else {
+                own * own
+            };
         });
         if self.stride == 0 {
             self.stride = 16;
@@ -115,30 +124,38 @@ impl PairList {
         loop {
             let stride = self.stride;
             self.index.resize(n * stride, 0);
-            let wraps = &self.wraps;
+            let own2 = &self.own2;
             exec.for_each_chunk(
                 &mut self.index,
                 stride,
                 &mut self.tally,
                 |i, slots, tally| {
-                    let hi = h[i];
-                    let own = if wraps[i] { radius } else { reach * hi };
+                    // Written unconditionally, kept by advancing k: whether a
+                    // candidate is kept is unpredictable, a store is cheap. The
+                    // flag: j's own search (the same test, the same r² when
+                    // neither crosses a periodic boundary) misses i.
                     let last = slots.len() - 1;
                     let (mut k, mut one_sided) = (0usize, 0u32);
-                    cells.for_each_neighbour(&position[i], own, |j, _dx, r2| {
-                        // Written unconditionally, kept by advancing k: whether a
-                        // candidate is kept is unpredictable, a store is cheap.
-                        // Only a search of the largest radius rejects any.
-                        let reach_j = reach * h[j];
-                        let reach_ij = reach * hi.max(h[j]);
-                        let keep = r2 < reach_ij * reach_ij;
-                        // j's own search (the same test, the same r2 unless one
-                        // of the two crosses a periodic boundary) misses i.
-                        let one = (r2 >= reach_j * reach_j) & !wraps[j];
-                        slots[k.min(last)] = j as u32 | (ONE_SIDED * one as u32);
-                        k += keep as usize;
-                        one_sided += (keep & one) as u32;
-                    });
+                    let x = &position[i];
+                    if own2[i].is_finite() {
+                        // Everything within reach·h_i is kept.
+                        cells.for_each_neighbour(x, reach * h[i], |j, _dx, r2| {
+                            let one = r2 >= own2[j];
+                            slots[k.min(last)] = j as u32 | (ONE_SIDED * one as u32);
+                            k += 1;
+                            one_sided += one as u32;
+                        });
+                    } else {
+                        let hi = h[i];
+                        cells.for_each_neighbour(x, radius, |j, _dx, r2| {
+                            let reach_ij = reach * hi.max(h[j]);
+                            let keep = r2 < reach_ij * reach_ij;
+                            let one = r2 >= own2[j];
+                            slots[k.min(last)] = j as u32 | (ONE_SIDED * one as u32);
+                            k += keep as usize;
+                            one_sided += (keep & one) as u32;
+                        });
+                    }
                     *tally = Tally {
                         gathered: k as u32,
                         one_sided,
