@@ -103,7 +103,8 @@ pub struct Sim<const D: usize> {
     prepared: bool,
     uniform_h: bool,
     cells: CellList<D>,
-    search_radius: f64,
+    /// Scratch for the choice of the cell edge (see [`rebuild`]).
+    cell_scratch: Vec<f64>,
     pairs: PairList,
     geometry: Geometry<D>,
     factors: Vec<PairFactor<D>>,
@@ -179,7 +180,7 @@ impl<const D: usize> Sim<D> {
             prepared: false,
             uniform_h: false,
             cells: CellList::new(),
-            search_radius: 0.0,
+            cell_scratch: Vec::new(),
             pairs: PairList::default(),
             geometry: Geometry::new(&lo, &hi, boundaries.wrapping()),
             factors: Vec::new(),
@@ -435,23 +436,22 @@ impl<const D: usize> Sim<D> {
             .fold(0.0f64, |a, &h| a.max(h))
     }
 
-    /// Rebuild the cell list for `radius` (the largest search radius) and the pair lists.
-    fn rebuild_cells(&mut self, radius: f64) -> Result<()> {
+    /// Rebuild the cell list and the pair lists with the reach of the last ones.
+    fn rebuild_cells(&mut self) -> Result<()> {
         let reach = self.pairs.reach();
-        self.rebuild_lists(radius, reach)
+        self.rebuild_lists(reach)
     }
 
-    /// The cell list for `radius` and, from it, the pair lists within
-    /// `reach`·max(h_i, h_j).
-    fn rebuild_lists(&mut self, radius: f64, reach: f64) -> Result<()> {
+    /// The cell list and, from it, the pair lists within `reach`·max(h_i, h_j).
+    fn rebuild_lists(&mut self, reach: f64) -> Result<()> {
         rebuild(
             &mut self.cells,
             &self.particles,
             &self.lo,
             &self.hi,
             &self.boundaries,
-            radius,
-            &mut self.search_radius,
+            reach,
+            &mut self.cell_scratch,
         )?;
         let exec = Exec::new(&self.pool, self.particles.len());
         let p = &self.particles;
@@ -472,7 +472,7 @@ impl<const D: usize> Sim<D> {
         order.extend(by_cell.iter().filter(|&&i| !kind[i as usize].is_gas()));
         self.particles.permute(&order, &mut self.permute);
         self.order = order;
-        self.rebuild_cells(self.search_radius)
+        self.rebuild_cells()
     }
 
     /// Everything that follows from positions, density and energy: the cell
@@ -512,8 +512,7 @@ impl<const D: usize> Sim<D> {
         let mut rounds = 0;
         let reach = K::SUPPORT * if adaptive && summation { GROWTH } else { 1.0 };
         loop {
-            let radius = reach * self.max_smoothing_length();
-            self.rebuild_lists(radius, reach)?;
+            self.rebuild_lists(reach)?;
             let exec = Exec::new(&self.pool, self.particles.len());
             if !summation {
                 break;
@@ -742,7 +741,7 @@ impl<const D: usize> Sim<D> {
         self.particles.clone_from(&self.saved);
         self.gas = self.saved_gas;
         // The cell list must describe the restored positions.
-        let _ = self.rebuild_cells(self.search_radius);
+        let _ = self.rebuild_cells();
     }
 
     /// One RK2 stage update from the saved state: predictor (`weight` = 1,
@@ -977,29 +976,43 @@ fn neighbour_roles<const D: usize>(
 }
 
 /// Rebuild the cell list (a free function so that callers can keep other
-/// fields of the simulation borrowed).
-/// `radius` is the largest search radius; the cells are a fraction of it
-/// (see [`cell_split`]). `current` keeps the radius for later rebuilds.
+/// fields of the simulation borrowed) for searches of radius `reach`·h: the
+/// cells are a fraction (see [`cell_split`]) of the search radius of a
+/// typical particle (see [`CELL_QUANTILE`]), not of the largest, so that
+/// where h varies the small searches, most of them, scan few cells; the
+/// large ones scan more, smaller cells. `scratch` is reused. The edge is at
+/// most that of cells sized by the largest radius, so on a wrapping axis it
+/// stays within half the period whenever that did.
 fn rebuild<const D: usize>(
     cells: &mut CellList<D>,
     particles: &Particles<D>,
     lo: &Vector<D>,
     hi: &Vector<D>,
     boundaries: &Boundaries<D>,
-    radius: f64,
-    current: &mut f64,
+    reach: f64,
+    scratch: &mut Vec<f64>,
 ) -> Result<()> {
-    *current = radius;
+    scratch.clear();
+    scratch.extend_from_slice(&particles.smoothing_length);
+    let typical = if scratch.is_empty() {
+        0.0
+    } else {
+        let k = ((scratch.len() - 1) as f64 * CELL_QUANTILE) as usize;
+        *scratch.select_nth_unstable_by(k, f64::total_cmp).1
+    };
     cells
         .rebuild(
             &particles.position,
             lo,
             hi,
             boundaries.wrapping(),
-            radius / cell_split(D),
+            reach * typical / cell_split(D),
         )
         .map_err(|e| Error::NotReady(e.to_string()))
 }
+
+/// The quantile of h over the particles that sizes the cells.
+const CELL_QUANTILE: f64 = 0.5;
 
 /// Cells per search radius: a query visits 2·split + 1 cells per axis. Cells
 /// of half the radius waste fewer candidates in 2D and 3D (measured: 30 %
