@@ -173,17 +173,26 @@ fn the_disk_keeps_its_profile_for_two_turns() {
 #[test]
 #[ignore]
 fn speed_against_error() {
-    println!("| particles | steps | wall s | particle-steps/s | Σ worst inside 0.8 R_max | L_z drift | energy drift | outermost R |");
-    println!("|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("| particles | steps | wall s | particle-steps/s | Σ worst inside 0.8 R_max | at R | L_z drift | energy drift | outermost R |");
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for n in [5_000, 10_000, 20_000, 40_000] {
         let r = two_turns(Some(n));
+        let worst = (0..16)
+            .max_by(|&a, &b| {
+                (r.ratios[a] - 1.0)
+                    .abs()
+                    .total_cmp(&(r.ratios[b] - 1.0).abs())
+            })
+            .unwrap();
         println!(
-            "| {} | {} | {:.1} | {:.3e} | {:.4} | {:.2e} | {:.2e} | {:.3} |",
+            "| {} | {} | {:.1} | {:.3e} | {:.4} | {:.2}–{:.2} | {:.2e} | {:.2e} | {:.3} |",
             r.particles,
             r.steps,
             r.wall_seconds,
             r.particles as f64 * r.steps as f64 / r.wall_seconds,
             r.profile,
+            worst as f64 * 0.25,
+            worst as f64 * 0.25 + 0.25,
             r.angular_momentum_drift,
             r.energy_drift,
             r.outermost
