@@ -43,14 +43,13 @@ impl DiskInfo {
 
     /// L_z and the mass inside R_max of a snapshot.
     pub fn totals(&self, s: &Snapshot) -> DiskTotals {
-        let mut t = DiskTotals::default();
-        t.angular_momentum = s.angular_momentum_z(self.centre);
-        for k in 0..s.len() {
-            if s.radius(k, self.centre) <= self.radius() {
-                t.mass_within += s.mass[k];
-            }
+        DiskTotals {
+            angular_momentum: s.angular_momentum_z(self.centre),
+            mass_within: (0..s.len())
+                .filter(|&k| s.radius(k, self.centre) <= self.radius())
+                .map(|k| s.mass[k])
+                .sum(),
         }
-        t
     }
 
     /// The share of the disk's initial mass inside R_max.
