@@ -19,7 +19,7 @@
 //! P = c² ρ, or polytropic, P = K ρ^Γ. The gas then evolves adiabatically
 //! with the scene's γ: the initial state is a steady state whatever γ is.
 
-use crate::math::{RunningIntegral, Vector};
+use crate::math::{point_or_origin, RunningIntegral, Vector};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -127,13 +127,7 @@ impl DiskSpec {
     /// is the gas's γ (the default Γ), `dimension` the scene's.
     pub fn disk(&self, prefix: &str, gamma: f64, dimension: usize) -> Result<Disk> {
         let key = |f: &str| format!("{prefix}.{f}");
-        let positive = |f: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(v)
-            } else {
-                Err(Error::scene(key(f), format!("must be positive, got {v}")))
-            }
-        };
+        let positive = |f: &str, v: f64| Error::positive(key(f), v);
         if dimension == 1 {
             return Err(Error::scene(prefix, "a disk needs dimension 2 or 3"));
         }
@@ -208,7 +202,7 @@ impl DiskSpec {
 
     /// The centre as a vector (the origin if not given).
     pub fn centre<const D: usize>(&self) -> Vector<D> {
-        Vector::<D>::from_fn(|a, _| self.centre.as_ref().map_or(0.0, |c| c[a]))
+        point_or_origin(self.centre.as_deref())
     }
 }
 
@@ -249,7 +243,7 @@ impl Disk {
         &self,
         particles: usize,
         spacing: impl Fn(f64, f64) -> f64,
-        layers: impl Fn(f64, f64, f64) -> usize,
+        layers: impl Fn(f64, f64) -> usize,
     ) -> (Vec<Ring>, f64) {
         let total = self.total_mass();
         let nominal = total / particles as f64;
@@ -264,7 +258,7 @@ impl Disk {
             let w = spacing(a, nominal);
             let r = a + 0.5 * w;
             let count = ((2.0 * PI * r / w).round() as usize).max(1);
-            let layers = layers(r, w, nominal).max(1);
+            let layers = layers(r, w).max(1);
             let n = count * layers;
             if remaining < 0.5 * n as f64 * nominal {
                 break;
@@ -355,7 +349,7 @@ impl Disk {
         };
         let spacing = |r: f64, m: f64| (m / midplane(r)).powf(1.0 / D as f64);
         // Layers: the column Σ holds Σ/(ρ_mid w) spacings of height w.
-        let layers = |r: f64, w: f64, _m: f64| {
+        let layers = |r: f64, w: f64| {
             if thin {
                 (self.surface_density_at(r.min(self.radius)) / (midplane(r) * w)).round() as usize
             } else {

@@ -39,6 +39,27 @@ impl Error {
             reason: reason.into(),
         }
     }
+
+    /// `value` if it is finite and > 0, else a scene error for `key`.
+    pub(crate) fn positive(key: impl Into<String>, value: f64) -> Result<f64> {
+        if value.is_finite() && value > 0.0 {
+            Ok(value)
+        } else {
+            Err(Error::scene(key, format!("must be positive, got {value}")))
+        }
+    }
+
+    /// A bad argument of a constructor as the scene key `prefix.name`
+    /// (other errors unchanged).
+    pub(crate) fn under(self, prefix: &str) -> Self {
+        match self {
+            Error::InvalidArgument { name, reason } => Error::Scene {
+                key: format!("{prefix}.{name}"),
+                reason,
+            },
+            e => e,
+        }
+    }
 }
 
 impl From<std::io::Error> for Error {

@@ -4,6 +4,12 @@ use nalgebra::SVector;
 /// A point or vector in D-dimensional space.
 pub type Vector<const D: usize> = SVector<f64, D>;
 
+/// The point with coordinates `c` (missing ones 0), or the origin for None:
+/// an optional `centre` of a scene.
+pub fn point_or_origin<const D: usize>(c: Option<&[f64]>) -> Vector<D> {
+    Vector::<D>::from_fn(|a, _| c.and_then(|c| c.get(a)).copied().unwrap_or(0.0))
+}
+
 /// Names of the axes, for messages and scene keys.
 pub const AXIS_NAMES: [&str; 3] = ["x", "y", "z"];
 

@@ -54,7 +54,7 @@ use crate::config::SchemeConfig;
 pub use crate::disk::DiskSpec;
 use crate::eos::IdealGas;
 use crate::exact::{RiemannProblem, State};
-use crate::math::{Vector, AXIS_NAMES};
+use crate::math::{point_or_origin, Vector, AXIS_NAMES};
 use crate::potential::{
     plummer, CentralPull, PointMass, Potential, PotentialComponent, QuasiIsothermalHalo,
 };
@@ -596,21 +596,14 @@ impl Scene {
         }
         let mut components = Vec::with_capacity(self.potentials.len());
         for (k, spec) in self.potentials.iter().enumerate() {
-            let key = |f: &str| format!("potential[{k}].{f}");
-            let positive = |f: &str, v: f64| {
-                if v.is_finite() && v > 0.0 {
-                    Ok(v)
-                } else {
-                    Err(Error::scene(key(f), format!("must be positive, got {v}")))
-                }
-            };
+            let prefix = format!("potential[{k}]");
+            let key = |f: &str| format!("{prefix}.{f}");
+            let positive = |f: &str, v: f64| Error::positive(key(f), v);
             let centre = |c: &Option<Vec<f64>>| -> Result<Vector<D>> {
                 if let Some(c) = c {
                     check_len(&key("centre"), c, self.dimension)?;
                 }
-                Ok(Vector::<D>::from_fn(|a, _| {
-                    c.as_ref().and_then(|c| c.get(a)).copied().unwrap_or(0.0)
-                }))
+                Ok(point_or_origin(c.as_deref()))
             };
             components.push(match spec {
                 PotentialSpec::QuasiIsothermalHalo {
@@ -620,17 +613,19 @@ impl Scene {
                     exponent,
                     centre: c,
                 } => {
+                    // The constructor checks its parameters; its errors name them.
                     let halo = QuasiIsothermalHalo::new(
-                        positive("gravitational_constant", *gravitational_constant)?,
-                        positive("central_density", *central_density)?,
-                        positive("core_radius", *core_radius)?,
-                        positive("exponent", *exponent)?,
+                        *gravitational_constant,
+                        *central_density,
+                        *core_radius,
+                        *exponent,
                         QuasiIsothermalHalo::table_radius(
                             &self.domain.lo,
                             &self.domain.hi,
                             *core_radius,
                         ),
-                    )?;
+                    )
+                    .map_err(|e| e.under(&prefix))?;
                     PotentialComponent::Halo(CentralPull {
                         mass: halo,
                         centre: centre(c)?,
