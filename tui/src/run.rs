@@ -1,6 +1,7 @@
 //! `sphgas run`: headless run with a progress bar, CSV snapshots and a summary.
 //! Scene loading and the summary are shared with `sphgas watch`.
 
+use crate::app::relative_change;
 use crate::disk::{DiskInfo, DiskTotals};
 use crate::Failure;
 use clap::Args;
@@ -225,7 +226,7 @@ pub fn write_summary(
         let drift = stats.disk_start.map_or(String::new(), |start| {
             format!(
                 " (drift {:.3e} since t = 0)",
-                now.angular_momentum / start.angular_momentum - 1.0
+                relative_change(start.angular_momentum, now.angular_momentum)
             )
         });
         writeln!(
