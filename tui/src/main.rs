@@ -2,6 +2,7 @@
 
 mod app;
 mod disk;
+mod failure;
 mod run;
 mod terminal;
 mod ui;
@@ -51,44 +52,6 @@ fn main() -> ExitCode {
             // Not eprintln!: it panics when stderr is gone (a hung-up terminal).
             let _ = writeln!(std::io::stderr(), "sphgas: error: {e}");
             ExitCode::from(e.exit_code())
-        }
-    }
-}
-
-/// A failed command: bad input (exit 2) or a failed run (exit 1).
-#[derive(Debug)]
-pub struct Failure {
-    pub message: String,
-    pub bad_input: bool,
-}
-
-impl Failure {
-    pub fn exit_code(&self) -> u8 {
-        if self.bad_input {
-            2
-        } else {
-            1
-        }
-    }
-}
-
-impl std::fmt::Display for Failure {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.message)
-    }
-}
-
-impl From<sphgas::Error> for Failure {
-    fn from(e: sphgas::Error) -> Self {
-        let bad_input = matches!(
-            e,
-            sphgas::Error::Scene { .. }
-                | sphgas::Error::InvalidArgument { .. }
-                | sphgas::Error::Io(_)
-        );
-        Failure {
-            message: e.to_string(),
-            bad_input,
         }
     }
 }

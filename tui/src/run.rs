@@ -3,7 +3,7 @@
 
 use crate::app::relative_change;
 use crate::disk::{DiskInfo, DiskTotals};
-use crate::Failure;
+use crate::failure::Failure;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use sphgas::exact::RiemannSolution;

@@ -8,7 +8,7 @@ use crate::run::{self, RunOptions, SceneSource};
 use crate::terminal::{self, Guard, Signals};
 use crate::ui;
 use crate::worker::{Control, EngineConfig, EngineState, Worker};
-use crate::Failure;
+use crate::failure::Failure;
 use clap::Args;
 use ratatui::backend::Backend;
 use ratatui::crossterm::event::{self, Event};
