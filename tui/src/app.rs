@@ -590,18 +590,12 @@ impl App {
 pub(crate) mod tests {
     use super::*;
     use crate::run::RunStats;
+    use crate::scene::tests::small_scene;
     use ratatui::crossterm::event::KeyEventState;
     use sphgas::Simulation;
 
     fn key(code: KeyCode) -> KeyEvent {
         KeyEvent::new(code, KeyModifiers::NONE)
-    }
-
-    /// The built-in 1D tube with `n` particles.
-    pub fn small_scene(n: usize) -> Scene {
-        crate::run::SceneSource::Builtin
-            .load(Some(n), None)
-            .unwrap()
     }
 
     /// The frame the engine would hand over of `sim` (run 0).
@@ -624,7 +618,7 @@ pub(crate) mod tests {
     pub fn stepped_app(n: usize, steps: u64) -> App {
         let scene = small_scene(n);
         let exact = crate::run::exact_solution(&scene).unwrap();
-        let mut sim = crate::run::build_sim(&scene, 1).unwrap();
+        let mut sim = crate::scene::build_sim(&scene, 1).unwrap();
         let mut app = App::new(SceneInfo::of(&scene), exact, true);
         app.receive(Outbox {
             frame: Some(sim_frame(

@@ -170,7 +170,7 @@ pub(crate) mod tests {
         assert_eq!(d.centre, [0.0, 0.0]);
         assert_eq!(d.radius(), 5.0);
         assert_eq!(d.profile.surface_density_at(0.0), 1.0);
-        let tube = crate::app::tests::small_scene(100);
+        let tube = crate::scene::tests::small_scene(100);
         assert!(DiskInfo::of(&tube).is_none());
     }
 }

@@ -4,6 +4,7 @@ mod app;
 mod disk;
 mod failure;
 mod run;
+mod scene;
 mod terminal;
 mod ui;
 mod watch;

@@ -1,9 +1,10 @@
 //! `sphgas run`: headless run with a progress bar, CSV snapshots and a summary.
-//! Scene loading and the summary are shared with `sphgas watch`.
+//! The options and the summary are shared with `sphgas watch`.
 
 use crate::app::relative_change;
 use crate::disk::{DiskInfo, DiskTotals};
 use crate::failure::Failure;
+use crate::scene::{build_sim, SceneSource};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use sphgas::exact::RiemannSolution;
@@ -11,12 +12,6 @@ use sphgas::{io, riemann_l1, Scene, Simulation, StepInfo, TimestepLimiter};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-
-/// The seed's 1D shock tube, built into the binary: `sphgas watch` without a
-/// scene shows it.
-pub const BUILTIN_SCENE: &str = include_str!("../../examples/scenes/sod_seed_1d.toml");
-/// The file stem the built-in scene would have (names the default output directory).
-pub const BUILTIN_STEM: &str = "sod_seed_1d";
 
 #[derive(Args, Debug)]
 pub struct RunArgs {
@@ -50,45 +45,6 @@ pub struct RunOptions {
     pub quiet: bool,
 }
 
-/// Where a scene comes from.
-#[derive(Clone, Debug)]
-pub enum SceneSource {
-    File(PathBuf),
-    /// [`BUILTIN_SCENE`].
-    Builtin,
-}
-
-impl SceneSource {
-    pub fn from_arg(path: Option<&Path>) -> Self {
-        path.map_or(SceneSource::Builtin, |p| SceneSource::File(p.to_path_buf()))
-    }
-
-    /// File name without `.toml`: the default output directory is out/<stem>.
-    pub fn stem(&self) -> String {
-        match self {
-            SceneSource::File(path) => path
-                .file_stem()
-                .map_or("scene".into(), |s| s.to_string_lossy().into_owned()),
-            SceneSource::Builtin => BUILTIN_STEM.into(),
-        }
-    }
-
-    /// Load the scene and apply the command-line overrides.
-    pub fn load(&self, particles: Option<usize>, t_end: Option<f64>) -> Result<Scene, Failure> {
-        let mut scene = match self {
-            SceneSource::File(path) => Scene::from_file(path)?,
-            SceneSource::Builtin => Scene::from_toml(BUILTIN_SCENE)?,
-        };
-        if let Some(n) = particles {
-            scene.set_particle_count(n)?;
-        }
-        if let Some(t) = t_end {
-            scene.set_t_end(t)?;
-        }
-        Ok(scene)
-    }
-}
-
 impl RunOptions {
     /// The output directory, or `None` with `--no-output`.
     pub fn output_dir(&self, source: &SceneSource) -> Option<PathBuf> {
@@ -113,15 +69,6 @@ pub fn exact_solution(scene: &Scene) -> Result<Option<RiemannSolution>, Failure>
         })?)),
         None => Ok(None),
     }
-}
-
-/// Build the simulation and prepare it (walls, initial density), so that bad
-/// input is reported before anything runs.
-pub fn build_sim(scene: &Scene, threads: usize) -> Result<Box<dyn Simulation>, Failure> {
-    let mut sim = scene.build()?;
-    sim.set_threads(threads)?;
-    sim.prepare()?;
-    Ok(sim)
 }
 
 /// Create the output directory if it is missing.

@@ -4,7 +4,8 @@
 //! latest hand-over. Without a terminal, or with `--headless`, it is `run`.
 
 use crate::app::{action_for_key, App, SceneInfo};
-use crate::run::{self, RunOptions, SceneSource};
+use crate::run::{self, RunOptions};
+use crate::scene::{build_sim, SceneSource};
 use crate::terminal::{self, Guard, Signals};
 use crate::ui;
 use crate::worker::{Control, EngineConfig, EngineState, Worker};
@@ -75,7 +76,7 @@ pub fn watch(args: &WatchArgs) -> Result<u8, Failure> {
     let options = &args.options;
     let scene = source.load(options.particles, options.t_end)?;
     let exact = run::exact_solution(&scene)?;
-    let sim = run::build_sim(&scene, options.threads)?;
+    let sim = build_sim(&scene, options.threads)?;
 
     let color = std::env::var_os("NO_COLOR").map_or(true, |v| v.is_empty());
     let mut app = App::new(SceneInfo::of(&scene), exact, color);

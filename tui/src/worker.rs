@@ -499,10 +499,10 @@ mod tests {
 
     /// A worker on the built-in 1D tube with `n` particles up to `t_end`.
     fn tube(n: usize, t_end: f64, paused: bool, output_dir: Option<PathBuf>) -> Worker {
-        let scene = crate::run::SceneSource::Builtin
+        let scene = crate::scene::SceneSource::Builtin
             .load(Some(n), Some(t_end))
             .unwrap();
-        let sim = crate::run::build_sim(&scene, 1).unwrap();
+        let sim = crate::scene::build_sim(&scene, 1).unwrap();
         Worker::spawn(
             sim,
             EngineConfig {

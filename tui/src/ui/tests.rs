@@ -195,7 +195,7 @@ fn help_lists_every_key() {
 
 #[test]
 fn before_the_first_frame() {
-    let scene = crate::app::tests::small_scene(100);
+    let scene = crate::scene::tests::small_scene(100);
     let app = App::new(SceneInfo::of(&scene), None, true);
     let screen = text(&render(&app, 80, 24));
     assert_has(
@@ -244,11 +244,11 @@ fn app_2d(n: usize, color: bool) -> App {
 fn app_of_example(name: &str, n: usize, steps: usize, color: bool) -> App {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join(format!("../examples/scenes/{name}.toml"));
-    let scene = crate::run::SceneSource::File(path)
+    let scene = crate::scene::SceneSource::File(path)
         .load(Some(n), None)
         .unwrap();
     let exact = crate::run::exact_solution(&scene).unwrap();
-    let mut sim = crate::run::build_sim(&scene, 1).unwrap();
+    let mut sim = crate::scene::build_sim(&scene, 1).unwrap();
     let mut app = App::new(SceneInfo::of(&scene), exact, color);
     let mut stats = crate::run::RunStats::default();
     let frame = |sim: &dyn sphgas::Simulation, stats| {
