@@ -3,11 +3,12 @@
 //! hand-overs are folded in by [`App::receive`]. No terminal here: every
 //! function is plain and tested as such.
 
-use crate::disk::{DiskInfo, DiskTotals};
+use crate::metrics::disk::{DiskInfo, DiskTotals};
+use crate::metrics::{relative_change, riemann};
 use crate::worker::{Control, EngineState, Frame, Level, Message, Outbox};
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 use sphgas::exact::{specific_internal_energy, RiemannSolution, State};
-use sphgas::{riemann_l1, L1Errors, Scene, Snapshot, TimestepLimiter, Totals};
+use sphgas::{L1Errors, Scene, Snapshot, TimestepLimiter, Totals};
 use std::collections::VecDeque;
 use std::time::Duration;
 
@@ -219,15 +220,6 @@ pub struct Drift {
     pub momentum: f64,
     /// (E − E0)/E0.
     pub energy: f64,
-}
-
-/// (b − a)/|a|, or b − a when a = 0.
-pub fn relative_change(a: f64, b: f64) -> f64 {
-    if a != 0.0 {
-        (b - a) / a.abs()
-    } else {
-        b - a
-    }
 }
 
 pub fn drift(start: &Totals, now: &Totals) -> Drift {
@@ -505,7 +497,7 @@ impl App {
             self.disk_start = self.disk_now;
         }
         self.push_dts(&outbox.dts);
-        self.l1 = self.exact.as_ref().map(|e| riemann_l1(&frame.snapshot, e));
+        self.l1 = self.exact.as_ref().map(|e| riemann::l1(&frame.snapshot, e));
         let sample = Sample {
             wall: frame.stats.wall,
             time: frame.time,
@@ -589,7 +581,7 @@ impl App {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::run::RunStats;
+    use crate::metrics::RunStats;
     use crate::scene::tests::small_scene;
     use ratatui::crossterm::event::KeyEventState;
     use sphgas::Simulation;
@@ -617,7 +609,7 @@ pub(crate) mod tests {
     /// An App fed with frames of a real 1D run stepped `steps` times.
     pub fn stepped_app(n: usize, steps: u64) -> App {
         let scene = small_scene(n);
-        let exact = crate::run::exact_solution(&scene).unwrap();
+        let exact = crate::metrics::riemann::exact_solution(&scene).unwrap();
         let mut sim = crate::scene::build_sim(&scene, 1).unwrap();
         let mut app = App::new(SceneInfo::of(&scene), exact, true);
         app.receive(Outbox {
@@ -818,7 +810,7 @@ pub(crate) mod tests {
 
     #[test]
     fn disk_stats_follow_l_z_and_the_mass_inside_r_max() {
-        use crate::disk::tests::snapshot;
+        use crate::metrics::disk::tests::snapshot;
         // Four particles of mass 0.5 turning at v_φ = 1 on R = 2 about the
         // origin: L_z = 4 · 0.5 · 2 · 1 = 4.
         let ring = |v: f64, out: f64| {

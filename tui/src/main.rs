@@ -1,8 +1,8 @@
 //! `sphgas`: run scenes headless (`run`) or watch them live in the terminal (`watch`).
 
 mod app;
-mod disk;
 mod failure;
+mod metrics;
 mod run;
 mod scene;
 mod terminal;

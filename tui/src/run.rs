@@ -1,14 +1,14 @@
 //! `sphgas run`: headless run with a progress bar, CSV snapshots and a summary.
 //! The options and the summary are shared with `sphgas watch`.
 
-use crate::app::relative_change;
-use crate::disk::{DiskInfo, DiskTotals};
+use crate::metrics::disk::DiskInfo;
+use crate::metrics::{relative_change, riemann, RunStats};
 use crate::failure::Failure;
 use crate::scene::{build_sim, SceneSource};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use sphgas::exact::RiemannSolution;
-use sphgas::{io, riemann_l1, Scene, Simulation, StepInfo, TimestepLimiter};
+use sphgas::{io, Scene, Simulation, TimestepLimiter};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -60,54 +60,12 @@ impl RunOptions {
     }
 }
 
-/// The exact solution of a `reference = "riemann"` scene.
-pub fn exact_solution(scene: &Scene) -> Result<Option<RiemannSolution>, Failure> {
-    match scene.riemann_problem()? {
-        Some(p) => Ok(Some(p.solve().map_err(|e| Failure {
-            message: format!("exact solution: {e}"),
-            bad_input: true,
-        })?)),
-        None => Ok(None),
-    }
-}
-
 /// Create the output directory if it is missing.
 pub fn create_output_dir(dir: &Path) -> Result<(), Failure> {
     std::fs::create_dir_all(dir).map_err(|e| Failure {
         message: format!("{}: {e}", dir.display()),
         bad_input: true,
     })
-}
-
-/// What a run did, for the summary.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct RunStats {
-    /// Steps taken by this run.
-    pub steps: u64,
-    /// Wall seconds spent running (a paused `watch` does not count).
-    pub wall: f64,
-    /// Σ gas particles over the steps.
-    pub particle_steps: u64,
-    /// Steps limited by each criterion, indexed by `TimestepLimiter::index`.
-    pub limiters: [u64; TimestepLimiter::ALL.len()],
-    pub last: Option<StepInfo>,
-    /// A disk scene's L_z and mass inside R_max at the start of the run.
-    pub disk_start: Option<DiskTotals>,
-}
-
-impl RunStats {
-    pub fn record(&mut self, info: &StepInfo) {
-        self.steps += 1;
-        self.particle_steps += info.particle_count as u64;
-        self.limiters[info.limiter.index()] += 1;
-        self.last = Some(*info);
-    }
-    pub fn steps_per_second(&self) -> f64 {
-        self.steps as f64 / self.wall.max(1e-9)
-    }
-    pub fn particle_steps_per_second(&self) -> f64 {
-        self.particle_steps as f64 / self.wall.max(1e-9)
-    }
 }
 
 /// The summary both commands print at the end.
@@ -187,7 +145,7 @@ pub fn write_summary(
         writeln!(out, "snapshots        {}", dir.display())?;
     }
     if let Some(exact) = exact {
-        let e = riemann_l1(&sim.snapshot(), exact);
+        let e = riemann::l1(&sim.snapshot(), exact);
         writeln!(
             out,
             "L1 errors        rho {:.5}  p {:.5}  v {:.5}  (mean over {} gas particles with x in [-0.4, 0.4])",
@@ -204,7 +162,7 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
 /// Run a scene headless to its t_end.
 pub fn run_source(source: &SceneSource, options: &RunOptions) -> Result<(), Failure> {
     let scene = source.load(options.particles, options.t_end)?;
-    let exact = exact_solution(&scene)?;
+    let exact = riemann::exact_solution(&scene)?;
     let mut sim = build_sim(&scene, options.threads)?;
     let output = options.output_dir(source);
     if let Some(dir) = &output {

@@ -4,6 +4,7 @@
 //! latest hand-over. Without a terminal, or with `--headless`, it is `run`.
 
 use crate::app::{action_for_key, App, SceneInfo};
+use crate::metrics::riemann;
 use crate::run::{self, RunOptions};
 use crate::scene::{build_sim, SceneSource};
 use crate::terminal::{self, Guard, Signals};
@@ -75,7 +76,7 @@ pub fn watch(args: &WatchArgs) -> Result<u8, Failure> {
     // Everything that can be bad input fails here, before the screen changes.
     let options = &args.options;
     let scene = source.load(options.particles, options.t_end)?;
-    let exact = run::exact_solution(&scene)?;
+    let exact = riemann::exact_solution(&scene)?;
     let sim = build_sim(&scene, options.threads)?;
 
     let color = std::env::var_os("NO_COLOR").map_or(true, |v| v.is_empty());

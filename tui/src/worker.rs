@@ -5,7 +5,7 @@
 //! queued, so a slow terminal cannot slow the engine or fill memory.
 //! Control messages arrive on a channel that the engine looks at between steps.
 
-use crate::run::RunStats;
+use crate::metrics::RunStats;
 use sphgas::{io, Simulation, Snapshot, StepInfo, Totals};
 use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, TryRecvError};

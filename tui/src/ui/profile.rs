@@ -10,7 +10,7 @@
 
 use super::{sig, Theme};
 use crate::app::{App, Field};
-use crate::disk::DiskInfo;
+use crate::metrics::disk::DiskInfo;
 use ratatui::layout::{Alignment, Rect};
 use ratatui::style::Style;
 use ratatui::symbols::Marker;

@@ -247,10 +247,10 @@ fn app_of_example(name: &str, n: usize, steps: usize, color: bool) -> App {
     let scene = crate::scene::SceneSource::File(path)
         .load(Some(n), None)
         .unwrap();
-    let exact = crate::run::exact_solution(&scene).unwrap();
+    let exact = crate::metrics::riemann::exact_solution(&scene).unwrap();
     let mut sim = crate::scene::build_sim(&scene, 1).unwrap();
     let mut app = App::new(SceneInfo::of(&scene), exact, color);
-    let mut stats = crate::run::RunStats::default();
+    let mut stats = crate::metrics::RunStats::default();
     let frame = |sim: &dyn sphgas::Simulation, stats| {
         crate::app::tests::sim_frame(sim, stats, crate::worker::EngineState::Paused)
     };
@@ -361,7 +361,7 @@ fn synthetic_disk(spin: f64) -> sphgas::Snapshot {
     for row in &mut rows {
         row[4] = disk.total_mass() / n;
     }
-    crate::disk::tests::snapshot(&rows)
+    crate::metrics::disk::tests::snapshot(&rows)
 }
 
 /// The synthetic disk at its start and after a spin-up of 0.2 %.
@@ -390,7 +390,7 @@ fn text_of(buf: &Buffer, area: Rect) -> String {
 
 #[test]
 fn radial_profile_of_a_synthetic_snapshot() {
-    use crate::disk::tests::{disk_info, snapshot};
+    use crate::metrics::disk::tests::{disk_info, snapshot};
     // Σ₀ = 2, L = 1, R_max = 3 about (1, −1); particles at R = 0.5 (two),
     // 1.5, 2.9 and 7, with densities 2, 4, 1, 3, 9.
     let s = snapshot(&[

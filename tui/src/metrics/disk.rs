@@ -1,12 +1,12 @@
-//! What the monitor measures of a disk scene (a scene with a `[disk]`
-//! table): angular momentum about the disk's centre in the x–y plane and the
+//! What is measured of a disk scene (a scene with a `[disk]` table):
+//! angular momentum about the disk's centre in the x–y plane and the
 //! mass still inside R_max (the per-particle R, j and v_φ are the library's
 //! `Snapshot` methods).
 
 use sphgas::disk::Disk;
 use sphgas::{Scene, Snapshot};
 
-/// The disk of a scene, as the screen needs it.
+/// The disk of a scene, as its measures and the radial profile need it.
 #[derive(Clone, Debug)]
 pub struct DiskInfo {
     /// Centre in the x–y plane.

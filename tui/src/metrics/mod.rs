@@ -1,0 +1,52 @@
+//! What is measured of a run, by `run`, by the engine of `watch` and for the
+//! Stats panel: the counts of a run ([`RunStats`]), relative changes, and the
+//! measures of a scene's problem — the L1 error of a Riemann problem
+//! ([`riemann`]) and a disk's angular momentum and mass inside its edge
+//! ([`disk`]). Everything that depends on the problem a scene poses is in
+//! this folder, so that it can be measured differently in one place.
+
+pub mod disk;
+pub mod riemann;
+
+use disk::DiskTotals;
+use sphgas::{StepInfo, TimestepLimiter};
+
+/// (b − a)/|a|, or b − a when a = 0.
+pub fn relative_change(a: f64, b: f64) -> f64 {
+    if a != 0.0 {
+        (b - a) / a.abs()
+    } else {
+        b - a
+    }
+}
+
+/// What a run did, for the summary.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RunStats {
+    /// Steps taken by this run.
+    pub steps: u64,
+    /// Wall seconds spent running (a paused `watch` does not count).
+    pub wall: f64,
+    /// Σ gas particles over the steps.
+    pub particle_steps: u64,
+    /// Steps limited by each criterion, indexed by `TimestepLimiter::index`.
+    pub limiters: [u64; TimestepLimiter::ALL.len()],
+    pub last: Option<StepInfo>,
+    /// A disk scene's L_z and mass inside R_max at the start of the run.
+    pub disk_start: Option<DiskTotals>,
+}
+
+impl RunStats {
+    pub fn record(&mut self, info: &StepInfo) {
+        self.steps += 1;
+        self.particle_steps += info.particle_count as u64;
+        self.limiters[info.limiter.index()] += 1;
+        self.last = Some(*info);
+    }
+    pub fn steps_per_second(&self) -> f64 {
+        self.steps as f64 / self.wall.max(1e-9)
+    }
+    pub fn particle_steps_per_second(&self) -> f64 {
+        self.particle_steps as f64 / self.wall.max(1e-9)
+    }
+}
