@@ -5,7 +5,7 @@
 
 use crate::metrics::disk::{DiskInfo, DiskTotals};
 use crate::metrics::{relative_change, riemann};
-use crate::worker::{Control, EngineState, Frame, Level, Message, Outbox};
+use crate::engine::messages::{Control, EngineState, Frame, Level, Message, Outbox};
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 use sphgas::exact::{specific_internal_energy, RiemannSolution, State};
 use sphgas::{L1Errors, Scene, Snapshot, TimestepLimiter, Totals};

@@ -1,6 +1,7 @@
 //! `sphgas`: run scenes headless (`run`) or watch them live in the terminal (`watch`).
 
 mod app;
+mod engine;
 mod failure;
 mod metrics;
 mod run;
@@ -8,7 +9,6 @@ mod scene;
 mod terminal;
 mod ui;
 mod watch;
-mod worker;
 
 use clap::{Parser, Subcommand};
 use std::io::Write;

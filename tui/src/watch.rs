@@ -1,5 +1,5 @@
 //! `sphgas watch`: the live monitor. The engine steps in its own thread
-//! ([`crate::worker`]); this thread owns the terminal, turns keys into
+//! ([`crate::engine`]); this thread owns the terminal, turns keys into
 //! actions on the [`App`] and redraws at a fixed rate from the engine's
 //! latest hand-over. Without a terminal, or with `--headless`, it is `run`.
 
@@ -9,7 +9,8 @@ use crate::run::{self, RunOptions};
 use crate::scene::{build_sim, SceneSource};
 use crate::terminal::{self, Guard, Signals};
 use crate::ui;
-use crate::worker::{Control, EngineConfig, EngineState, Worker};
+use crate::engine::messages::{Control, EngineState};
+use crate::engine::worker::{EngineConfig, Worker};
 use crate::failure::Failure;
 use clap::Args;
 use ratatui::backend::Backend;

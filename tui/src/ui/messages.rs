@@ -3,7 +3,7 @@
 
 use super::{sig, Theme};
 use crate::app::App;
-use crate::worker::Level;
+use crate::engine::messages::Level;
 use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Paragraph};

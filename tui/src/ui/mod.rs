@@ -20,7 +20,7 @@ mod profile;
 mod stats;
 
 use crate::app::{App, View};
-use crate::worker::EngineState;
+use crate::engine::messages::EngineState;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};

@@ -4,7 +4,7 @@
 
 use super::{sig, Theme};
 use crate::app::{format_duration, App, Stats};
-use crate::worker::EngineState;
+use crate::engine::messages::EngineState;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Paragraph, Sparkline};

@@ -5,7 +5,7 @@
 use super::*;
 use crate::app::tests::stepped_app;
 use crate::app::{Action, App, Field, SceneInfo};
-use crate::worker::{Frame as EngineFrame, Level, Message, Outbox};
+use crate::engine::messages::{Frame as EngineFrame, Level, Message, Outbox};
 use ratatui::backend::TestBackend;
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
@@ -212,7 +212,7 @@ fn before_the_first_frame() {
 fn a_failed_run_says_why_and_keeps_the_state() {
     let mut app = stepped_app(200, 5);
     let mut frame: EngineFrame = app.frame.clone().unwrap();
-    frame.state = crate::worker::EngineState::Failed;
+    frame.state = crate::engine::messages::EngineState::Failed;
     app.receive(Outbox {
         frame: Some(frame),
         dts: vec![],
@@ -252,7 +252,7 @@ fn app_of_example(name: &str, n: usize, steps: usize, color: bool) -> App {
     let mut app = App::new(SceneInfo::of(&scene), exact, color);
     let mut stats = crate::metrics::RunStats::default();
     let frame = |sim: &dyn sphgas::Simulation, stats| {
-        crate::app::tests::sim_frame(sim, stats, crate::worker::EngineState::Paused)
+        crate::app::tests::sim_frame(sim, stats, crate::engine::messages::EngineState::Paused)
     };
     app.receive(Outbox {
         frame: Some(frame(sim.as_ref(), stats)),

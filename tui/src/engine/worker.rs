@@ -1,104 +1,14 @@
-//! The engine thread of `sphgas watch`: it steps the simulation at full speed
-//! and, at most once per hand-over interval (and at every change of state),
-//! leaves a [`Frame`] in a shared [`Outbox`] slot that the screen takes when
-//! it redraws. A frame the screen has not taken yet is replaced, never
-//! queued, so a slow terminal cannot slow the engine or fill memory.
-//! Control messages arrive on a channel that the engine looks at between steps.
+//! The engine thread: it steps the simulation at full speed and hands over
+//! [`Frame`]s; [`Worker`] is the screen's handle on it.
 
+use super::messages::{Control, EngineState, Frame, Level, Message, Outbox, DT_KEEP};
 use crate::metrics::RunStats;
-use sphgas::{io, Simulation, Snapshot, StepInfo, Totals};
+use sphgas::{io, Simulation, StepInfo};
 use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, TryRecvError};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
-
-/// What the screen asks the engine to do.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Control {
-    SetPaused(bool),
-    /// One step (the engine stays paused).
-    Step,
-    /// At most this many steps between two hand-overs (`None`: as many as fit).
-    SetStepsPerFrame(Option<u32>),
-    /// Start again from the scene's initial state.
-    Restart,
-    /// Write the current state as CSV into the output directory.
-    WriteSnapshot,
-    Quit,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum EngineState {
-    Running,
-    Paused,
-    /// Reached t_end.
-    Finished,
-    /// A step failed; the state shown is the last good one.
-    Failed,
-}
-
-impl EngineState {
-    pub fn name(self) -> &'static str {
-        match self {
-            EngineState::Running => "running",
-            EngineState::Paused => "paused",
-            EngineState::Finished => "finished",
-            EngineState::Failed => "FAILED",
-        }
-    }
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Level {
-    Info,
-    Warning,
-    Error,
-}
-
-#[derive(Clone, Debug, PartialEq)]
-pub struct Message {
-    pub level: Level,
-    /// Simulation time the message refers to.
-    pub time: f64,
-    pub text: String,
-}
-
-/// The engine's state at one moment, as the screen needs it.
-#[derive(Clone, Debug)]
-pub struct Frame {
-    /// Counts restarts: a new number means a new run.
-    pub run: u32,
-    pub snapshot: Snapshot,
-    pub totals: Totals,
-    pub wall_count: usize,
-    /// Steps of the simulation (`Simulation::steps`).
-    pub steps: u64,
-    pub time: f64,
-    pub state: EngineState,
-    pub stats: RunStats,
-    /// Particles created and removed by the boundaries in this run.
-    pub created: u64,
-    pub removed: u64,
-}
-
-/// Everything the engine has left for the screen since it last looked.
-#[derive(Debug, Default)]
-pub struct Outbox {
-    pub frame: Option<Frame>,
-    /// Δt of every step since the last take (the most recent [`DT_KEEP`]).
-    pub dts: Vec<f64>,
-    pub messages: Vec<Message>,
-}
-
-/// How many Δt values the outbox keeps between two takes.
-pub const DT_KEEP: usize = 4096;
-
-impl Outbox {
-    pub fn is_empty(&self) -> bool {
-        self.frame.is_none() && self.dts.is_empty() && self.messages.is_empty()
-    }
-}
 
 /// How a run is set up; `build` makes a fresh, prepared simulation (start and restart).
 pub struct EngineConfig {
