@@ -3,9 +3,9 @@
 //! hand-overs are folded in by [`App::receive`]. No terminal here: every
 //! function is plain and tested as such.
 
+use crate::engine::messages::{Control, EngineState, Frame, Level, Message, Outbox};
 use crate::metrics::disk::{DiskInfo, DiskTotals};
 use crate::metrics::{relative_change, riemann};
-use crate::engine::messages::{Control, EngineState, Frame, Level, Message, Outbox};
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 use sphgas::exact::{specific_internal_energy, RiemannSolution, State};
 use sphgas::{L1Errors, Scene, Snapshot, TimestepLimiter, Totals};

@@ -1,16 +1,16 @@
 //! `sphgas`: run scenes headless (`run`) or watch them live in the terminal (`watch`).
 
 mod app;
+mod cli;
 mod engine;
 mod failure;
 mod metrics;
-mod run;
 mod scene;
 mod terminal;
 mod ui;
-mod watch;
 
 use clap::{Parser, Subcommand};
+use cli::{run, watch};
 use std::io::Write;
 use std::process::ExitCode;
 

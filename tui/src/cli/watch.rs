@@ -3,15 +3,17 @@
 //! actions on the [`App`] and redraws at a fixed rate from the engine's
 //! latest hand-over. Without a terminal, or with `--headless`, it is `run`.
 
+use super::run::run_source;
+use super::summary::write_summary;
+use super::RunOptions;
 use crate::app::{action_for_key, App, SceneInfo};
-use crate::metrics::riemann;
-use crate::run::{self, RunOptions};
-use crate::scene::{build_sim, SceneSource};
-use crate::terminal::{self, Guard, Signals};
-use crate::ui;
 use crate::engine::messages::{Control, EngineState};
 use crate::engine::worker::{EngineConfig, Worker};
 use crate::failure::Failure;
+use crate::metrics::riemann;
+use crate::scene::{build_sim, SceneSource};
+use crate::terminal::{self, Guard, Signals};
+use crate::ui;
 use clap::Args;
 use ratatui::backend::Backend;
 use ratatui::crossterm::event::{self, Event};
@@ -71,7 +73,7 @@ fn io_failure(what: &str) -> impl Fn(std::io::Error) -> Failure + '_ {
 pub fn watch(args: &WatchArgs) -> Result<u8, Failure> {
     let source = SceneSource::from_arg(args.scene.as_deref());
     if args.headless || !std::io::stdout().is_terminal() {
-        run::run_source(&source, &args.options)?;
+        run_source(&source, &args.options)?;
         return Ok(0);
     }
     // Everything that can be bad input fails here, before the screen changes.
@@ -131,7 +133,7 @@ pub fn watch(args: &WatchArgs) -> Result<u8, Failure> {
         });
     }
     // The terminal may be gone (SIGHUP): a summary that cannot be written is no error.
-    let _ = run::write_summary(
+    let _ = write_summary(
         &mut std::io::stdout().lock(),
         &scene,
         outcome.sim.as_ref(),

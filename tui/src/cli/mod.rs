@@ -1,0 +1,49 @@
+//! The two commands, `run` ([`run`]) and `watch` ([`watch`]), the options
+//! they share, and the summary both print at the end ([`summary`]).
+
+pub mod run;
+pub mod summary;
+pub mod watch;
+
+use crate::scene::SceneSource;
+use clap::Args;
+use std::path::PathBuf;
+
+/// The options `run` and `watch` share.
+#[derive(Args, Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Rescale the lattice so the run has about N gas particles.
+    #[arg(long, value_name = "N")]
+    pub particles: Option<usize>,
+    /// Stop at this time instead of the scene's t_end.
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    pub t_end: Option<f64>,
+    /// Directory for snapshot_NNNN.csv and final.csv (created if missing);
+    /// default: out/<scene file name without .toml>.
+    #[arg(long, value_name = "DIR")]
+    pub output: Option<PathBuf>,
+    /// Write no files.
+    #[arg(long, conflicts_with = "output")]
+    pub no_output: bool,
+    /// Worker threads (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+impl RunOptions {
+    /// The output directory, or `None` with `--no-output`.
+    pub fn output_dir(&self, source: &SceneSource) -> Option<PathBuf> {
+        if self.no_output {
+            None
+        } else {
+            Some(
+                self.output
+                    .clone()
+                    .unwrap_or_else(|| PathBuf::from("out").join(source.stem())),
+            )
+        }
+    }
+}

@@ -1,0 +1,95 @@
+//! The summary `run` and `watch` print on stdout at the end of a run.
+
+use crate::metrics::disk::DiskInfo;
+use crate::metrics::{relative_change, riemann, RunStats};
+use sphgas::exact::RiemannSolution;
+use sphgas::{Scene, Simulation, TimestepLimiter};
+use std::io::Write;
+use std::path::Path;
+
+/// The summary both commands print at the end.
+pub fn write_summary(
+    out: &mut dyn Write,
+    scene: &Scene,
+    sim: &dyn Simulation,
+    threads: usize,
+    stats: &RunStats,
+    output: Option<&Path>,
+    exact: Option<&RiemannSolution>,
+) -> std::io::Result<()> {
+    let totals = sim.totals();
+    writeln!(
+        out,
+        "scene            {}",
+        scene.name.as_deref().unwrap_or("(unnamed)")
+    )?;
+    writeln!(
+        out,
+        "particles        {} gas + {} wall, {}D, threads {}",
+        sim.gas_count(),
+        sim.wall_count(),
+        sim.dimension(),
+        if threads == 0 {
+            "all".to_string()
+        } else {
+            threads.to_string()
+        }
+    )?;
+    writeln!(out, "t                {}", sim.time())?;
+    // The wall criterion is listed only when it limited a step.
+    let by: Vec<String> = TimestepLimiter::ALL
+        .iter()
+        .filter(|l| stats.limiters[l.index()] > 0 || **l != TimestepLimiter::Wall)
+        .map(|l| format!("{} {}", l.name(), stats.limiters[l.index()]))
+        .collect();
+    writeln!(
+        out,
+        "steps            {} (dt limited by {})",
+        sim.steps(),
+        by.join(", ")
+    )?;
+    if let Some(info) = stats.last {
+        writeln!(out, "last dt          {:.4e}", info.dt)?;
+    }
+    writeln!(out, "wall seconds     {:.3}", stats.wall)?;
+    writeln!(out, "steps/s          {:.2}", stats.steps_per_second())?;
+    writeln!(
+        out,
+        "particle-steps/s {:.4e}",
+        stats.particle_steps_per_second()
+    )?;
+    writeln!(
+        out,
+        "totals           mass {:.12}  energy {:.12}  momentum_x {:.3e}",
+        totals.mass,
+        totals.energy(),
+        totals.momentum[0]
+    )?;
+    if let Some(disk) = DiskInfo::of(scene) {
+        let now = disk.totals(&sim.snapshot());
+        let drift = stats.disk_start.map_or(String::new(), |start| {
+            format!(
+                " (drift {:.3e} since t = 0)",
+                relative_change(start.angular_momentum, now.angular_momentum)
+            )
+        });
+        writeln!(
+            out,
+            "disk             L_z {:.9}{drift}  M(<R_max) {:.4} of the disk",
+            now.angular_momentum,
+            disk.mass_fraction(&now)
+        )?;
+    }
+    if let Some(dir) = output {
+        writeln!(out, "snapshots        {}", dir.display())?;
+    }
+    if let Some(exact) = exact {
+        let e = riemann::l1(&sim.snapshot(), exact);
+        writeln!(
+            out,
+            "L1 errors        rho {:.5}  p {:.5}  v {:.5}  (mean over {} gas particles with x in [-0.4, 0.4])",
+            e.density, e.pressure, e.velocity, e.count
+        )?;
+    }
+    Ok(())
+}
