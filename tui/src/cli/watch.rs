@@ -6,7 +6,8 @@
 use super::run::run_source;
 use super::summary::write_summary;
 use super::RunOptions;
-use crate::app::{action_for_key, App, SceneInfo};
+use crate::app::keys::action_for_key;
+use crate::app::{App, SceneInfo};
 use crate::engine::messages::{Control, EngineState};
 use crate::engine::worker::{EngineConfig, Worker};
 use crate::failure::Failure;

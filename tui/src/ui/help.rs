@@ -1,7 +1,7 @@
 //! The `?` help: keys, what "steps per frame" means, the sizes.
 
 use super::{Theme, MIN_HEIGHT, MIN_WIDTH};
-use crate::app::KEYS;
+use crate::app::keys::KEYS;
 use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Clear, Paragraph, Wrap};

@@ -5,7 +5,8 @@
 //! stretched to the panel.
 
 use super::{sig, Theme};
-use crate::app::{App, Field};
+use crate::app::field::Field;
+use crate::app::App;
 use ratatui::buffer::Buffer;
 use ratatui::layout::{Alignment, Rect};
 use ratatui::style::Color;

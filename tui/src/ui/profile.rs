@@ -9,7 +9,8 @@
 //! Σ₀/cosh(R/L) out to R_max as the reference. Its velocity field is v_φ.
 
 use super::{sig, Theme};
-use crate::app::{App, Field};
+use crate::app::field::Field;
+use crate::app::App;
 use crate::metrics::disk::DiskInfo;
 use ratatui::layout::{Alignment, Rect};
 use ratatui::style::Style;

@@ -3,7 +3,8 @@
 //! its mass inside R_max), speed, ETA, L1 errors and a Δt sparkline.
 
 use super::{sig, Theme};
-use crate::app::{format_duration, App, Stats};
+use crate::app::stats::{format_duration, Stats};
+use crate::app::App;
 use crate::engine::messages::EngineState;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::text::{Line, Span};

@@ -3,8 +3,10 @@
 //! help, the map, NO_COLOR and a failed run.
 
 use super::*;
+use crate::app::field::Field;
+use crate::app::keys::Action;
 use crate::app::tests::stepped_app;
-use crate::app::{Action, App, Field, SceneInfo};
+use crate::app::{App, SceneInfo};
 use crate::engine::messages::{Frame as EngineFrame, Level, Message, Outbox};
 use ratatui::backend::TestBackend;
 use ratatui::buffer::Buffer;
@@ -188,7 +190,7 @@ fn help_lists_every_key() {
             "quit",
         ],
     );
-    for (key, _) in crate::app::KEYS {
+    for (key, _) in crate::app::keys::KEYS {
         assert!(screen.contains(&format!(" {key}")), "{key}\n{screen}");
     }
 }
