@@ -20,9 +20,8 @@ use std::collections::VecDeque;
 use std::time::Duration;
 
 /// What the screen needs to know about the scene.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct SceneInfo {
-    pub name: String,
     pub dimension: usize,
     pub t_end: f64,
     /// Courant number K of eq. 22.
@@ -37,7 +36,6 @@ pub struct SceneInfo {
 impl SceneInfo {
     pub fn of(scene: &Scene) -> Self {
         SceneInfo {
-            name: scene.name.clone().unwrap_or_else(|| "(unnamed)".into()),
             dimension: scene.dimension,
             t_end: scene.t_end,
             courant: scene.scheme.courant,

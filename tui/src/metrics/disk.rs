@@ -15,14 +15,6 @@ pub struct DiskInfo {
     pub profile: Disk,
 }
 
-/// The same centre and law Σ(R) (the enclosed-mass table follows from them).
-impl PartialEq for DiskInfo {
-    fn eq(&self, other: &Self) -> bool {
-        let law = |d: &Disk| (d.surface_density, d.scale_length, d.radius, d.gas);
-        self.centre == other.centre && law(&self.profile) == law(&other.profile)
-    }
-}
-
 impl DiskInfo {
     /// The disk of `scene`; `None` without one (or with a disk the scene's
     /// validation would refuse).
