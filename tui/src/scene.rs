@@ -51,8 +51,8 @@ impl SceneSource {
 }
 
 /// Build the simulation and prepare it (walls, initial density), so that bad
-/// input is reported before anything runs.
-pub fn build_sim(scene: &Scene, threads: usize) -> Result<Box<dyn Simulation>, Failure> {
+/// input is reported before anything runs; `watch` rebuilds with it on a restart.
+pub fn build_sim(scene: &Scene, threads: usize) -> Result<Box<dyn Simulation>, sphgas::Error> {
     let mut sim = scene.build()?;
     sim.set_threads(threads)?;
     sim.prepare()?;

@@ -90,12 +90,7 @@ pub fn watch(args: &WatchArgs) -> Result<u8, Failure> {
     let threads = options.threads;
     let rebuild = scene.clone();
     let config = EngineConfig {
-        build: Box::new(move || {
-            let mut sim = rebuild.build()?;
-            sim.set_threads(threads)?;
-            sim.prepare()?;
-            Ok(sim)
-        }),
+        build: Box::new(move || build_sim(&rebuild, threads)),
         t_end: scene.t_end,
         output_dir: options.output_dir(&source),
         interval: HANDOVER,

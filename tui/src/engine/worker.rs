@@ -405,23 +405,17 @@ impl Engine {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::{build_sim, SceneSource};
     use sphgas::{Boundaries, SchemeConfig, Sim, Vector};
 
     /// A worker on the built-in 1D tube with `n` particles up to `t_end`.
     fn tube(n: usize, t_end: f64, paused: bool, output_dir: Option<PathBuf>) -> Worker {
-        let scene = crate::scene::SceneSource::Builtin
-            .load(Some(n), Some(t_end))
-            .unwrap();
-        let sim = crate::scene::build_sim(&scene, 1).unwrap();
+        let scene = SceneSource::Builtin.load(Some(n), Some(t_end)).unwrap();
+        let sim = build_sim(&scene, 1).unwrap();
         Worker::spawn(
             sim,
             EngineConfig {
-                build: Box::new(move || {
-                    let mut sim = scene.build()?;
-                    sim.set_threads(1)?;
-                    sim.prepare()?;
-                    Ok(sim)
-                }),
+                build: Box::new(move || build_sim(&scene, 1)),
                 t_end,
                 output_dir,
                 interval: Duration::from_millis(20),
