@@ -163,7 +163,7 @@ impl App {
         Some(DiskStats {
             angular_momentum: self
                 .disk_start
-                .map(|s| relative_change(s.angular_momentum, now.angular_momentum)),
+                .map(|start| now.angular_momentum_drift(&start)),
             mass_within: disk.mass_fraction(&now),
         })
     }

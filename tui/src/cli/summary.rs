@@ -1,7 +1,7 @@
 //! The summary `run` and `watch` print on stdout at the end of a run.
 
 use crate::metrics::disk::DiskInfo;
-use crate::metrics::{relative_change, riemann, RunStats};
+use crate::metrics::{riemann, RunStats};
 use sphgas::exact::RiemannSolution;
 use sphgas::{Scene, Simulation, TimestepLimiter};
 use std::io::Write;
@@ -70,7 +70,7 @@ pub fn write_summary(
         let drift = stats.disk_start.map_or(String::new(), |start| {
             format!(
                 " (drift {:.3e} since t = 0)",
-                relative_change(start.angular_momentum, now.angular_momentum)
+                now.angular_momentum_drift(&start)
             )
         });
         writeln!(

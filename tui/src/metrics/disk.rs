@@ -3,6 +3,7 @@
 //! mass still inside R_max (the per-particle R, j and v_φ are the library's
 //! `Snapshot` methods).
 
+use super::relative_change;
 use sphgas::disk::Disk;
 use sphgas::{Scene, Snapshot};
 
@@ -57,6 +58,13 @@ pub struct DiskTotals {
     pub angular_momentum: f64,
     /// Σ m over the particles with R ≤ R_max.
     pub mass_within: f64,
+}
+
+impl DiskTotals {
+    /// (L_z − L_z0)/|L_z0|, the drift of L_z since `start`.
+    pub fn angular_momentum_drift(&self, start: &DiskTotals) -> f64 {
+        relative_change(start.angular_momentum, self.angular_momentum)
+    }
 }
 
 #[cfg(test)]
