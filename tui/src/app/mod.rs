@@ -195,19 +195,15 @@ impl App {
     /// Apply an action; returns what the engine must be told.
     pub fn update(&mut self, action: Action) -> Vec<Control> {
         match action {
+            Action::TogglePause | Action::Step if self.over() => {
+                self.note(Level::Info, "the run is over: r restarts it");
+                vec![]
+            }
             Action::TogglePause => {
-                if self.over() {
-                    self.note(Level::Info, "the run is over: r restarts it");
-                    return vec![];
-                }
                 self.paused = !self.paused;
                 vec![Control::SetPaused(self.paused)]
             }
             Action::Step => {
-                if self.over() {
-                    self.note(Level::Info, "the run is over: r restarts it");
-                    return vec![];
-                }
                 self.paused = true;
                 vec![Control::Step]
             }
