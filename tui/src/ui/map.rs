@@ -4,7 +4,7 @@
 //! (NO_COLOR) one pixel per cell, drawn with a character ramp. The plane is
 //! stretched to the panel.
 
-use super::{sig, Theme};
+use super::{min_max, sig, Theme};
 use crate::app::field::Field;
 use crate::app::App;
 use ratatui::buffer::Buffer;
@@ -77,13 +77,7 @@ impl Grid {
     }
 
     pub fn range(&self) -> Option<(f64, f64)> {
-        let (lo, hi) = self
-            .cells
-            .iter()
-            .flatten()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-                (a.min(v), b.max(v))
-            });
+        let (lo, hi) = min_max(self.cells.iter().flatten().copied());
         lo.is_finite().then_some((lo, hi))
     }
 }

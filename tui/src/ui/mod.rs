@@ -184,6 +184,15 @@ fn status_bar(f: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     f.render_widget(Paragraph::new(Line::from(spans)), area);
 }
 
+/// The smallest and the largest of `values` (∞ and −∞ if there are none).
+pub fn min_max(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
+    values
+        .into_iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        })
+}
+
 /// A number in about `digits` significant figures, short.
 pub fn sig(x: f64, digits: usize) -> String {
     if !x.is_finite() {

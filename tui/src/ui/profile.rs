@@ -8,7 +8,7 @@
 //! annuli, and for the density of a 2D disk (which is Σ) the initial
 //! Σ₀/cosh(R/L) out to R_max as the reference. Its velocity field is v_φ.
 
-use super::{sig, Theme};
+use super::{min_max, sig, Theme};
 use crate::app::field::Field;
 use crate::app::App;
 use crate::metrics::disk::DiskInfo;
@@ -152,11 +152,7 @@ pub fn field_l1(l1: &L1Errors, field: Field) -> Option<f64> {
 
 /// y bounds with a margin; a flat field gets a band around its value.
 fn y_bounds(values: impl Iterator<Item = f64>) -> [f64; 2] {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
+    let (lo, hi) = min_max(values.filter(|v| v.is_finite()));
     if !lo.is_finite() {
         return [0.0, 1.0];
     }

@@ -2,7 +2,7 @@
 //! particles, conservation drift (for a disk also of L_z, and the share of
 //! its mass inside R_max), speed, ETA, L1 errors and a Δt sparkline.
 
-use super::{sig, Theme};
+use super::{min_max, sig, Theme};
 use crate::app::stats::{format_duration, Stats};
 use crate::app::App;
 use crate::engine::messages::EngineState;
@@ -122,11 +122,7 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let block = if history.is_empty() {
         block
     } else {
-        let (lo, hi) = history
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-                (a.min(v), b.max(v))
-            });
+        let (lo, hi) = min_max(history.iter().copied());
         block.title_bottom(Span::styled(
             format!(
                 " dt {}…{}, {} steps ",
@@ -153,11 +149,7 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, theme: &Theme) {
 /// Δt values as bar heights 1..=100 between their min and max, so that a
 /// few percent of change shows.
 pub fn sparkline_data(dts: &[f64]) -> Vec<u64> {
-    let (lo, hi) = dts
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-            (a.min(v), b.max(v))
-        });
+    let (lo, hi) = min_max(dts.iter().copied());
     dts.iter()
         .map(|&v| {
             if hi > lo {
