@@ -67,4 +67,11 @@ pub(crate) mod tests {
     pub fn small_scene(n: usize) -> Scene {
         SceneSource::Builtin.load(Some(n), None).unwrap()
     }
+
+    /// The example scene `name` of examples/scenes, as its file has it.
+    pub fn example(name: &str) -> SceneSource {
+        SceneSource::File(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../examples/scenes/{name}.toml")),
+        )
+    }
 }

@@ -312,7 +312,7 @@ impl App {
 pub(crate) mod tests {
     use super::*;
     use crate::metrics::RunStats;
-    use crate::scene::tests::small_scene;
+    use crate::scene::tests::{example, small_scene};
     use sphgas::{Simulation, Snapshot};
 
     /// The frame the engine would hand over of `sim` (run 0).
@@ -434,9 +434,7 @@ pub(crate) mod tests {
     /// The galactic disk example's SceneInfo (its disk: Σ₀ = 1, L = 1,
     /// R_max = 5 about the origin).
     pub fn disk_scene_info() -> SceneInfo {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../examples/scenes/galactic_disk.toml");
-        SceneInfo::of(&Scene::from_file(&path).unwrap())
+        SceneInfo::of(&example("galactic_disk").load(None, None).unwrap())
     }
 
     /// A frame of run `run` holding `snapshot` (totals of its mass only).

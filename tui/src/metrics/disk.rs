@@ -163,9 +163,9 @@ pub(crate) mod tests {
 
     #[test]
     fn the_disk_of_a_scene() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../examples/scenes/galactic_disk.toml");
-        let scene = Scene::from_file(&path).unwrap();
+        let scene = crate::scene::tests::example("galactic_disk")
+            .load(None, None)
+            .unwrap();
         let d = DiskInfo::of(&scene).unwrap();
         assert_eq!(d.centre, [0.0, 0.0]);
         assert_eq!(d.radius(), 5.0);

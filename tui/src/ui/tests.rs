@@ -244,9 +244,7 @@ fn app_2d(n: usize, color: bool) -> App {
 /// The example scene `name` with about `n` particles, paused after `steps`
 /// steps (with the frame of t = 0 before, as the engine hands it over).
 fn app_of_example(name: &str, n: usize, steps: usize, color: bool) -> App {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join(format!("../examples/scenes/{name}.toml"));
-    let scene = crate::scene::SceneSource::File(path)
+    let scene = crate::scene::tests::example(name)
         .load(Some(n), None)
         .unwrap();
     let exact = crate::metrics::riemann::exact_solution(&scene).unwrap();
