@@ -22,7 +22,7 @@ pub struct RunArgs {
 }
 
 /// Create the output directory if it is missing.
-pub fn create_output_dir(dir: &Path) -> Result<(), Failure> {
+fn create_output_dir(dir: &Path) -> Result<(), Failure> {
     std::fs::create_dir_all(dir).map_err(|e| Failure {
         message: format!("{}: {e}", dir.display()),
         bad_input: true,

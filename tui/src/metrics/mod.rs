@@ -20,7 +20,8 @@ pub fn relative_change(a: f64, b: f64) -> f64 {
     }
 }
 
-/// What a run did, for the summary.
+/// What a run did: its steps, what limited them and the wall time they took
+/// (for the summary, and in every frame `watch` hands over).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RunStats {
     /// Steps taken by this run.
