@@ -24,7 +24,7 @@ impl SceneSource {
         path.map_or(SceneSource::Builtin, |p| SceneSource::File(p.to_path_buf()))
     }
 
-    /// File name without `.toml`: the default output directory is out/<stem>.
+    /// File name without `.toml`: the default output directory is `out/<stem>`.
     pub fn stem(&self) -> String {
         match self {
             SceneSource::File(path) => path
