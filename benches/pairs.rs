@@ -9,9 +9,9 @@
 //! sized them before, half the largest radius, and the candidates counted are those of
 //! a search of the largest radius from every particle (the former pair-list build).
 
-use sphgas::neighbours::{CellList, Vector};
-use sphgas::pairs::PairList;
 use sphgas::parallel::Exec;
+use sphgas::search::{CellList, PairList};
+use sphgas::Vector;
 use std::f64::consts::PI;
 use std::time::Instant;
 

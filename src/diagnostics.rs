@@ -1,7 +1,7 @@
-//! What a run is judged by: snapshots of the gas, conserved totals, and L1
-//! errors against an exact solution.
+//! What a run is judged by: snapshots of the gas (the engine's columns and
+//! the scheme's output columns) and conserved totals. A problem's own
+//! measures live with the problem ([`crate::problem`]).
 
-use crate::exact::RiemannSolution;
 use crate::particles::Particles;
 
 /// The gas particles at one time, sorted by id, columns flattened
@@ -19,6 +19,8 @@ pub struct Snapshot {
     pub mass: Vec<f64>,
     pub smoothing_length: Vec<f64>,
     pub sound_speed: Vec<f64>,
+    /// The scheme's output columns, by name, in the particles' order.
+    pub extra: Vec<(String, Vec<f64>)>,
 }
 
 impl Snapshot {
@@ -44,6 +46,12 @@ impl Snapshot {
             mass: scalar(&p.mass),
             smoothing_length: scalar(&p.smoothing_length),
             sound_speed: scalar(&p.sound_speed),
+            extra: p
+                .extra
+                .iter()
+                .filter(|c| c.spec.output)
+                .map(|c| (c.spec.name.to_string(), scalar(&c.values)))
+                .collect(),
         }
     }
     pub fn len(&self) -> usize {
@@ -151,42 +159,4 @@ impl Totals {
     pub fn energy(&self) -> f64 {
         self.kinetic_energy + self.internal_energy + self.wall_energy + self.potential_energy
     }
-}
-
-/// L1 errors of density, pressure and x-velocity.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct L1Errors {
-    pub density: f64,
-    pub pressure: f64,
-    pub velocity: f64,
-    /// Particles in the window.
-    pub count: usize,
-}
-
-/// The window of x over which L1 errors are taken: [−0.4, 0.4] keeps the
-/// walls of the seed tube out.
-pub const L1_WINDOW: (f64, f64) = (-0.4, 0.4);
-
-/// L1 = mean over gas particles with x in [−0.4, 0.4] of |f_i − f_exact(x_i, t)|,
-/// the definition used everywhere in this project.
-pub fn riemann_l1(snapshot: &Snapshot, exact: &RiemannSolution) -> L1Errors {
-    let mut e = L1Errors::default();
-    for k in 0..snapshot.len() {
-        let x = snapshot.x(k, 0);
-        if x < L1_WINDOW.0 || x > L1_WINDOW.1 {
-            continue;
-        }
-        let s = exact.sample(x, snapshot.time);
-        e.density += (snapshot.density[k] - s.density).abs();
-        e.pressure += (snapshot.pressure[k] - s.pressure).abs();
-        e.velocity += (snapshot.v(k, 0) - s.velocity).abs();
-        e.count += 1;
-    }
-    if e.count > 0 {
-        let n = e.count as f64;
-        e.density /= n;
-        e.pressure /= n;
-        e.velocity /= n;
-    }
-    e
 }

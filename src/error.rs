@@ -11,11 +11,12 @@ pub enum Error {
     #[error("invalid argument `{name}`: {reason}")]
     InvalidArgument { name: String, reason: String },
     /// A step produced a non-finite or non-positive quantity; the state before
-    /// the step is kept.
-    #[error("unstable step at t = {time}: particle {particle} has {quantity} = {value}")]
+    /// the step is kept. `particle` is the id of the particle that has it
+    /// (`None` for a quantity of the whole step, such as its Δt).
+    #[error("unstable step at t = {time}: {}{quantity} = {value}", particle.map_or(String::new(), |p| format!("particle {p} has ")))]
     Unstable {
         time: f64,
-        particle: u64,
+        particle: Option<u64>,
         quantity: &'static str,
         value: f64,
     },
@@ -57,6 +58,36 @@ impl Error {
                 key: format!("{prefix}.{name}"),
                 reason,
             },
+            e => e,
+        }
+    }
+
+    /// A bad argument `name` of a part as the argument `prefix.name` of the
+    /// whole (other errors unchanged).
+    pub(crate) fn prefixed(self, prefix: &str) -> Self {
+        match self {
+            Error::InvalidArgument { name, reason } => Error::InvalidArgument {
+                name: format!("{prefix}.{name}"),
+                reason,
+            },
+            e => e,
+        }
+    }
+
+    /// A bad argument as the scene key of the same path (`boundary.x`,
+    /// `scheme.eta`: the engine's argument paths follow the scene's tables).
+    pub(crate) fn in_scene(self) -> Self {
+        match self {
+            Error::InvalidArgument { name, reason } => Error::Scene { key: name, reason },
+            e => e,
+        }
+    }
+
+    /// A bad argument of a constructor as the scene key `key` itself
+    /// (other errors unchanged).
+    pub(crate) fn at_key(self, key: &str) -> Self {
+        match self {
+            Error::InvalidArgument { reason, .. } => Error::scene(key, reason),
             e => e,
         }
     }

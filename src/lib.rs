@@ -1,11 +1,17 @@
 //! # sphgas
 //!
 //! Compressible-gas smoothed particle hydrodynamics after the seed paper on
-//! boundary conditions for SPH gas dynamics: cubic-spline kernel (eq. 6),
-//! continuity or summation density (eq. 7), energy and momentum with Monaghan
-//! artificial viscosity (eqs. 8–12), the two-stage Runge–Kutta of eqs. 13–21
-//! and the time step of eqs. 22–24; Morris walls, periodic and free boundaries;
-//! and an exact Riemann solver to measure errors against.
+//! boundary conditions for SPH gas dynamics. A step, in the paper's order
+//! ([`sim`]): the cell list and pair lists ([`search`], with the seed's
+//! search across periodic boundaries, eq. 26) → density and h, pressure and
+//! sound speed ([`hydro`]'s density pass, [`eos`], eq. 10) → the rates of
+//! eqs. 7–12 ([`hydro`]'s force pass, [`kernel`] eq. 6) → Δt of eqs. 22–24 →
+//! the predicted state → rates again → the RK2 average of eqs. 13–21 → the
+//! boundaries act ([`boundary`]: free, periodic, Morris and Monaghan walls,
+//! recycle, inflow, outflow). A problem ([`problem`]: scenes, the Riemann
+//! tube with its exact solution, the galactic disk) gives the initial
+//! conditions and the measures; [`potential`] the external forces; [`io`]
+//! the files; [`ffi`] the C ABI.
 //!
 //! ```no_run
 //! let scene = sphgas::Scene::from_file("examples/scenes/sod_seed_1d.toml".as_ref()).unwrap();
@@ -20,35 +26,35 @@
 #![deny(unsafe_code)]
 
 pub mod boundary;
-pub mod config;
 pub mod diagnostics;
-pub mod disk;
+pub mod domain;
 pub mod eos;
 pub mod error;
 pub mod exact;
 #[allow(unsafe_code)]
 pub mod ffi;
+pub mod hydro;
 pub mod io;
 pub mod kernel;
 pub mod math;
-pub mod neighbours;
-pub mod pairs;
 pub mod parallel;
 pub mod particles;
 pub mod potential;
-pub mod scene;
-pub mod scheme;
+pub mod problem;
+pub mod search;
 pub mod sim;
 
-pub use boundary::{Boundaries, BoundaryKind, InflowState, Repulsion, Side};
-pub use config::{DensityMethod, EnergyEquation, Integrator, SchemeConfig, SmoothingRule};
-pub use diagnostics::{riemann_l1, L1Errors, Snapshot, Totals};
+pub use boundary::{Boundaries, BoundaryKind, InflowState, Repulsion};
+pub use diagnostics::{Snapshot, Totals};
+pub use domain::{Domain, Side};
+pub use eos::IdealGas;
 pub use error::{Error, Result};
+pub use hydro::{DensityMethod, EnergyEquation, SchemeConfig, SmoothingRule, Viscosity};
 pub use kernel::{CubicSpline, Kernel, KernelKind, WendlandC2};
 pub use math::Vector;
 pub use potential::{
     plummer, CentralPull, ExternalAcceleration, PointMass, Potential, PotentialComponent,
     QuasiIsothermalHalo, SphericalMass, Uniform,
 };
-pub use scene::Scene;
+pub use problem::{DiskReference, L1Errors, RiemannReference, Scene};
 pub use sim::{Sim, Simulation, StepInfo, TimestepLimiter};

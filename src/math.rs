@@ -10,6 +10,15 @@ pub fn point_or_origin<const D: usize>(c: Option<&[f64]>) -> Vector<D> {
     Vector::<D>::from_fn(|a, _| c.and_then(|c| c.get(a)).copied().unwrap_or(0.0))
 }
 
+/// (b − a)/|a|, or b − a when a = 0: how much a conserved quantity drifted.
+pub fn relative_change(a: f64, b: f64) -> f64 {
+    if a != 0.0 {
+        (b - a) / a.abs()
+    } else {
+        b - a
+    }
+}
+
 /// Names of the axes, for messages and scene keys.
 pub const AXIS_NAMES: [&str; 3] = ["x", "y", "z"];
 

@@ -1,4 +1,7 @@
-//! Particle storage: one column (Vec) per field, structure of arrays.
+//! Particle storage: one column (Vec) per field, structure of arrays. Every
+//! row operation (push, swap, remove, reorder) goes through one list of the
+//! columns, [`each_column!`], which also covers the extra columns a scheme
+//! adds ([`ColumnSpec`]): a new column needs no loop edited.
 
 use crate::math::Vector;
 
@@ -9,7 +12,7 @@ use crate::math::Vector;
 pub enum Kind {
     Gas = 0,
     /// Morris virtual particle: fixed, zero velocity; its pressure and energy
-    /// follow the adjacent gas (see `boundary::update_morris_walls`).
+    /// follow the adjacent gas (see `boundary::morris`).
     MorrisWall = 1,
     /// Monaghan virtual particle: fixed on the boundary, constant state.
     MonaghanWall = 2,
@@ -45,10 +48,43 @@ impl Kind {
     }
 }
 
+/// A per-particle column a scheme owns, beyond the engine's own.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ColumnSpec {
+    /// Its name in snapshots (CSV header) and in [`Particles::column`].
+    pub name: &'static str,
+    /// The value of a new particle.
+    pub initial: f64,
+    /// Whether snapshots carry it.
+    pub output: bool,
+}
+
+/// An extra column: its spec and one value per row.
+#[derive(Debug, PartialEq)]
+pub struct Column {
+    pub spec: ColumnSpec,
+    pub values: Vec<f64>,
+}
+
+/// `clone_from` reuses the values' buffer: saving the state at the start of
+/// every step allocates nothing once warm.
+impl Clone for Column {
+    fn clone(&self) -> Self {
+        Column {
+            spec: self.spec,
+            values: self.values.clone(),
+        }
+    }
+    fn clone_from(&mut self, source: &Self) {
+        self.spec = source.spec;
+        self.values.clone_from(&source.values);
+    }
+}
+
 /// Column-wise particle data. All columns have the same length; particle `i`
 /// is row `i` of every column. Rows may be reordered (by the engine, for cache
 /// locality); `id` is the stable identity. The engine keeps gas rows first:
-/// rows `0..gas_count` are gas, the rest boundary particles.
+/// rows `0..gas` are gas, the rest boundary particles.
 #[derive(Clone, Debug, Default)]
 pub struct Particles<const D: usize> {
     pub id: Vec<u64>,
@@ -62,6 +98,60 @@ pub struct Particles<const D: usize> {
     pub pressure: Vec<f64>,
     pub sound_speed: Vec<f64>,
     pub smoothing_length: Vec<f64>,
+    /// The columns schemes add ([`Particles::add_column`]).
+    pub extra: Vec<Column>,
+}
+
+/// Run `$body` with `$col` bound to every column of `$p` in turn (the
+/// engine's, then the extra ones): the one list of columns that every row
+/// operation uses.
+macro_rules! each_column {
+    ($p:expr, $col:ident => $body:expr) => {{
+        {
+            let $col = &mut $p.id;
+            $body;
+        }
+        {
+            let $col = &mut $p.kind;
+            $body;
+        }
+        {
+            let $col = &mut $p.position;
+            $body;
+        }
+        {
+            let $col = &mut $p.velocity;
+            $body;
+        }
+        {
+            let $col = &mut $p.mass;
+            $body;
+        }
+        {
+            let $col = &mut $p.density;
+            $body;
+        }
+        {
+            let $col = &mut $p.internal_energy;
+            $body;
+        }
+        {
+            let $col = &mut $p.pressure;
+            $body;
+        }
+        {
+            let $col = &mut $p.sound_speed;
+            $body;
+        }
+        {
+            let $col = &mut $p.smoothing_length;
+            $body;
+        }
+        for extra in $p.extra.iter_mut() {
+            let $col = &mut extra.values;
+            $body;
+        }
+    }};
 }
 
 /// One particle's initial data, for [`Particles::push`].
@@ -83,12 +173,30 @@ impl<const D: usize> Particles<D> {
     pub fn is_empty(&self) -> bool {
         self.id.is_empty()
     }
-    pub fn gas_count(&self) -> usize {
-        self.kind.iter().filter(|k| k.is_gas()).count()
+
+    /// Add an extra column (every existing row gets its initial value);
+    /// returns its index in `extra`. A column of the same name is reused.
+    pub fn add_column(&mut self, spec: ColumnSpec) -> usize {
+        if let Some(k) = self.extra.iter().position(|c| c.spec.name == spec.name) {
+            return k;
+        }
+        self.extra.push(Column {
+            spec,
+            values: vec![spec.initial; self.len()],
+        });
+        self.extra.len() - 1
+    }
+
+    /// The extra column called `name`.
+    pub fn column(&self, name: &str) -> Option<&[f64]> {
+        self.extra
+            .iter()
+            .find(|c| c.spec.name == name)
+            .map(|c| c.values.as_slice())
     }
 
     /// Append a particle with identity `id`; pressure and sound speed are
-    /// filled in by the engine.
+    /// filled in by the engine, extra columns start at their initial value.
     pub fn push(&mut self, id: u64, p: NewParticle<D>) {
         self.id.push(id);
         self.kind.push(p.kind);
@@ -100,20 +208,14 @@ impl<const D: usize> Particles<D> {
         self.pressure.push(0.0);
         self.sound_speed.push(0.0);
         self.smoothing_length.push(p.smoothing_length);
+        for c in &mut self.extra {
+            c.values.push(c.spec.initial);
+        }
     }
 
     /// Exchange rows `i` and `j` of every column.
     pub fn swap(&mut self, i: usize, j: usize) {
-        self.id.swap(i, j);
-        self.kind.swap(i, j);
-        self.position.swap(i, j);
-        self.velocity.swap(i, j);
-        self.mass.swap(i, j);
-        self.density.swap(i, j);
-        self.internal_energy.swap(i, j);
-        self.pressure.swap(i, j);
-        self.sound_speed.swap(i, j);
-        self.smoothing_length.swap(i, j);
+        each_column!(self, col => col.swap(i, j));
     }
 
     /// Remove gas row `i` when rows `0..gas` are gas and the rest boundary
@@ -129,49 +231,155 @@ impl<const D: usize> Particles<D> {
 
     /// Remove row `i` by moving the last row into it (every column together).
     pub fn swap_remove(&mut self, i: usize) {
-        self.id.swap_remove(i);
-        self.kind.swap_remove(i);
-        self.position.swap_remove(i);
-        self.velocity.swap_remove(i);
-        self.mass.swap_remove(i);
-        self.density.swap_remove(i);
-        self.internal_energy.swap_remove(i);
-        self.pressure.swap_remove(i);
-        self.sound_speed.swap_remove(i);
-        self.smoothing_length.swap_remove(i);
+        each_column!(self, col => { col.swap_remove(i); });
     }
 
     /// Reorder every column so that new row k is old row `order[k]`.
     /// `scratch` is reused between calls so that this does not allocate once warm.
     pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch<D>) {
         debug_assert_eq!(order.len(), self.len());
-        fn apply<T: Copy>(col: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
-            tmp.clear();
-            tmp.extend(order.iter().map(|&o| col[o as usize]));
-            std::mem::swap(col, tmp);
-        }
-        apply(&mut self.id, order, &mut scratch.u64s);
-        apply(&mut self.kind, order, &mut scratch.kinds);
-        apply(&mut self.position, order, &mut scratch.vectors);
-        apply(&mut self.velocity, order, &mut scratch.vectors);
-        for col in [
-            &mut self.mass,
-            &mut self.density,
-            &mut self.internal_energy,
-            &mut self.pressure,
-            &mut self.sound_speed,
-            &mut self.smoothing_length,
-        ] {
-            apply(col, order, &mut scratch.scalars);
-        }
+        each_column!(self, col => apply(col, order, scratch));
     }
 }
 
-/// Reusable buffers for [`Particles::permute`].
+/// Reorder one column by `order` through its type's scratch buffer.
+fn apply<T: Scratched<D>, const D: usize>(
+    col: &mut Vec<T>,
+    order: &[u32],
+    scratch: &mut PermuteScratch<D>,
+) {
+    let tmp = T::buffer(scratch);
+    tmp.clear();
+    tmp.extend(order.iter().map(|&o| col[o as usize]));
+    std::mem::swap(col, tmp);
+}
+
+/// Reusable buffers for [`Particles::permute`], one per column type.
 #[derive(Clone, Debug, Default)]
 pub struct PermuteScratch<const D: usize> {
     u64s: Vec<u64>,
     kinds: Vec<Kind>,
     vectors: Vec<Vector<D>>,
     scalars: Vec<f64>,
+}
+
+/// A column type with a buffer in [`PermuteScratch`].
+trait Scratched<const D: usize>: Copy {
+    fn buffer(s: &mut PermuteScratch<D>) -> &mut Vec<Self>;
+}
+impl<const D: usize> Scratched<D> for u64 {
+    fn buffer(s: &mut PermuteScratch<D>) -> &mut Vec<Self> {
+        &mut s.u64s
+    }
+}
+impl<const D: usize> Scratched<D> for Kind {
+    fn buffer(s: &mut PermuteScratch<D>) -> &mut Vec<Self> {
+        &mut s.kinds
+    }
+}
+impl<const D: usize> Scratched<D> for Vector<D> {
+    fn buffer(s: &mut PermuteScratch<D>) -> &mut Vec<Self> {
+        &mut s.vectors
+    }
+}
+impl<const D: usize> Scratched<D> for f64 {
+    fn buffer(s: &mut PermuteScratch<D>) -> &mut Vec<Self> {
+        &mut s.scalars
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn particles() -> Particles<1> {
+        let mut p = Particles::<1>::default();
+        for k in 0..4 {
+            p.push(
+                10 + k,
+                NewParticle {
+                    kind: if k < 3 { Kind::Gas } else { Kind::MorrisWall },
+                    position: Vector::<1>::new(k as f64),
+                    velocity: Vector::<1>::new(-(k as f64)),
+                    mass: 1.0 + k as f64,
+                    density: 2.0,
+                    internal_energy: 3.0,
+                    smoothing_length: 0.1,
+                },
+            );
+        }
+        p
+    }
+
+    /// Each row's values, keyed by id, extra column included.
+    fn rows(p: &Particles<1>) -> Vec<(u64, f64, f64, f64)> {
+        let extra = p.column("alpha").unwrap();
+        let mut v: Vec<_> = (0..p.len())
+            .map(|i| (p.id[i], p.position[i][0], p.mass[i], extra[i]))
+            .collect();
+        v.sort_by_key(|r| r.0);
+        v
+    }
+
+    #[test]
+    fn an_extra_column_rides_along_through_every_row_operation() {
+        let mut p = particles();
+        let spec = ColumnSpec {
+            name: "alpha",
+            initial: 0.5,
+            output: true,
+        };
+        let k = p.add_column(spec);
+        assert_eq!(p.add_column(spec), k, "the same column twice is one column");
+        for i in 0..p.len() {
+            p.extra[k].values[i] = 100.0 + p.id[i] as f64;
+        }
+        let expect = |id: u64| {
+            (
+                id,
+                (id - 10) as f64,
+                1.0 + (id - 10) as f64,
+                100.0 + id as f64,
+            )
+        };
+        let mut scratch = PermuteScratch::default();
+        p.permute(&[3, 1, 0, 2], &mut scratch);
+        assert_eq!(p.id, vec![13, 11, 10, 12]);
+        assert_eq!(rows(&p), (10..14).map(expect).collect::<Vec<_>>());
+        p.swap(0, 2);
+        assert_eq!(rows(&p), (10..14).map(expect).collect::<Vec<_>>());
+        p.swap_remove(1); // id 11
+        assert_eq!(rows(&p), [10, 12, 13].map(expect).to_vec());
+        p.push(
+            20,
+            NewParticle {
+                kind: Kind::Gas,
+                position: Vector::<1>::new(10.0),
+                velocity: Vector::<1>::zeros(),
+                mass: 11.0,
+                density: 1.0,
+                internal_energy: 1.0,
+                smoothing_length: 0.1,
+            },
+        );
+        assert_eq!(*p.column("alpha").unwrap().last().unwrap(), 0.5);
+        assert!(p.extra.iter().all(|c| c.values.len() == p.len()));
+    }
+
+    #[test]
+    fn removing_a_gas_row_keeps_gas_first() {
+        let mut p = particles();
+        p.add_column(ColumnSpec {
+            name: "alpha",
+            initial: 0.0,
+            output: false,
+        });
+        p.remove_gas(0, 3);
+        assert_eq!(p.len(), 3);
+        assert!(p.kind[..2].iter().all(|k| k.is_gas()));
+        assert_eq!(p.kind[2], Kind::MorrisWall);
+        let mut ids = p.id.clone();
+        ids.sort();
+        assert_eq!(ids, vec![11, 12, 13]);
+    }
 }

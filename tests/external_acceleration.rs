@@ -2,17 +2,24 @@
 //! and a smoothing length given directly (`SchemeConfig::smoothing_length`).
 
 use sphgas::{
-    Boundaries, BoundaryKind, Error, ExternalAcceleration, SchemeConfig, Sim, SmoothingRule,
-    Uniform, Vector,
+    Boundaries, BoundaryKind, Domain, Error, ExternalAcceleration, IdealGas, SchemeConfig, Sim,
+    SmoothingRule, Uniform, Vector,
 };
+
+fn gas() -> IdealGas {
+    IdealGas::new(1.4).unwrap()
+}
+
+fn unit_box() -> Domain<1> {
+    Domain::new(Vector::<1>::new(0.0), Vector::<1>::new(1.0)).unwrap()
+}
 
 /// A uniform gas at rest on a periodic 1D lattice: no pressure gradient.
 fn uniform_periodic(n: usize, scheme: SchemeConfig) -> Sim<1> {
     let mut b = Boundaries::<1>::default();
     b.low[0] = BoundaryKind::Periodic;
     b.high[0] = BoundaryKind::Periodic;
-    let mut sim =
-        Sim::<1>::new(1.4, Vector::<1>::new(0.0), Vector::<1>::new(1.0), b, scheme).unwrap();
+    let mut sim = Sim::<1>::new(gas(), unit_box(), b, scheme).unwrap();
     let dx = 1.0 / n as f64;
     for i in 0..n {
         let x = (i as f64 + 0.5) * dx;
@@ -91,7 +98,7 @@ fn non_finite_acceleration_is_unstable_and_keeps_the_state() {
             particle, quantity, ..
         } => {
             assert_eq!(quantity, "external_acceleration");
-            assert_eq!(particle, last_id);
+            assert_eq!(particle, Some(last_id));
         }
         e => panic!("unexpected {e}"),
     }
@@ -118,14 +125,8 @@ fn a_given_smoothing_length_is_used_for_every_particle() {
         smoothing_length: Some(0.0123),
         ..SchemeConfig::default()
     };
-    let err = Sim::<1>::new(
-        1.4,
-        Vector::<1>::new(0.0),
-        Vector::<1>::new(1.0),
-        Boundaries::default(),
-        adaptive,
-    )
-    .err()
-    .unwrap();
+    let err = Sim::<1>::new(gas(), unit_box(), Boundaries::default(), adaptive)
+        .err()
+        .unwrap();
     assert!(err.to_string().contains("scheme.smoothing_length"), "{err}");
 }

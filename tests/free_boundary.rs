@@ -59,9 +59,9 @@ fn seed_energy_equation_drives_the_contact_particle_negative() {
             quantity,
             ..
         } => {
-            println!("symmetric eq. 8: unstable at t = {time}, particle {particle}, {quantity}");
+            println!("symmetric eq. 8: unstable at t = {time}, particle {particle:?}, {quantity}");
             assert_eq!(quantity, "internal_energy");
-            assert_eq!(particle, 500);
+            assert_eq!(particle, Some(500));
             assert!(time > 1.3 && time < 1.6, "t = {time}");
         }
         other => panic!("expected Unstable, got {other:?}"),

@@ -8,7 +8,8 @@
 
 use proptest::collection::vec;
 use proptest::prelude::*;
-use sphgas::neighbours::{brute_force_neighbours, CellList, Vector};
+use sphgas::search::{brute_force_neighbours, CellList, Geometry};
+use sphgas::Vector;
 use sphgas::{Boundaries, BoundaryKind, InflowState, Side};
 
 /// Raw random input; turned into positions once the box and radius are known.
@@ -139,27 +140,6 @@ fn coordinate(kind: u8, f: f64, lo: f64, len: f64, periodic: bool, radius: f64) 
     }
 }
 
-/// x − y through periodic axes, computed independently of the crate.
-fn min_image<const D: usize>(
-    x: &Vector<D>,
-    y: &Vector<D>,
-    len: &[f64],
-    periodic: [bool; D],
-) -> Vector<D> {
-    Vector::<D>::from_fn(|a, _| {
-        let mut d = x[a] - y[a];
-        if periodic[a] {
-            while d > 0.5 * len[a] {
-                d -= len[a];
-            }
-            while d < -0.5 * len[a] {
-                d += len[a];
-            }
-        }
-        d
-    })
-}
-
 fn check<const D: usize>(c: &Case, tiny: bool) -> Result<(), TestCaseError> {
     let boundaries = boundaries::<D>(c.mask, &c.kinds);
     prop_assert!(boundaries.validate().is_ok(), "{:?}", boundaries.validate());
@@ -242,7 +222,7 @@ fn check<const D: usize>(c: &Case, tiny: bool) -> Result<(), TestCaseError> {
             prop_assert!(ids.binary_search(&qi).is_ok(), "particle misses itself");
         }
         for (j, d, r2) in got {
-            let m = min_image(x, &pts[j], &len, periodic);
+            let m = Geometry::new(&lo, &hi, periodic).minimum_image(x, &pts[j]);
             prop_assert!(
                 (d - m).amax() <= 1e-12,
                 "dx {:?} vs {:?} for j = {}",

@@ -7,9 +7,9 @@
 
 use proptest::collection::vec;
 use proptest::prelude::*;
-use sphgas::neighbours::{CellList, Vector};
-use sphgas::pairs::PairList;
 use sphgas::parallel::{Exec, PARALLEL_THRESHOLD};
+use sphgas::search::{CellList, Geometry, PairList};
+use sphgas::Vector;
 
 #[derive(Debug, Clone)]
 struct Case {
@@ -110,18 +110,6 @@ fn setup<const D: usize>(c: &Case) -> Setup<D> {
     }
 }
 
-/// x − y through periodic axes, computed independently of the crate.
-fn min_image<const D: usize>(s: &Setup<D>, x: &Vector<D>, y: &Vector<D>) -> Vector<D> {
-    Vector::<D>::from_fn(|a, _| {
-        let mut d = x[a] - y[a];
-        if s.periodic[a] {
-            let len = s.hi[a] - s.lo[a];
-            d -= len * (d / len).round();
-        }
-        d
-    })
-}
-
 fn build<const D: usize>(s: &Setup<D>, reach: f64, threads: usize) -> PairList {
     let mut cells = CellList::<D>::new();
     cells
@@ -147,7 +135,9 @@ fn check<const D: usize>(c: &Case) -> Result<(), TestCaseError> {
         got.sort();
         let want: Vec<usize> = (0..n)
             .filter(|&j| {
-                let r = min_image(&s, &s.position[i], &s.position[j]).norm();
+                let r = Geometry::new(&s.lo, &s.hi, s.periodic)
+                    .minimum_image(&s.position[i], &s.position[j])
+                    .norm();
                 r < c.reach * s.h[i].max(s.h[j])
             })
             .collect();

@@ -681,7 +681,6 @@ fn known_kernels_and_methods_parse() {
         "smoothing = \"fixed\"",
         "eta = 1.5",
         "courant = 1.0",
-        "integrator = \"rk2\"",
     ] {
         let text = edit(
             SOD_1D,

@@ -1,16 +1,15 @@
 //! An unstable step stops with the particle, the quantity and the time, and
 //! keeps the last good state.
 
-use sphgas::{Boundaries, Error, SchemeConfig, Sim, Vector};
+use sphgas::{Boundaries, Domain, Error, IdealGas, SchemeConfig, Sim, Vector};
 
 /// A cold gas in fast homologous expansion (v = 10 x, c ≈ 1e-3): the time step
 /// of eqs. 22–24 follows the sound speed, not the flow, so the first step
 /// drives the internal energy negative.
 fn expanding_cold_gas() -> Sim<1> {
     let mut sim = Sim::<1>::new(
-        5.0 / 3.0,
-        Vector::<1>::new(-1.0),
-        Vector::<1>::new(1.0),
+        IdealGas::new(5.0 / 3.0).unwrap(),
+        Domain::new(Vector::<1>::new(-1.0), Vector::<1>::new(1.0)).unwrap(),
         Boundaries::default(),
         SchemeConfig::default(),
     )
@@ -47,7 +46,7 @@ fn negative_energy_is_refused_and_the_state_kept() {
             assert_eq!(*time, 0.0);
             assert_eq!(*quantity, "internal_energy");
             assert!(*value <= 0.0 || !value.is_finite());
-            assert!(*particle < 100);
+            assert!(particle.is_some_and(|p| p < 100), "{particle:?}");
         }
         other => panic!("expected Unstable, got {other:?}"),
     }
@@ -65,9 +64,8 @@ fn negative_energy_is_refused_and_the_state_kept() {
 #[test]
 fn stepping_an_empty_simulation_is_refused() {
     let mut sim = Sim::<2>::new(
-        1.4,
-        Vector::<2>::new(0.0, 0.0),
-        Vector::<2>::new(1.0, 1.0),
+        IdealGas::new(1.4).unwrap(),
+        Domain::new(Vector::<2>::new(0.0, 0.0), Vector::<2>::new(1.0, 1.0)).unwrap(),
         Boundaries::default(),
         SchemeConfig::default(),
     )

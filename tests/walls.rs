@@ -174,7 +174,7 @@ fn run_walls<const D: usize>(text: &str, bin: f64) -> WallRun {
     let scene = Scene::from_toml(text).unwrap();
     let mut sim: Sim<D> = scene.build_sim::<D>().unwrap();
     sim.prepare().unwrap();
-    let (lo, hi) = sim.domain();
+    let (lo, hi) = (sim.domain().lo, sim.domain().hi);
     let start = sim.totals();
     let mut run = WallRun {
         closest: f64::INFINITY,

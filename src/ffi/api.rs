@@ -195,8 +195,8 @@ pub unsafe extern "C" fn sphgas_get_domain(
         let d = s.dimension();
         // SAFETY: the caller promises room for `dimension` values at each pointer.
         let (lo, hi) = unsafe { (slice_mut(lo, d, "lo")?, slice_mut(hi, d, "hi")?) };
-        let domain = dispatch!(&s.inner, i => i.domain().map(|(l, h)| {
-            (l.as_slice().to_vec(), h.as_slice().to_vec())
+        let domain = dispatch!(&s.inner, i => i.domain().map(|b| {
+            (b.lo.as_slice().to_vec(), b.hi.as_slice().to_vec())
         }));
         let (l, h) = domain.ok_or_else(|| Failure::not_ready("the domain is not set"))?;
         lo.copy_from_slice(&l);

@@ -11,8 +11,10 @@
 
 use super::status::{Failure, FfiResult};
 use super::types::*;
-use crate::boundary::{Boundaries, BoundaryKind, InflowState, Repulsion, Side};
-use crate::config::{DensityMethod, SchemeConfig, SmoothingRule};
+use crate::boundary::{Boundaries, BoundaryKind, InflowState, Repulsion};
+use crate::domain::{Domain, Side};
+use crate::eos::IdealGas;
+use crate::hydro::{DensityMethod, SchemeConfig, SmoothingRule};
 use crate::math::{Vector, AXIS_NAMES};
 use crate::potential::{
     CentralPull, ExternalAcceleration, Potential, PotentialComponent, QuasiIsothermalHalo,
@@ -180,8 +182,8 @@ impl<const D: usize> External<D> {
 }
 
 pub(crate) struct Inner<const D: usize> {
-    gamma: f64,
-    domain: Option<(Vector<D>, Vector<D>)>,
+    gas: IdealGas,
+    domain: Option<Domain<D>>,
     boundaries: Boundaries<D>,
     scheme: SchemeConfig,
     threads: usize,
@@ -194,6 +196,24 @@ pub(crate) struct Inner<const D: usize> {
     prepared: bool,
 }
 
+/// An engine refusal of an argument in the C API's words: the argument's
+/// path (`viscosity.alpha`, `courant`) as a phrase, then the reason
+/// ("viscosity alpha must be finite and >= 0, got -1").
+fn in_words(e: Error) -> Failure {
+    match e {
+        Error::InvalidArgument { name, reason } => {
+            let words = match name.as_str() {
+                "courant" => "the Courant number".to_string(),
+                "smoothing_length" => "the smoothing length".to_string(),
+                "domain" => "domain".to_string(),
+                other => other.replace('.', " "),
+            };
+            Failure::arg(format!("{words} {reason}"))
+        }
+        e => e.into(),
+    }
+}
+
 fn finite_positive(v: f64) -> bool {
     v.is_finite() && v > 0.0
 }
@@ -201,7 +221,7 @@ fn finite_positive(v: f64) -> bool {
 impl<const D: usize> Inner<D> {
     fn new() -> Self {
         Inner {
-            gamma: 1.4,
+            gas: IdealGas { gamma: 1.4 },
             domain: None,
             boundaries: Boundaries::default(),
             scheme: SchemeConfig::default(),
@@ -222,8 +242,8 @@ impl<const D: usize> Inner<D> {
         let p = sim.particles();
         let n = sim.gas_count();
         Ok(Inner {
-            gamma: sim.gamma(),
-            domain: Some(sim.domain()),
+            gas: IdealGas { gamma: sim.gamma() },
+            domain: Some(*sim.domain()),
             boundaries: *sim.boundaries(),
             scheme: *sim.scheme(),
             threads: 0,
@@ -253,36 +273,20 @@ impl<const D: usize> Inner<D> {
 
     pub(crate) fn set_domain(&mut self, lo: &[f64], hi: &[f64]) -> FfiResult<()> {
         self.configurable("domain")?;
-        for a in 0..D {
-            if !(lo[a].is_finite() && hi[a].is_finite() && lo[a] < hi[a]) {
-                return Err(Failure::arg(format!(
-                    "domain axis {}: need finite lo < hi, got [{}, {}]",
-                    AXIS_NAMES[a], lo[a], hi[a]
-                )));
-            }
-        }
-        self.domain = Some((
-            Vector::<D>::from_fn(|a, _| lo[a]),
-            Vector::<D>::from_fn(|a, _| hi[a]),
-        ));
+        self.domain = Some(Domain::from_slices(lo, hi).map_err(in_words)?);
         Ok(())
     }
 
-    pub(crate) fn domain(&self) -> Option<(Vector<D>, Vector<D>)> {
+    pub(crate) fn domain(&self) -> Option<Domain<D>> {
         match &self.sim {
-            Some(sim) => Some(sim.domain()),
+            Some(sim) => Some(*sim.domain()),
             None => self.domain,
         }
     }
 
     pub(crate) fn set_gamma(&mut self, gamma: f64) -> FfiResult<()> {
         self.configurable("adiabatic index")?;
-        if !(gamma.is_finite() && gamma > 1.0) {
-            return Err(Failure::arg(format!(
-                "gamma must be finite and > 1, got {gamma}"
-            )));
-        }
-        self.gamma = gamma;
+        self.gas = IdealGas::new(gamma).map_err(in_words)?;
         Ok(())
     }
 
@@ -295,27 +299,12 @@ impl<const D: usize> Inner<D> {
         self.configurable(what)?;
         let mut scheme = self.scheme;
         change(&mut scheme);
-        scheme.validate("scheme").map_err(|e| match e {
-            Error::Scene { key, reason } => Failure::arg(format!("{key}: {reason}")),
-            e => e.into(),
-        })?;
+        scheme.validate().map_err(in_words)?;
         self.scheme = scheme;
         Ok(())
     }
 
     pub(crate) fn set_viscosity(&mut self, alpha: f64, beta: f64, epsilon: f64) -> FfiResult<()> {
-        for (name, v) in [("alpha", alpha), ("beta", beta)] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(Failure::arg(format!(
-                    "viscosity {name} must be finite and >= 0, got {v}"
-                )));
-            }
-        }
-        if !finite_positive(epsilon) {
-            return Err(Failure::arg(format!(
-                "viscosity epsilon must be finite and > 0, got {epsilon}"
-            )));
-        }
         self.scheme_change("viscosity", |s| {
             s.viscosity.alpha = alpha;
             s.viscosity.beta = beta;
@@ -324,20 +313,10 @@ impl<const D: usize> Inner<D> {
     }
 
     pub(crate) fn set_courant(&mut self, k: f64) -> FfiResult<()> {
-        if !(k.is_finite() && k > 0.0 && k <= 1.0) {
-            return Err(Failure::arg(format!(
-                "the Courant number must be in (0, 1], got {k}"
-            )));
-        }
         self.scheme_change("Courant number", |s| s.courant = k)
     }
 
     pub(crate) fn set_smoothing_length(&mut self, h: f64) -> FfiResult<()> {
-        if !finite_positive(h) {
-            return Err(Failure::arg(format!(
-                "the smoothing length must be finite and > 0, got {h}"
-            )));
-        }
         self.scheme_change("smoothing length", |s| {
             s.smoothing = SmoothingRule::Fixed;
             s.smoothing_length = Some(h);
@@ -345,11 +324,6 @@ impl<const D: usize> Inner<D> {
     }
 
     pub(crate) fn set_adaptive_smoothing(&mut self, eta: f64) -> FfiResult<()> {
-        if !finite_positive(eta) {
-            return Err(Failure::arg(format!(
-                "eta must be finite and > 0, got {eta}"
-            )));
-        }
         self.scheme_change("smoothing length", |s| {
             s.smoothing = SmoothingRule::Adaptive;
             s.eta = Some(eta);
@@ -478,7 +452,7 @@ impl<const D: usize> Inner<D> {
         let [g, rho0, a, k] = params;
         // The enclosed-mass table (k ≠ 1) reaches well beyond the box.
         let r_max = match self.domain {
-            Some((lo, hi)) => QuasiIsothermalHalo::table_radius(lo.as_slice(), hi.as_slice(), a),
+            Some(d) => QuasiIsothermalHalo::table_radius(d.lo.as_slice(), d.hi.as_slice(), a),
             None => {
                 return Err(Failure::not_ready(
                     "the domain is not set: call sphgas_set_domain before sphgas_set_halo",
@@ -513,20 +487,19 @@ impl<const D: usize> Inner<D> {
     /// The engine simulation from the configuration: `Sim::new`, then
     /// `add_gas` per particle in the order added, then `prepare`.
     fn build(&self) -> FfiResult<Sim<D>> {
-        let Some((lo, hi)) = self.domain else {
+        let Some(domain) = self.domain else {
             return Err(Failure::not_ready(
                 "the domain is not set: call sphgas_set_domain before the first step",
             ));
         };
-        let mut sim = Sim::<D>::new(self.gamma, lo, hi, self.boundaries, self.scheme).map_err(
-            |e| match e {
-                Error::Scene { key, reason } => Failure::new(
+        let mut sim =
+            Sim::<D>::new(self.gas, domain, self.boundaries, self.scheme).map_err(|e| match e {
+                Error::InvalidArgument { name, reason } => Failure::new(
                     SPHGAS_ERROR_INVALID_SCENE,
-                    format!("inconsistent configuration: `{key}`: {reason}"),
+                    format!("inconsistent configuration: `{name}`: {reason}"),
                 ),
                 e => e.into(),
-            },
-        )?;
+            })?;
         if self.threads != 0 {
             sim.set_threads(self.threads)?;
         }

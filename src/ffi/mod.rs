@@ -30,11 +30,12 @@ pub use types::*;
 /// Make `sim` panic inside the entry-point guard, as a bug in the engine
 /// would: the call returns [`SPHGAS_ERROR_INTERNAL`] and the handle is
 /// poisoned. For the ffi tests only (a C caller has no way to make Rust
-/// panic); not part of the C ABI.
+/// panic): compiled only with the `test-hooks` feature, which the ffi tests'
+/// crate switches on; not part of the C ABI.
 ///
 /// # Safety
 /// `sim` is NULL or a live handle from `sphgas_create*`.
-#[doc(hidden)]
+#[cfg(feature = "test-hooks")]
 pub unsafe fn provoke_panic_for_tests(sim: *mut SphgasSim) -> SphgasStatus {
     guard::with_sim_mut(sim, |_| -> Result<(), status::Failure> {
         panic!("provoked by a test")

@@ -39,17 +39,10 @@ impl From<Error> for Failure {
             Error::NotReady(_) => SPHGAS_ERROR_NOT_READY,
             Error::Io(_) => SPHGAS_ERROR_IO,
         };
-        let message = match &e {
-            // The step's own Δt has no particle to name.
-            Error::Unstable {
-                time,
-                particle: u64::MAX,
-                quantity,
-                value,
-            } => format!("unstable step at t = {time}: {quantity} = {value}"),
-            _ => e.to_string(),
-        };
-        Failure { status, message }
+        Failure {
+            status,
+            message: e.to_string(),
+        }
     }
 }
 

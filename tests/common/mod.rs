@@ -1,7 +1,7 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
-use sphgas::{riemann_l1, L1Errors, Scene, Simulation, Totals};
+use sphgas::{L1Errors, Scene, Simulation, Totals};
 
 pub const SOD_1D: &str = include_str!("../../examples/scenes/sod_seed_1d.toml");
 pub const SOD_1D_PAPER: &str = include_str!("../../examples/scenes/sod_seed_1d_paper.toml");
@@ -30,10 +30,7 @@ pub fn run(scene: &Scene) -> Outcome {
     sim.prepare().unwrap();
     let start = sim.totals();
     sim.advance_to(scene.t_end).expect("run is stable");
-    let l1 = scene
-        .riemann_problem()
-        .unwrap()
-        .map(|p| riemann_l1(&sim.snapshot(), &p.solve().unwrap()));
+    let l1 = scene.riemann().unwrap().map(|r| r.l1(&sim.snapshot()));
     Outcome {
         l1,
         start,

@@ -9,11 +9,11 @@ pub mod keys;
 pub mod stats;
 
 use crate::engine::messages::{Control, EngineState, Frame, Level, Message, Outbox};
-use crate::metrics::disk::{DiskInfo, DiskTotals};
+use crate::metrics::disk::{DiskReference, DiskTotals};
 use crate::metrics::riemann;
 use field::Field;
 use keys::Action;
-use sphgas::exact::RiemannSolution;
+use sphgas::RiemannReference;
 use sphgas::{L1Errors, Scene, Totals};
 use stats::{drift, rates, Sample, RATE_WINDOW};
 use std::collections::VecDeque;
@@ -30,7 +30,7 @@ pub struct SceneInfo {
     pub lo: Vec<f64>,
     pub hi: Vec<f64>,
     /// The `[disk]`, if any: the Profile view is then radial.
-    pub disk: Option<DiskInfo>,
+    pub disk: Option<DiskReference>,
 }
 
 impl SceneInfo {
@@ -42,7 +42,7 @@ impl SceneInfo {
             gamma: scene.gas.gamma,
             lo: scene.domain.lo.clone(),
             hi: scene.domain.hi.clone(),
-            disk: DiskInfo::of(scene),
+            disk: DiskReference::of(scene),
         }
     }
 
@@ -113,7 +113,7 @@ pub const DT_HISTORY: usize = 1024;
 /// The monitor: what it shows and what it has received from the engine.
 pub struct App {
     pub scene: SceneInfo,
-    pub exact: Option<RiemannSolution>,
+    pub exact: Option<RiemannReference>,
     /// False with NO_COLOR.
     pub color: bool,
     pub field: Field,
@@ -140,7 +140,7 @@ pub struct App {
 }
 
 impl App {
-    pub fn new(scene: SceneInfo, exact: Option<RiemannSolution>, color: bool) -> Self {
+    pub fn new(scene: SceneInfo, exact: Option<RiemannReference>, color: bool) -> Self {
         App {
             scene,
             exact,

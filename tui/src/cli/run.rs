@@ -4,7 +4,7 @@
 use super::summary::write_summary;
 use super::RunOptions;
 use crate::failure::Failure;
-use crate::metrics::disk::DiskInfo;
+use crate::metrics::disk::DiskReference;
 use crate::metrics::{riemann, RunStats};
 use crate::scene::{build_sim, SceneSource};
 use clap::Args;
@@ -69,7 +69,7 @@ pub fn run_source(source: &SceneSource, options: &RunOptions) -> Result<(), Fail
         .collect();
     outputs.push(t_end);
     let mut stats = RunStats {
-        disk_start: DiskInfo::of(&scene).map(|d| d.totals(&sim.snapshot())),
+        disk_start: DiskReference::of(&scene).map(|d| d.totals(&sim.snapshot())),
         ..RunStats::default()
     };
     let started = Instant::now();

@@ -1,8 +1,8 @@
 //! The summary `run` and `watch` print on stdout at the end of a run.
 
-use crate::metrics::disk::DiskInfo;
+use crate::metrics::disk::DiskReference;
 use crate::metrics::{riemann, RunStats};
-use sphgas::exact::RiemannSolution;
+use sphgas::RiemannReference;
 use sphgas::{Scene, Simulation, TimestepLimiter};
 use std::io::Write;
 use std::path::Path;
@@ -15,7 +15,7 @@ pub fn write_summary(
     threads: usize,
     stats: &RunStats,
     output: Option<&Path>,
-    exact: Option<&RiemannSolution>,
+    exact: Option<&RiemannReference>,
 ) -> std::io::Result<()> {
     let totals = sim.totals();
     writeln!(
@@ -65,7 +65,7 @@ pub fn write_summary(
         totals.energy(),
         totals.momentum[0]
     )?;
-    if let Some(disk) = DiskInfo::of(scene) {
+    if let Some(disk) = DiskReference::of(scene) {
         let now = disk.totals(&sim.snapshot());
         let drift = stats.disk_start.map_or(String::new(), |start| {
             format!(
@@ -87,8 +87,8 @@ pub fn write_summary(
         let e = riemann::l1(&sim.snapshot(), exact);
         writeln!(
             out,
-            "L1 errors        rho {:.5}  p {:.5}  v {:.5}  (mean over {} gas particles with x in [-0.4, 0.4])",
-            e.density, e.pressure, e.velocity, e.count
+            "L1 errors        rho {:.5}  p {:.5}  v {:.5}  (mean over {} gas particles with x in [{}, {}])",
+            e.density, e.pressure, e.velocity, e.count, exact.window.0, exact.window.1
         )?;
     }
     Ok(())

@@ -406,7 +406,7 @@ impl Engine {
 mod tests {
     use super::*;
     use crate::scene::{build_sim, SceneSource};
-    use sphgas::{Boundaries, SchemeConfig, Sim, Vector};
+    use sphgas::{Boundaries, Domain, IdealGas, SchemeConfig, Sim, Vector};
 
     /// A worker on the built-in 1D tube with `n` particles up to `t_end`.
     fn tube(n: usize, t_end: f64, paused: bool, output_dir: Option<PathBuf>) -> Worker {
@@ -598,9 +598,8 @@ mod tests {
     /// homologous expansion drives the internal energy negative in one step.
     fn expanding_cold_gas() -> Result<Box<dyn Simulation>, sphgas::Error> {
         let mut sim = Sim::<1>::new(
-            5.0 / 3.0,
-            Vector::<1>::new(-1.0),
-            Vector::<1>::new(1.0),
+            IdealGas::new(5.0 / 3.0)?,
+            Domain::new(Vector::<1>::new(-1.0), Vector::<1>::new(1.0))?,
             Boundaries::default(),
             SchemeConfig::default(),
         )?;

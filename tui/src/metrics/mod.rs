@@ -11,14 +11,7 @@ pub mod riemann;
 use disk::DiskTotals;
 use sphgas::{StepInfo, TimestepLimiter};
 
-/// (b − a)/|a|, or b − a when a = 0.
-pub fn relative_change(a: f64, b: f64) -> f64 {
-    if a != 0.0 {
-        (b - a) / a.abs()
-    } else {
-        b - a
-    }
-}
+pub use sphgas::math::relative_change;
 
 /// What a run did: its steps, what limited them and the wall time they took
 /// (for the summary, and in every frame `watch` hands over).

@@ -11,7 +11,7 @@
 use super::{min_max, sig, Theme};
 use crate::app::field::Field;
 use crate::app::App;
-use crate::metrics::disk::DiskInfo;
+use crate::metrics::disk::DiskReference;
 use ratatui::layout::{Alignment, Rect};
 use ratatui::style::Style;
 use ratatui::symbols::Marker;
@@ -119,7 +119,7 @@ pub struct RadialProfile {
 pub fn radial_profile(
     s: &Snapshot,
     field: Field,
-    disk: &DiskInfo,
+    disk: &DiskReference,
     annuli: usize,
     points: usize,
 ) -> RadialProfile {
@@ -140,7 +140,7 @@ pub fn radial_profile(
     }
 }
 
-/// The L1 error of `field` (ρ, p, v_x come from [`sphgas::riemann_l1`]; e has none).
+/// The L1 error of `field` (ρ, p, v_x from [`sphgas::RiemannReference::l1`]; e has none).
 pub fn field_l1(l1: &L1Errors, field: Field) -> Option<f64> {
     match field {
         Field::Density => Some(l1.density),
@@ -323,7 +323,7 @@ fn x_plot(s: &Snapshot, app: &App, columns: usize, height: u16, theme: &Theme) -
         theme.particles(),
     )];
     if let Some(e) = &app.exact {
-        let curve = exact_curve(e, field, app.scene.gamma, s.time, lo, hi, columns);
+        let curve = exact_curve(&e.solution, field, app.scene.gamma, s.time, lo, hi, columns);
         layers.push(reference_layer(curve, theme));
         legend.push(Span::styled(" — exact ", theme.exact()));
     }
@@ -337,7 +337,13 @@ fn x_plot(s: &Snapshot, app: &App, columns: usize, height: u16, theme: &Theme) -
 
 /// The field against R about the disk's centre: particles, the annulus
 /// mean, and the initial Σ(R).
-fn radial_plot(s: &Snapshot, field: Field, disk: &DiskInfo, columns: usize, theme: &Theme) -> Plot {
+fn radial_plot(
+    s: &Snapshot,
+    field: Field,
+    disk: &DiskReference,
+    columns: usize,
+    theme: &Theme,
+) -> Plot {
     let p = radial_profile(s, field, disk, ANNULI, columns);
     let mut layers = vec![
         Layer {

@@ -1,9 +1,10 @@
 //! Numerical configuration of a simulation: kernel, density method,
-//! smoothing-length rule, viscosity, time step. The defaults are the most
-//! accurate configuration measured on the seed's shock tube (see README).
+//! smoothing-length rule, energy equation, viscosity, time step. The defaults
+//! are the most accurate configuration measured on the seed's shock tube
+//! (docs/validation.md).
 
 use crate::kernel::KernelKind;
-use crate::scheme::Viscosity;
+use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 
 /// How density is obtained.
@@ -46,15 +47,6 @@ pub enum EnergyEquation {
     Asymmetric,
 }
 
-/// Time integrator.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Integrator {
-    /// The seed's two-stage Runge–Kutta (eqs. 13–21).
-    #[default]
-    Rk2,
-}
-
 /// Everything numerical about a run (the physics is γ plus the boundaries).
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
@@ -71,7 +63,6 @@ pub struct SchemeConfig {
     pub viscosity: Viscosity,
     /// Courant number K of eq. 22.
     pub courant: f64,
-    pub integrator: Integrator,
     /// Form of the energy equation (default: the seed's eq. 8).
     pub energy: EnergyEquation,
 }
@@ -86,7 +77,6 @@ impl Default for SchemeConfig {
             smoothing_length: None,
             viscosity: Viscosity::default(),
             courant: 0.3,
-            integrator: Integrator::Rk2,
             energy: EnergyEquation::Symmetric,
         }
     }
@@ -103,62 +93,70 @@ impl SchemeConfig {
         })
     }
 
-    /// The seed paper's scheme: continuity density, fixed h.
-    pub fn seed() -> Self {
-        SchemeConfig {
-            density: DensityMethod::Continuity,
-            smoothing: SmoothingRule::Fixed,
-            ..Default::default()
-        }
-    }
-
-    /// Check the values; `prefix` is the scene key of this table.
-    pub fn validate(&self, prefix: &str) -> crate::Result<()> {
-        use crate::Error;
+    /// Check the values. Errors name the field (`eta`, `viscosity.alpha`):
+    /// a scene puts its table's key in front, the C API its own words.
+    pub fn validate(&self) -> Result<()> {
         let pos = |v: f64| v.is_finite() && v > 0.0;
         if let Some(eta) = self.eta {
             if !pos(eta) {
-                return Err(Error::scene(
-                    format!("{prefix}.eta"),
-                    "must be a positive number",
+                return Err(Error::arg(
+                    "eta",
+                    format!("must be a positive number, got {eta}"),
                 ));
             }
         }
         if let Some(h) = self.smoothing_length {
             if !pos(h) {
-                return Err(Error::scene(
-                    format!("{prefix}.smoothing_length"),
-                    "must be a positive number",
+                return Err(Error::arg(
+                    "smoothing_length",
+                    format!("must be a positive number, got {h}"),
                 ));
             }
             if self.smoothing != SmoothingRule::Fixed {
-                return Err(Error::scene(
-                    format!("{prefix}.smoothing_length"),
+                return Err(Error::arg(
+                    "smoothing_length",
                     "a given h needs smoothing = \"fixed\"",
                 ));
             }
         }
-        if !(self.courant.is_finite() && self.courant > 0.0 && self.courant <= 1.0) {
-            return Err(Error::scene(
-                format!("{prefix}.courant"),
-                "must be in (0, 1]",
-            ));
+        let k = self.courant;
+        if !(k.is_finite() && k > 0.0 && k <= 1.0) {
+            return Err(Error::arg("courant", format!("must be in (0, 1], got {k}")));
         }
         let v = &self.viscosity;
-        for (name, val) in [("alpha", v.alpha), ("beta", v.beta)] {
+        for (name, val) in [("viscosity.alpha", v.alpha), ("viscosity.beta", v.beta)] {
             if !(val.is_finite() && val >= 0.0) {
-                return Err(Error::scene(
-                    format!("{prefix}.viscosity.{name}"),
-                    "must be a finite number >= 0",
+                return Err(Error::arg(
+                    name,
+                    format!("must be finite and >= 0, got {val}"),
                 ));
             }
         }
         if !pos(v.epsilon) {
-            return Err(Error::scene(
-                format!("{prefix}.viscosity.epsilon"),
-                "must be a positive number",
+            return Err(Error::arg(
+                "viscosity.epsilon",
+                format!("must be a positive number, got {}", v.epsilon),
             ));
         }
         Ok(())
+    }
+}
+
+/// Monaghan artificial viscosity parameters (eqs. 11–12).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Viscosity {
+    pub alpha: f64,
+    pub beta: f64,
+    pub epsilon: f64,
+}
+
+impl Default for Viscosity {
+    fn default() -> Self {
+        Viscosity {
+            alpha: 1.0,
+            beta: 2.0,
+            epsilon: 0.1,
+        }
     }
 }

@@ -15,11 +15,9 @@
 //! grid by up to k cells, each such cell wraps to the opposite side, and it is scanned
 //! with the query point shifted by ∓L — no ghost particles are created.
 
-use nalgebra::SVector;
+use super::Geometry;
+use crate::math::Vector;
 use std::fmt;
-
-/// A position or separation in `D` dimensions.
-pub type Vector<const D: usize> = SVector<f64, D>;
 
 /// Candidates tested per batch in the query loop.
 const CHUNK: usize = 64;
@@ -725,30 +723,13 @@ pub fn brute_force_neighbours<const D: usize>(
     radius: f64,
 ) -> Vec<usize> {
     let rr = radius * radius;
+    let geometry = Geometry::new(lo, hi, periodic);
     positions
         .iter()
         .enumerate()
-        .filter(|(_, p)| min_image(x, p, lo, hi, periodic).norm_squared() < rr)
+        .filter(|(_, p)| geometry.minimum_image(x, p).norm_squared() < rr)
         .map(|(j, _)| j)
         .collect()
-}
-
-/// x − y, folded to the nearest image on periodic axes.
-fn min_image<const D: usize>(
-    x: &Vector<D>,
-    y: &Vector<D>,
-    lo: &Vector<D>,
-    hi: &Vector<D>,
-    periodic: [bool; D],
-) -> Vector<D> {
-    let mut d = x - y;
-    for a in 0..D {
-        if periodic[a] {
-            let len = hi[a] - lo[a];
-            d[a] -= len * (d[a] / len).round();
-        }
-    }
-    d
 }
 
 #[cfg(test)]
@@ -781,7 +762,7 @@ mod tests {
             let ids: Vec<usize> = got.iter().map(|e| e.0).collect();
             assert_eq!(ids, brute_force_neighbours(pts, x, lo, hi, per, r));
             for (j, d, r2) in got {
-                let want = min_image(x, &pts[j], lo, hi, per);
+                let want = Geometry::new(lo, hi, per).minimum_image(x, &pts[j]);
                 assert!((d - want).amax() < 1e-12, "dx {d} vs {want}");
                 assert!((r2 - d.norm_squared()).abs() < 1e-12);
             }
@@ -1216,7 +1197,8 @@ mod tests {
                     let want = brute_force_neighbours(&pts, x, &lo, &hi, [true], r);
                     for j in 0..pts.len() {
                         if ids.contains(&j) != want.contains(&j) {
-                            let d = min_image(x, &pts[j], &lo, &hi, [true])[0].abs();
+                            let d =
+                                Geometry::new(&lo, &hi, [true]).minimum_image(x, &pts[j])[0].abs();
                             assert!((d - r).abs() < 1e-14 * len, "{d} vs {r}");
                             ambiguous += 1;
                         }

@@ -5,48 +5,12 @@
 //! the search radius, and every pass of the stage (the Newton iterations of
 //! the density solve, the rates) runs over those lists. Separations are
 //! recomputed from the positions, through a periodic boundary by the
-//! minimum image — the seed's modified search (eq. 26) done once, in the
-//! cell list, and reproduced here exactly.
+//! minimum image ([`super::Geometry`]) — the seed's modified search
+//! (eq. 26) done once, in the cell list, and reproduced here exactly.
 
+use super::CellList;
 use crate::math::Vector;
-use crate::neighbours::CellList;
 use crate::parallel::Exec;
-
-/// Periodic lengths of the box, for minimum-image separations.
-#[derive(Clone, Copy, Debug)]
-pub struct Geometry<const D: usize> {
-    /// Period along each axis (0 where the axis does not wrap).
-    pub period: Vector<D>,
-    /// Half the period (+∞ where the axis does not wrap).
-    pub half: Vector<D>,
-}
-
-impl<const D: usize> Geometry<D> {
-    pub fn new(lo: &Vector<D>, hi: &Vector<D>, wrapping: [bool; D]) -> Self {
-        let mut period = Vector::<D>::zeros();
-        let mut half = Vector::<D>::repeat(f64::INFINITY);
-        for a in 0..D {
-            if wrapping[a] {
-                period[a] = hi[a] - lo[a];
-                half[a] = 0.5 * period[a];
-            }
-        }
-        Geometry { period, half }
-    }
-
-    /// x_i − x_j, through the boundary on wrapping axes (positions there lie
-    /// in [lo, hi), so one period at most is removed).
-    #[inline(always)]
-    pub fn separation(&self, xi: &Vector<D>, xj: &Vector<D>) -> Vector<D> {
-        let mut d = xi - xj;
-        for a in 0..D {
-            let over = (d[a] > self.half[a]) as i32 as f64;
-            let under = (d[a] < -self.half[a]) as i32 as f64;
-            d[a] += (under - over) * self.period[a];
-        }
-        d
-    }
-}
 
 /// Flag bit of a gathered entry whose pair the other particle's own search misses.
 const ONE_SIDED: u32 = 1 << 31;
@@ -80,7 +44,6 @@ pub struct PairList {
     /// Per particle: the squared radius of its own search (∞ for one that
     /// crosses a periodic boundary).
     own2: Vec<f64>,
-    radius: f64,
     reach: f64,
 }
 
@@ -102,7 +65,6 @@ impl PairList {
         let radius = reach * h.iter().fold(0.0f64, |a, &h| a.max(h));
         let n = position.len();
         assert!(n < ONE_SIDED as usize, "too many particles for u32 indices");
-        self.radius = radius;
         self.reach = reach;
         self.count.resize(n, 0);
         self.tally.resize(n, Tally::default());
@@ -226,11 +188,6 @@ impl PairList {
     /// The reach (in units of max(h_i, h_j)) the lists were built with.
     pub fn reach(&self) -> f64 {
         self.reach
-    }
-
-    /// The largest search radius, reach · max h.
-    pub fn radius(&self) -> f64 {
-        self.radius
     }
 
     /// Total number of recorded pairs.

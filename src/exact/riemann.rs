@@ -85,7 +85,7 @@ pub fn specific_internal_energy(s: &State, gamma: f64) -> f64 {
     if s.pressure == 0.0 {
         0.0
     } else {
-        s.pressure / ((gamma - 1.0) * s.density)
+        crate::eos::IdealGas { gamma }.internal_energy(s.density, s.pressure)
     }
 }
 

@@ -6,6 +6,7 @@
 //! t_end = 0.3
 //! output_times = [0.1, 0.2]      # optional; t = 0 and t_end are always written
 //! reference = "riemann"          # optional: L1 errors against the exact solution
+//! # l1_window = [-0.4, 0.4]      # optional: x range of the L1 errors (default: the middle 80 %)
 //! [domain]
 //! lo = [-0.5]
 //! hi = [0.5]
@@ -49,11 +50,13 @@
 //! sound_speed = 0.1
 //! ```
 
+pub use super::disk::DiskSpec;
+use super::riemann::RiemannReference;
 use crate::boundary::{Boundaries, BoundaryKind, InflowState, Repulsion};
-use crate::config::SchemeConfig;
-pub use crate::disk::DiskSpec;
+use crate::domain::Domain;
 use crate::eos::IdealGas;
 use crate::exact::{RiemannProblem, State};
+use crate::hydro::SchemeConfig;
 use crate::math::{point_or_origin, Vector, AXIS_NAMES};
 use crate::potential::{
     plummer, CentralPull, PointMass, Potential, PotentialComponent, QuasiIsothermalHalo,
@@ -74,6 +77,11 @@ pub struct Scene {
     pub output_times: Vec<f64>,
     #[serde(default)]
     pub reference: Option<Reference>,
+    /// The x range over which a Riemann reference's L1 errors are taken
+    /// (default: the domain's middle 80 % along x, see
+    /// [`RiemannReference::default_window`]).
+    #[serde(default)]
+    pub l1_window: Option<[f64; 2]>,
     pub domain: DomainSpec,
     pub gas: GasSpec,
     #[serde(default)]
@@ -240,27 +248,17 @@ impl Scene {
             }
             prev = t;
         }
-        if !(self.gas.gamma.is_finite() && self.gas.gamma > 1.0) {
-            return Err(Error::scene(
-                "gas.gamma",
-                format!("must be > 1, got {}", self.gas.gamma),
-            ));
-        }
+        self.gas()?;
         check_len("domain.lo", &self.domain.lo, d)?;
         check_len("domain.hi", &self.domain.hi, d)?;
-        for a in 0..d {
-            let (lo, hi) = (self.domain.lo[a], self.domain.hi[a]);
-            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return Err(Error::scene(
-                    "domain",
-                    format!(
-                        "axis {}: need finite lo < hi, got [{lo}, {hi}]",
-                        AXIS_NAMES[a]
-                    ),
-                ));
-            }
+        match d {
+            1 => self.domain::<1>().map(drop)?,
+            2 => self.domain::<2>().map(drop)?,
+            _ => self.domain::<3>().map(drop)?,
         }
-        self.scheme.validate("scheme")?;
+        self.scheme
+            .validate()
+            .map_err(|e| e.prefixed("scheme").in_scene())?;
         for key in self.boundary.keys() {
             match AXIS_NAMES[..d].iter().position(|n| n == key) {
                 Some(_) => {}
@@ -283,7 +281,9 @@ impl Scene {
                 ));
             }
         }
-        self.boundaries::<3>()?.validate()?;
+        self.boundaries::<3>()?
+            .validate()
+            .map_err(|e| e.prefixed("boundary").in_scene())?;
         if self.regions.is_empty() && self.disk.is_none() {
             return Err(Error::scene(
                 "region",
@@ -330,7 +330,29 @@ impl Scene {
         if self.reference.is_some() {
             self.riemann_problem()?;
         }
+        if let Some([lo, hi]) = self.l1_window {
+            if self.reference.is_none() {
+                return Err(Error::scene("l1_window", "needs reference = \"riemann\""));
+            }
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                return Err(Error::scene(
+                    "l1_window",
+                    format!("need finite lo < hi, got [{lo}, {hi}]"),
+                ));
+            }
+        }
         Ok(())
+    }
+
+    /// The gas (the key `gas.gamma` named if γ is unusable).
+    pub fn gas(&self) -> Result<IdealGas> {
+        IdealGas::new(self.gas.gamma).map_err(|e| e.at_key("gas.gamma"))
+    }
+
+    /// The box in dimension D (the key `domain` named if it is unusable;
+    /// the lengths of `lo` and `hi` are checked by `validate`).
+    fn domain<const D: usize>(&self) -> Result<Domain<D>> {
+        Domain::from_slices(&self.domain.lo, &self.domain.hi).map_err(|e| e.at_key("domain"))
     }
 
     /// Boundaries, for dimension D (axes beyond the scene's are free).
@@ -522,6 +544,22 @@ impl Scene {
         )))
     }
 
+    /// The reference of a `reference = "riemann"` scene: the exact solution
+    /// of its Riemann problem and the window of its L1 errors.
+    pub fn riemann(&self) -> Result<Option<RiemannReference>> {
+        let Some(problem) = self.riemann_problem()? else {
+            return Ok(None);
+        };
+        let solution = problem
+            .solve()
+            .map_err(|e| Error::scene("reference", e.to_string()))?;
+        let window = match self.l1_window {
+            Some([lo, hi]) => (lo, hi),
+            None => RiemannReference::default_window(self.domain.lo[0], self.domain.hi[0]),
+        };
+        Ok(Some(RiemannReference { solution, window }))
+    }
+
     /// Build the simulation the scene describes.
     pub fn build(&self) -> Result<Box<dyn Simulation>> {
         Ok(match self.dimension {
@@ -546,12 +584,14 @@ impl Scene {
             ));
         }
         self.validate()?;
-        let lo = Vector::<D>::from_fn(|a, _| self.domain.lo[a]);
-        let hi = Vector::<D>::from_fn(|a, _| self.domain.hi[a]);
-        let mut sim = Sim::<D>::new(self.gas.gamma, lo, hi, self.boundaries::<D>()?, self.scheme)?;
-        let eos = IdealGas {
-            gamma: self.gas.gamma,
-        };
+        let eos = self.gas()?;
+        let mut sim = Sim::<D>::new(
+            eos,
+            self.domain::<D>()?,
+            self.boundaries::<D>()?,
+            self.scheme,
+        )
+        .map_err(Error::in_scene)?;
         for (k, r) in self.regions.iter().enumerate() {
             let lat = self.lattice(k, r)?;
             let cell_volume: f64 = lat.spacing.iter().product();

@@ -1,0 +1,310 @@
+//! Flow-through boundaries: the seed's in = out flow (`recycle`), `inflow`
+//! (an upstream buffer of the analytic inflow state) and `outflow` (a
+//! downstream buffer of the gas that left); and the sweep after each step
+//! that applies them and the free sides' removal of escaped gas.
+
+use super::{free, Boundaries, BoundaryEvents, BoundaryKind, InflowState};
+use crate::domain::{Domain, Side};
+use crate::eos::IdealGas;
+use crate::math::AXIS_NAMES;
+use crate::particles::{Kind, NewParticle, Particles};
+use crate::{Error, Result};
+
+/// What the flow boundaries need to create particles.
+#[derive(Clone, Copy, Debug)]
+pub struct FlowSetup<const D: usize> {
+    pub gas: IdealGas,
+    /// η of h = η (m/ρ)^(1/D) for particles created with the inflow state.
+    pub eta: f64,
+    /// Kernel support in units of h (2 for the cubic spline).
+    pub support: f64,
+    /// Fixed smoothing: particles keep their h (a re-entering particle too).
+    pub fixed_smoothing: bool,
+    /// Depth of the inflow buffer per axis (a whole number of lattice
+    /// spacings, so that a re-created buffer particle continues the lattice).
+    pub inflow_depth: [f64; D],
+}
+
+/// Row `i` left through side `side` of recycling axis `a` by `beyond`: it
+/// re-enters the same distance inside the opposite side as a new particle
+/// (new id) with the inflow state.
+#[allow(clippy::too_many_arguments)]
+fn recycle<const D: usize>(
+    p: &mut Particles<D>,
+    i: usize,
+    a: usize,
+    side: Side,
+    beyond: f64,
+    state: &InflowState<D>,
+    domain: &Domain<D>,
+    setup: &FlowSetup<D>,
+    next_id: &mut u64,
+) {
+    p.position[i][a] = match side {
+        Side::Low => domain.hi[a] - beyond,
+        Side::High => domain.lo[a] + beyond,
+    };
+    p.id[i] = *next_id;
+    *next_id += 1;
+    p.velocity[i] = state.velocity;
+    p.density[i] = state.density;
+    p.internal_energy[i] = setup.gas.internal_energy(state.density, state.pressure);
+    if !setup.fixed_smoothing {
+        p.smoothing_length[i] = setup.eta * (p.mass[i] / state.density).powf(1.0 / D as f64);
+    }
+}
+
+/// After a step, before positions are wrapped, with rows `0..*gas` gas:
+/// - gas that crossed an `outflow` side becomes an outflow buffer particle
+///   (it stops taking part, counted as removed); outflow buffer particles one
+///   kernel support beyond the side are deleted;
+/// - gas that escaped through a `free` side is removed ([`free::escaped`]);
+/// - gas that left through a `recycle` side re-enters at the opposite side,
+///   the same distance inside, as a new particle (new id) with the inflow state;
+/// - an inflow buffer particle that entered the box becomes gas (counted as
+///   created), and a new buffer particle (new id) takes its place one buffer
+///   depth upstream.
+///
+/// Rows stay compact and gas first. Returns what was created and removed.
+pub fn apply_flow_boundaries<const D: usize>(
+    p: &mut Particles<D>,
+    gas: &mut usize,
+    boundaries: &Boundaries<D>,
+    domain: &Domain<D>,
+    setup: &FlowSetup<D>,
+    next_id: &mut u64,
+) -> BoundaryEvents {
+    let mut events = BoundaryEvents::default();
+    let mut i = 0;
+    while i < *gas {
+        let mut remove = false;
+        let mut demote = false;
+        for a in 0..D {
+            let x = p.position[i][a];
+            let (lo, hi) = (domain.lo[a], domain.hi[a]);
+            let (side, beyond) = if x < lo {
+                (Side::Low, lo - x)
+            } else if x >= hi {
+                (Side::High, x - hi)
+            } else {
+                continue;
+            };
+            match boundaries.get(a, side) {
+                BoundaryKind::Outflow => demote = true,
+                BoundaryKind::Free if free::escaped(beyond, domain.length(a)) => remove = true,
+                BoundaryKind::Recycle => {
+                    let state =
+                        boundaries.inflow[a].expect("validated: recycle has an inflow state");
+                    recycle(p, i, a, side, beyond, &state, domain, setup, next_id);
+                    events.created += 1;
+                    events.removed += 1;
+                }
+                _ => {}
+            }
+        }
+        if remove {
+            p.remove_gas(i, *gas);
+            *gas -= 1;
+            events.removed += 1;
+        } else if demote {
+            // The row moves to the start of the boundary rows.
+            p.swap(i, *gas - 1);
+            *gas -= 1;
+            p.kind[*gas] = Kind::OutflowBuffer;
+            events.removed += 1;
+        } else {
+            i += 1;
+        }
+    }
+    let mut i = *gas;
+    while i < p.len() {
+        match p.kind[i] {
+            Kind::OutflowBuffer => {
+                let x = p.position[i];
+                let reach = setup.support * p.smoothing_length[i];
+                let gone = boundaries
+                    .sides(BoundaryKind::Outflow)
+                    .any(|(a, side)| domain.inside(&x, a, side) < -reach);
+                if gone {
+                    p.swap_remove(i); // the last row is a boundary row too
+                    continue;
+                }
+            }
+            Kind::InflowBuffer => {
+                let x = p.position[i];
+                let entered = boundaries
+                    .sides(BoundaryKind::Inflow)
+                    .find(|&(a, side)| domain.inside(&x, a, side) >= 0.0);
+                if let Some((a, side)) = entered {
+                    let state = boundaries.inflow[a].expect("validated: inflow has a state");
+                    let mut upstream = x;
+                    upstream[a] -= side.inward() * setup.inflow_depth[a];
+                    let (mass, h) = (p.mass[i], p.smoothing_length[i]);
+                    // Promote: the row joins the gas rows.
+                    p.kind[i] = Kind::Gas;
+                    p.swap(i, *gas);
+                    *gas += 1;
+                    events.created += 1;
+                    p.push(
+                        *next_id,
+                        NewParticle {
+                            kind: Kind::InflowBuffer,
+                            position: upstream,
+                            velocity: state.velocity,
+                            mass,
+                            density: state.density,
+                            internal_energy: setup
+                                .gas
+                                .internal_energy(state.density, state.pressure),
+                            smoothing_length: h,
+                        },
+                    );
+                    *next_id += 1;
+                }
+            }
+            _ => {}
+        }
+        i += 1;
+    }
+    events
+}
+
+/// Create the inflow buffers: for each inflow side, the gas within the buffer
+/// depth of the side is copied one depth upstream with the inflow state, so
+/// the buffer continues the lattice outside the box. The depth is a whole
+/// number of lattice spacings Δx (Δx = twice the distance of the nearest gas
+/// to the side, the scenes' lattices being cell-centred) covering `reach`.
+/// Returns the depth per axis.
+pub fn create_inflow_buffers<const D: usize>(
+    particles: &mut Particles<D>,
+    boundaries: &Boundaries<D>,
+    domain: &Domain<D>,
+    reach: f64,
+    setup: &FlowSetup<D>,
+    next_id: &mut u64,
+) -> Result<[f64; D]> {
+    let eta = setup.eta;
+    let mut depth = [0.0; D];
+    for (a, side) in boundaries.sides(BoundaryKind::Inflow) {
+        let key = format!("boundary.{}.{}", AXIS_NAMES[a], side.name());
+        let state = boundaries.inflow[a].expect("validated: inflow has a state");
+        let n = particles.len();
+        let Some((spacing, d)) = lattice_depth(particles, a, side, domain, reach) else {
+            return Err(Error::arg(
+                key,
+                "inflow needs gas next to the side (a lattice starting half a spacing inside)",
+            ));
+        };
+        depth[a] = d;
+        let e = setup.gas.internal_energy(state.density, state.pressure);
+        for i in 0..n {
+            let x = particles.position[i];
+            let inside_by = domain.inside(&x, a, side);
+            if !particles.kind[i].is_gas() || inside_by < 0.0 || inside_by >= d - 0.25 * spacing {
+                continue;
+            }
+            let mut y = x;
+            y[a] -= side.inward() * d;
+            let mass = particles.mass[i];
+            particles.push(
+                *next_id,
+                NewParticle {
+                    kind: Kind::InflowBuffer,
+                    position: y,
+                    velocity: state.velocity,
+                    mass,
+                    density: state.density,
+                    internal_energy: e,
+                    smoothing_length: if setup.fixed_smoothing {
+                        particles.smoothing_length[i]
+                    } else {
+                        eta * (mass / state.density).powf(1.0 / D as f64)
+                    },
+                },
+            );
+            *next_id += 1;
+        }
+    }
+    Ok(depth)
+}
+
+/// The lattice spacing Δx next to side `side` of axis `a` (twice the
+/// distance of the nearest gas inside, the scenes' lattices being
+/// cell-centred) and the smallest whole number of spacings covering `reach`;
+/// `None` if no gas is inside.
+fn lattice_depth<const D: usize>(
+    particles: &Particles<D>,
+    a: usize,
+    side: Side,
+    domain: &Domain<D>,
+    reach: f64,
+) -> Option<(f64, f64)> {
+    let nearest = (0..particles.len())
+        .filter(|&i| particles.kind[i].is_gas())
+        .map(|i| domain.inside(&particles.position[i], a, side))
+        .filter(|&d| d >= 0.0)
+        .fold(f64::INFINITY, f64::min);
+    if !(nearest.is_finite() && nearest > 0.0) {
+        return None;
+    }
+    let spacing = 2.0 * nearest;
+    Some((spacing, (reach / spacing).ceil().max(1.0) * spacing))
+}
+
+/// Create the initial outflow buffers: for each outflow side, the gas within
+/// `reach` of the side is copied one depth downstream (a whole number of
+/// lattice spacings, as for [`create_inflow_buffers`], so the copies continue
+/// the lattice outside the box) as outflow buffer particles with the copied
+/// particle's state and velocity. Copies that land more than one kernel
+/// support (of their h) beyond the side are not made: the step would delete
+/// them. Without this buffer the gas next to an outflow side starts with a
+/// free edge (measured: the summation density of the last particle 40 % low
+/// in 1D, 29 % in 2D, and the gas accelerating out of the box) until gas has
+/// left to fill it. Sides with no gas within `reach` get no buffer.
+/// Returns the number of particles created.
+pub fn create_outflow_buffers<const D: usize>(
+    particles: &mut Particles<D>,
+    boundaries: &Boundaries<D>,
+    domain: &Domain<D>,
+    reach: f64,
+    setup: &FlowSetup<D>,
+    next_id: &mut u64,
+) -> usize {
+    let before = particles.len();
+    for (a, side) in boundaries.sides(BoundaryKind::Outflow) {
+        let Some((spacing, d)) = lattice_depth(particles, a, side, domain, reach) else {
+            continue;
+        };
+        if 0.5 * spacing > reach {
+            continue; // the gas does not reach the side
+        }
+        let n = particles.len();
+        for i in 0..n {
+            let x = particles.position[i];
+            let inside_by = domain.inside(&x, a, side);
+            if !particles.kind[i].is_gas() || inside_by < 0.0 || inside_by >= d - 0.25 * spacing {
+                continue;
+            }
+            let h = particles.smoothing_length[i];
+            if d - inside_by > setup.support * h {
+                continue;
+            }
+            let mut y = x;
+            y[a] -= side.inward() * d;
+            particles.push(
+                *next_id,
+                NewParticle {
+                    kind: Kind::OutflowBuffer,
+                    position: y,
+                    velocity: particles.velocity[i],
+                    mass: particles.mass[i],
+                    density: particles.density[i],
+                    internal_energy: particles.internal_energy[i],
+                    smoothing_length: h,
+                },
+            );
+            *next_id += 1;
+        }
+    }
+    particles.len() - before
+}

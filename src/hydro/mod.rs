@@ -1,0 +1,157 @@
+//! Gas schemes. A scheme is a set of hooks the engine calls in a fixed order
+//! each stage (after SWIFT's `src/hydro/<Scheme>/`): how it sets h, its
+//! density pass, its force pass (the rates the engine integrates), its
+//! time-step criteria, and the per-particle columns it owns and writes out.
+//! The engine owns the particles, the neighbour lists, the integration and
+//! the boundaries; a scheme reads those and writes only its own outputs.
+//!
+//! [`seed`] is the paper's scheme (eqs. 7–12) with its options (summation
+//! or continuity density, fixed or adaptive h, the energy equation's form).
+//! A scheme is chosen once, from the configuration ([`build`]); each hook
+//! dispatches once per pass to loops monomorphised over the kernel.
+
+pub mod config;
+pub mod seed;
+
+pub use config::{DensityMethod, EnergyEquation, SchemeConfig, SmoothingRule, Viscosity};
+
+use crate::kernel::KernelKind;
+use crate::math::Vector;
+use crate::parallel::Exec;
+use crate::particles::{ColumnSpec, Particles};
+use crate::search::{Geometry, PairList};
+
+/// The time derivatives of one particle that the engine integrates (RK2,
+/// eqs. 13–21).
+#[derive(Clone, Copy, Debug)]
+pub struct Rates<const D: usize> {
+    /// dv/dt (eq. 9).
+    pub acceleration: Vector<D>,
+    /// dρ/dt (eq. 7); integrated only when the scheme integrates density.
+    pub density_rate: f64,
+    /// dE/dt (eq. 8).
+    pub energy_rate: f64,
+}
+
+impl<const D: usize> Default for Rates<D> {
+    fn default() -> Self {
+        Rates {
+            acceleration: Vector::<D>::zeros(),
+            density_rate: 0.0,
+            energy_rate: 0.0,
+        }
+    }
+}
+
+/// How a row takes part in the pair sums of a gas particle when the box has
+/// boundary particles (set by the boundaries, read by the force pass).
+#[derive(Clone, Copy, Debug)]
+pub struct NeighbourRole<const D: usize> {
+    /// Components of the relative velocity that count: all ones for gas and
+    /// flow buffers, the wall normal for a wall particle (both normals in a
+    /// corner).
+    pub slip: Vector<D>,
+    /// Share of the pair's work p·v·∇W that goes to the gas particle's
+    /// energy (eq. 8): ½ against gas, 1 against a particle of prescribed state.
+    pub work_share: f64,
+}
+
+/// Outcome of a density pass.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct DensityPass {
+    /// Some particle's smoothing length wanted to grow beyond what the pair
+    /// lists hold: the engine rebuilds them from the h reached and repeats.
+    pub needs_wider_lists: bool,
+}
+
+/// A scheme's time-step criteria from the rates at the start of a step,
+/// before the Courant factor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TimestepCriteria {
+    /// Δt1 = min (h/|a|)^½ over the gas (eq. 23).
+    pub dt_force: f64,
+    /// Δt2 = min h / signal speed (eq. 24).
+    pub dt_courant: f64,
+    /// max_ij |μ_ij| (eq. 12).
+    pub max_mu: f64,
+    /// The largest signal speed of eq. 24.
+    pub max_signal_speed: f64,
+}
+
+/// What a pass reads of the engine's state for one stage.
+pub struct Neighbourhood<'a, const D: usize> {
+    pub exec: Exec<'a>,
+    pub pairs: &'a PairList,
+    pub geometry: &'a Geometry<D>,
+}
+
+/// The hooks of a gas scheme, in the order a stage calls them.
+pub trait Scheme<const D: usize>: Send {
+    /// The configuration the scheme was built from.
+    fn config(&self) -> &SchemeConfig;
+    /// The kernel (for boundaries that sum over neighbours themselves).
+    fn kernel(&self) -> KernelKind {
+        self.config().kernel
+    }
+    /// Kernel support in units of h.
+    fn support(&self) -> f64 {
+        self.kernel().support()
+    }
+    /// Per-particle columns the scheme owns; the engine adds them to the
+    /// particles, carries them through every reordering and writes those
+    /// marked for output into snapshots.
+    fn columns(&self) -> &[ColumnSpec] {
+        &[]
+    }
+    /// η of h = η (m/ρ)^(1/D).
+    fn eta(&self) -> f64;
+    /// h of a new particle of mass `mass` and density `density`.
+    fn smoothing_length(&self, mass: f64, density: f64) -> f64 {
+        self.config()
+            .smoothing_length
+            .unwrap_or_else(|| self.eta() * (mass / density).powf(1.0 / D as f64))
+    }
+    /// Whether h follows the density at every evaluation (else it stays fixed).
+    fn adapts_smoothing(&self) -> bool {
+        self.config().smoothing == SmoothingRule::Adaptive
+    }
+    /// Whether density is summed over neighbours (else it is integrated).
+    fn sums_density(&self) -> bool {
+        self.config().density == DensityMethod::Summation
+    }
+    /// The Courant number K of eq. 22.
+    fn courant(&self) -> f64 {
+        self.config().courant
+    }
+    /// The reach of the pair lists, in units of max(h_i, h_j).
+    fn search_reach(&self) -> f64;
+    /// Once the boundary particles exist, before the first stage.
+    fn prepare(&mut self, particles: &Particles<D>);
+    /// Before the neighbour search of a stage: h from what the state
+    /// already holds (continuity density with adaptive h).
+    fn before_search(&self, exec: Exec, particles: &mut Particles<D>);
+    /// Density (and h) from the positions; run again with wider lists
+    /// while it asks for them.
+    fn density(&self, n: &Neighbourhood<D>, particles: &mut Particles<D>) -> DensityPass;
+    /// The rates of every row into `out` (zero for rows that do not evolve).
+    /// `roles` is set when the box has boundary particles.
+    fn forces(
+        &mut self,
+        n: &Neighbourhood<D>,
+        particles: &Particles<D>,
+        roles: Option<&[NeighbourRole<D>]>,
+        out: &mut [Rates<D>],
+    );
+    /// The time-step criteria from the rates of the last force pass.
+    fn timestep(
+        &self,
+        exec: Exec,
+        particles: &Particles<D>,
+        rates: &[Rates<D>],
+    ) -> TimestepCriteria;
+}
+
+/// The scheme a configuration names (validated by the caller).
+pub fn build<const D: usize>(config: SchemeConfig) -> Box<dyn Scheme<D>> {
+    Box::new(seed::Seed::<D>::new(config))
+}

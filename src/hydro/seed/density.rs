@@ -1,0 +1,115 @@
+//! The density pass of the seed scheme: summation density with fixed h, or
+//! with h solved consistently with ρ (h = η (m/ρ)^(1/D)). Each particle
+//! writes only its own row (gather), so results do not depend on the
+//! number of threads.
+
+use crate::hydro::DensityPass;
+use crate::kernel::Kernel;
+use crate::parallel::Exec;
+use crate::particles::Particles;
+use crate::search::{Geometry, PairList};
+
+/// Summation density ρ_i = Σ_j m_j W(r_ij, h_i) with fixed h (particles of
+/// constant state keep theirs).
+pub fn summation_density<K: Kernel, const D: usize>(
+    exec: Exec,
+    p: &mut Particles<D>,
+    pairs: &PairList,
+    geometry: &Geometry<D>,
+) {
+    let (position, mass, hs, kind) = (&p.position, &p.mass, &p.smoothing_length, &p.kind);
+    let sigma = K::sigma(D);
+    exec.for_each(&mut p.density, |i, rho| {
+        if !kind[i].evolves() {
+            return; // constant state
+        }
+        let inv_h = 1.0 / hs[i];
+        let xi = position[i];
+        let mut sum = 0.0;
+        for &j in pairs.of(i) {
+            let j = j as usize;
+            let r2 = geometry.separation(&xi, &position[j]).norm_squared();
+            sum += mass[j] * K::f(r2.sqrt() * inv_h, D);
+        }
+        *rho = sum * sigma * inv_h.powi(D as i32);
+    });
+}
+
+/// Summation density with the smoothing length solved consistently,
+/// h_i = η (m_i/ρ_i)^(1/D), by Newton–Raphson on
+/// ρ_sum(h) − m(η/h)^D = 0, each particle on its own (gather).
+/// h may grow to `growth` times its starting value (the pair lists hold the
+/// pairs within that reach); a particle that wants more flags the pass.
+pub fn adaptive_density<K: Kernel, const D: usize>(
+    exec: Exec,
+    p: &mut Particles<D>,
+    pairs: &PairList,
+    geometry: &Geometry<D>,
+    eta: f64,
+    growth: f64,
+) -> DensityPass {
+    const TOLERANCE: f64 = 1e-3;
+    const MAX_ITERATIONS: u32 = 30;
+    let eta_d = eta.powi(D as i32);
+    let sigma = K::sigma(D);
+    let dim = D as f64;
+    let (position, mass, kind) = (&p.position, &p.mass, &p.kind);
+    let capped_flag = std::sync::atomic::AtomicBool::new(false);
+    exec.for_each2(&mut p.density, &mut p.smoothing_length, |i, rho, h_out| {
+        if !kind[i].evolves() {
+            return; // constant state
+        }
+        let x = position[i];
+        let m = mass[i];
+        let neighbours = pairs.of(i);
+        let mut h = *h_out;
+        let h_cap = growth * h;
+        let mut capped = false;
+        let mut iterations = 0;
+        loop {
+            iterations += 1;
+            let inv_h = 1.0 / h;
+            // Σ m_j f(q) and Σ m_j (D f + q f'), so that
+            // ρ = σ/h^D Σ m f and ∂ρ/∂h = −σ/h^(D+1) Σ m (D f + q f').
+            let (mut sum, mut dsum) = (0.0, 0.0);
+            for &j in neighbours {
+                let j = j as usize;
+                let r2 = geometry.separation(&x, &position[j]).norm_squared();
+                let q = r2.sqrt() * inv_h;
+                let f = K::f(q, D);
+                sum += mass[j] * f;
+                dsum += mass[j] * (dim * f + q * K::df(q, D));
+            }
+            let norm = sigma * inv_h.powi(D as i32);
+            let density = norm * sum;
+            let drho_dh = -norm * inv_h * dsum;
+            let target = m * eta_d * inv_h.powi(D as i32);
+            let f = density - target;
+            let fp = drho_dh + dim * target * inv_h;
+            let mut h_new = if fp != 0.0 { h - f / fp } else { h * 1.2 };
+            h_new = h_new.clamp(0.7 * h, 1.3 * h);
+            let converged = (h_new - h).abs() < TOLERANCE * h;
+            if converged || iterations >= MAX_ITERATIONS {
+                *rho = density;
+                *h_out = h;
+                break;
+            }
+            if h_new > h_cap {
+                if h >= h_cap {
+                    capped = true;
+                    *rho = density;
+                    *h_out = h;
+                    break;
+                }
+                h_new = h_cap;
+            }
+            h = h_new;
+        }
+        if capped {
+            capped_flag.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+    });
+    DensityPass {
+        needs_wider_lists: capped_flag.into_inner(),
+    }
+}

@@ -1,0 +1,5 @@
+//! Writing runs to files: snapshots as CSV ([`csv`]).
+
+pub mod csv;
+
+pub use csv::{write_csv, write_csv_file};

@@ -1,0 +1,221 @@
+//! `Sim<D>`: owns the particles, the neighbour search, the scheme, the
+//! boundaries, scratch buffers and a thread pool. The step reads as the
+//! paper, one file a part, in order:
+//!
+//! - [`setup`]: the box, the gas, the scheme and boundaries; particles
+//!   added; boundary particles created and the initial state derived once;
+//! - [`derive`]: what follows from positions, density and energy — the cell
+//!   list and pair lists, density and h (the scheme's density pass), the
+//!   equation of state (eq. 10), the boundaries after density;
+//! - [`integrate`]: rates at state n → Δt → predicted state → rates again →
+//!   average (RK2, eqs. 13–21) → boundaries act after the step;
+//! - [`timestep`]: Δt of eqs. 22–24 and what limited it.
+
+mod derive;
+mod integrate;
+mod setup;
+pub mod timestep;
+
+pub use timestep::TimestepLimiter;
+
+use crate::boundary::{Boundaries, BoundarySet, Reflections};
+use crate::diagnostics::{Snapshot, Totals};
+use crate::domain::Domain;
+use crate::hydro::{NeighbourRole, Rates, Scheme, SchemeConfig};
+use crate::math::Vector;
+use crate::parallel::Exec;
+use crate::particles::{Particles, PermuteScratch};
+use crate::potential::ExternalAcceleration;
+use crate::search::{CellList, Geometry, PairList};
+use crate::Result;
+
+/// What one step did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepInfo {
+    /// Time after the step.
+    pub time: f64,
+    pub dt: f64,
+    /// Steps taken so far (this one included).
+    pub step: u64,
+    pub limiter: TimestepLimiter,
+    /// Gas particles after the step.
+    pub particle_count: usize,
+    pub created: usize,
+    pub removed: usize,
+    /// max_ij |μ_ij| at the start of the step.
+    pub max_mu: f64,
+    /// Largest c_i + 1.2(α c_i + β max_j|μ_ij|), the signal speed of eq. 24.
+    pub max_signal_speed: f64,
+    /// Δt1 and Δt2 before the Courant factor.
+    pub dt_force: f64,
+    pub dt_courant: f64,
+}
+
+/// A simulation in D dimensions.
+pub struct Sim<const D: usize> {
+    scheme: Box<dyn Scheme<D>>,
+    boundaries: BoundarySet<D>,
+    particles: Particles<D>,
+    /// Rows `0..gas` are gas, the rest boundary particles.
+    gas: usize,
+    time: f64,
+    steps: u64,
+    next_id: u64,
+    /// The derived fields describe the current particles.
+    prepared: bool,
+    /// Boundary particles have been created (once, by `prepare`).
+    boundary_ready: bool,
+    cells: CellList<D>,
+    /// Scratch for the choice of the cell edge.
+    cell_scratch: Vec<f64>,
+    pairs: PairList,
+    geometry: Geometry<D>,
+    /// Rates of the current stage, and of the first stage (RK2).
+    rates: Vec<Rates<D>>,
+    k1: Vec<Rates<D>>,
+    /// How each row takes part in the force pass (boundary particles present).
+    roles: Vec<NeighbourRole<D>>,
+    /// The state at the start of the step (RK2 needs it; a failed step
+    /// restores it, rows and all).
+    saved: Particles<D>,
+    saved_gas: usize,
+    permute: PermuteScratch<D>,
+    order: Vec<u32>,
+    pool: rayon::ThreadPool,
+    created: u64,
+    removed: u64,
+    /// Wall reflections since the start (count, deepest).
+    reflections: Reflections,
+    /// Body force on the gas and its output buffer (kept: no allocation per step).
+    external: Option<Box<dyn ExternalAcceleration<D>>>,
+    external_out: Vec<Vector<D>>,
+}
+
+impl<const D: usize> Sim<D> {
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    pub fn gamma(&self) -> f64 {
+        self.boundaries.gas.gamma
+    }
+    pub fn scheme(&self) -> &SchemeConfig {
+        self.scheme.config()
+    }
+    pub fn boundaries(&self) -> &Boundaries<D> {
+        &self.boundaries.kinds
+    }
+    pub fn domain(&self) -> &Domain<D> {
+        &self.boundaries.domain
+    }
+    /// All particles, gas and boundary. Rows are reordered by the engine from
+    /// time to time; `id` is stable. Rows `0..gas_count()` are gas, the rest
+    /// boundary particles.
+    pub fn particles(&self) -> &Particles<D> {
+        &self.particles
+    }
+    pub fn gas_count(&self) -> usize {
+        self.gas
+    }
+    /// Boundary particles: walls and flow buffers.
+    pub fn wall_count(&self) -> usize {
+        self.particles.len() - self.gas
+    }
+    /// Gas particles found beyond a wall plane after a step and reflected
+    /// back, since the start, and the deepest of them (see
+    /// [`crate::boundary::walls::reflect_at_walls`]).
+    pub fn wall_reflections(&self) -> Reflections {
+        self.reflections
+    }
+    /// Particles created and removed by the boundaries since the start.
+    pub fn created_removed(&self) -> (u64, u64) {
+        (self.created, self.removed)
+    }
+
+    /// Gas particles' data, in id order, with the scheme's output columns.
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot::from_particles(&self.particles, self.time)
+    }
+
+    /// Conserved totals: the energy stored in the boundaries (the Monaghan
+    /// wall repulsion) counts as wall energy, the gas's energy in an external
+    /// potential (if it has one) as potential energy.
+    pub fn totals(&self) -> Totals {
+        let mut t = Totals::of(&self.particles);
+        if let Some(external) = &self.external {
+            let p = &self.particles;
+            let gas = self.gas;
+            t.potential_energy = external
+                .potential_energy(&p.position[..gas], &p.mass[..gas])
+                .unwrap_or(0.0);
+        }
+        if let Some(stored) = self.boundaries.energy(&self.particles, self.gas) {
+            t.wall_energy += stored;
+        }
+        t
+    }
+
+    fn exec(&self) -> Exec<'_> {
+        Exec::new(&self.pool, self.particles.len())
+    }
+}
+
+/// A simulation of any dimension, for hosts that choose it at run time
+/// (the runner, the monitor, the C API).
+pub trait Simulation: Send {
+    fn dimension(&self) -> usize;
+    fn time(&self) -> f64;
+    fn steps(&self) -> u64;
+    fn gas_count(&self) -> usize;
+    fn wall_count(&self) -> usize;
+    /// See [`Sim::prepare`].
+    fn prepare(&mut self) -> Result<()>;
+    /// See [`Sim::step_until`].
+    fn step_until(&mut self, t_limit: f64) -> Result<StepInfo>;
+    fn step(&mut self) -> Result<StepInfo> {
+        self.step_until(f64::INFINITY)
+    }
+    /// See [`Sim::advance_to`].
+    fn advance_to(&mut self, t_end: f64) -> Result<Option<StepInfo>>;
+    fn snapshot(&self) -> Snapshot;
+    fn totals(&self) -> Totals;
+    fn set_threads(&mut self, threads: usize) -> Result<()>;
+}
+
+impl<const D: usize> Simulation for Sim<D> {
+    fn dimension(&self) -> usize {
+        D
+    }
+    fn time(&self) -> f64 {
+        Sim::time(self)
+    }
+    fn steps(&self) -> u64 {
+        Sim::steps(self)
+    }
+    fn gas_count(&self) -> usize {
+        Sim::gas_count(self)
+    }
+    fn wall_count(&self) -> usize {
+        Sim::wall_count(self)
+    }
+    fn prepare(&mut self) -> Result<()> {
+        Sim::prepare(self)
+    }
+    fn step_until(&mut self, t_limit: f64) -> Result<StepInfo> {
+        Sim::step_until(self, t_limit)
+    }
+    fn advance_to(&mut self, t_end: f64) -> Result<Option<StepInfo>> {
+        Sim::advance_to(self, t_end)
+    }
+    fn snapshot(&self) -> Snapshot {
+        Sim::snapshot(self)
+    }
+    fn totals(&self) -> Totals {
+        Sim::totals(self)
+    }
+    fn set_threads(&mut self, threads: usize) -> Result<()> {
+        Sim::set_threads(self, threads)
+    }
+}

@@ -1,0 +1,160 @@
+//! Building a simulation: the box, the gas, the scheme and the boundaries
+//! (validated here, once), the gas particles, and `prepare` — boundary
+//! particles created and the initial state derived before the first step.
+
+use super::Sim;
+use crate::boundary::{Boundaries, BoundarySet, Reflections};
+use crate::domain::Domain;
+use crate::eos::IdealGas;
+use crate::hydro::{self, Rates, SchemeConfig};
+use crate::math::Vector;
+use crate::particles::{Kind, NewParticle, Particles, PermuteScratch};
+use crate::potential::ExternalAcceleration;
+use crate::search::{CellList, Geometry, PairList};
+use crate::{Error, Result};
+
+impl<const D: usize> Sim<D> {
+    /// A simulation of `gas` in the box `domain` with the given boundaries
+    /// and scheme. Refuses contradictory boundaries (argument `boundary.<axis>…`)
+    /// and scheme values (argument `scheme.<field>`).
+    pub fn new(
+        gas: IdealGas,
+        domain: Domain<D>,
+        boundaries: Boundaries<D>,
+        scheme: SchemeConfig,
+    ) -> Result<Self> {
+        boundaries.validate().map_err(|e| e.prefixed("boundary"))?;
+        scheme.validate().map_err(|e| e.prefixed("scheme"))?;
+        let scheme = hydro::build::<D>(scheme);
+        Ok(Sim {
+            boundaries: BoundarySet::new(boundaries, domain, gas, scheme.as_ref()),
+            geometry: Geometry::new(&domain.lo, &domain.hi, boundaries.wrapping()),
+            scheme,
+            particles: Particles::default(),
+            gas: 0,
+            time: 0.0,
+            steps: 0,
+            next_id: 0,
+            prepared: false,
+            boundary_ready: false,
+            cells: CellList::new(),
+            cell_scratch: Vec::new(),
+            pairs: PairList::default(),
+            rates: Vec::new(),
+            k1: Vec::new(),
+            roles: Vec::new(),
+            saved: Particles::default(),
+            saved_gas: 0,
+            permute: PermuteScratch::default(),
+            order: Vec::new(),
+            pool: build_pool(0)?,
+            created: 0,
+            removed: 0,
+            reflections: Reflections::default(),
+            external: None,
+            external_out: Vec::new(),
+        })
+    }
+
+    /// Add a gas particle with specific internal energy `internal_energy`.
+    /// Its smoothing length is the scheme's (η (m/ρ)^(1/D), or the given h).
+    /// Returns its id.
+    pub fn add_gas(
+        &mut self,
+        position: Vector<D>,
+        velocity: Vector<D>,
+        mass: f64,
+        density: f64,
+        internal_energy: f64,
+    ) -> Result<u64> {
+        if !position
+            .iter()
+            .chain(velocity.iter())
+            .all(|v| v.is_finite())
+        {
+            return Err(Error::arg("position/velocity", "must be finite"));
+        }
+        for (name, value) in [
+            ("mass", mass),
+            ("density", density),
+            ("internal_energy", internal_energy),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(Error::arg(name, format!("must be positive, got {value}")));
+            }
+        }
+        let id = self.next_id;
+        self.next_id += 1;
+        self.particles.push(
+            id,
+            NewParticle {
+                kind: Kind::Gas,
+                position,
+                velocity,
+                mass,
+                density,
+                internal_energy,
+                smoothing_length: self.scheme.smoothing_length(mass, density),
+            },
+        );
+        // Keep gas rows first: the new row goes where the boundary rows start.
+        let last = self.particles.len() - 1;
+        self.particles.swap(self.gas, last);
+        self.gas += 1;
+        self.prepared = false;
+        Ok(id)
+    }
+
+    /// Use `threads` worker threads (0: one per core). Results do not depend on it.
+    pub fn set_threads(&mut self, threads: usize) -> Result<()> {
+        self.pool = build_pool(threads)?;
+        Ok(())
+    }
+
+    /// Add a body force on the gas (`None` removes it); see [`ExternalAcceleration`].
+    pub fn set_external_acceleration(
+        &mut self,
+        external: Option<Box<dyn ExternalAcceleration<D>>>,
+    ) {
+        self.external = external;
+    }
+
+    /// Create boundary particles, add the scheme's columns, and compute
+    /// density, h, pressure and sound speed of the initial state. Called by
+    /// the first step; call it yourself to read a consistent initial state.
+    pub fn prepare(&mut self) -> Result<()> {
+        if self.prepared {
+            return Ok(());
+        }
+        if self.gas == 0 {
+            return Err(Error::NotReady(
+                "the simulation has no gas particles".into(),
+            ));
+        }
+        if !self.boundary_ready {
+            self.boundaries
+                .create(&mut self.particles, self.scheme.as_ref(), &mut self.next_id)?;
+            self.boundary_ready = true;
+        }
+        for &spec in self.scheme.columns() {
+            self.particles.add_column(spec);
+        }
+        self.scheme.prepare(&self.particles);
+        let n = self.particles.len();
+        self.rates.resize(n, Rates::default());
+        self.k1.resize(n, Rates::default());
+        self.boundaries.wrap(&mut self.particles.position);
+        self.derive()?;
+        self.reorder()?;
+        self.prepared = true;
+        Ok(())
+    }
+}
+
+fn build_pool(threads: usize) -> Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name(|i| format!("sphgas-{i}"))
+        .build()
+        .map_err(|e| Error::arg("threads", e.to_string()))
+}
