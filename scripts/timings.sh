@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Median of several runs of `sphgas run` (wall seconds, particle-steps/s) for
-# the README's speed table. Usage: scripts/timings.sh [RUNS] [THREADS]
+# docs/performance.md's speed table. Usage: scripts/timings.sh [RUNS] [THREADS]
 # Release build; run it on an otherwise idle machine.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -349,7 +349,7 @@ fn morris_walls_parallel_to_the_flow_do_not_drag_it() {
 }
 
 /// Monaghan walls parallel to the flow, with free slip as for Morris walls:
-/// they DO drag the gas, which is measured here and reported in the README
+/// they DO drag the gas, which is measured here and reported in docs/validation.md
 /// (open). The wall layer is twice as fine along the wall as the gas, so
 /// that gas cannot slip between wall particles (see the test below); the
 /// first gas column, held at r0 by the repulsion, then couples to the layer

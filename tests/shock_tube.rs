@@ -1,7 +1,7 @@
 //! The seed's shock tube (section 4) against the exact Riemann solution.
 //! L1 = mean over gas particles with x in [−0.4, 0.4] of |f − f_exact| at
 //! t = 0.3. Every threshold is the measured value plus a small margin
-//! (measured values in the comments; README "Results" has the table).
+//! (measured values in the comments; docs/validation.md has the table).
 
 mod common;
 use common::*;
@@ -55,7 +55,7 @@ fn seed_tube_1d_n30000() {
 }
 
 /// The seed's own scheme (continuity density, fixed h = 2Δx) on the same
-/// tube: less accurate, as the README explains.
+/// tube: less accurate, as docs/validation.md explains.
 #[test]
 fn seed_scheme_1d_n1000() {
     let e = l1_1d(SOD_1D_PAPER, 1000);

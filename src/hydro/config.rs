@@ -84,7 +84,7 @@ impl Default for SchemeConfig {
 
 impl SchemeConfig {
     /// η for dimension `dim`: the configured one, else the default
-    /// (2.0 in 1D, 1.3 in 2D, 1.2 in 3D — see README for the measurements).
+    /// (2.0 in 1D, 1.3 in 2D, 1.2 in 3D — docs/validation.md has the measurements).
     pub fn eta_for(&self, dim: usize) -> f64 {
         self.eta.unwrap_or(match dim {
             1 => 2.0,
