@@ -308,3 +308,141 @@ pub fn create_outflow_buffers<const D: usize>(
     }
     particles.len() - before
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Vector;
+
+    fn setup() -> FlowSetup<1> {
+        FlowSetup {
+            gas: IdealGas::new(1.4).unwrap(),
+            eta: 2.0,
+            support: 2.0,
+            fixed_smoothing: true,
+            inflow_depth: [0.1],
+        }
+    }
+
+    fn unit_box() -> Domain<1> {
+        Domain::new(Vector::<1>::new(0.0), Vector::<1>::new(1.0)).unwrap()
+    }
+
+    fn push(p: &mut Particles<1>, id: u64, kind: Kind, x: f64, v: f64) {
+        p.push(
+            id,
+            NewParticle {
+                kind,
+                position: Vector::<1>::new(x),
+                velocity: Vector::<1>::new(v),
+                mass: 0.01,
+                density: 1.0,
+                internal_energy: 2.5,
+                smoothing_length: 0.1,
+            },
+        );
+    }
+
+    #[test]
+    fn recycled_gas_re_enters_the_same_distance_inside_as_a_new_particle() {
+        let mut b = Boundaries::<1>::default();
+        b.low[0] = BoundaryKind::Recycle;
+        b.high[0] = BoundaryKind::Recycle;
+        let state = InflowState {
+            density: 2.0,
+            pressure: 1.0,
+            velocity: Vector::<1>::new(0.5),
+        };
+        b.inflow[0] = Some(state);
+        let mut p = Particles::<1>::default();
+        push(&mut p, 0, Kind::Gas, 0.5, 0.5);
+        push(&mut p, 1, Kind::Gas, 1.05, 0.7);
+        let (mut gas, mut next_id) = (2, 2);
+        let events =
+            apply_flow_boundaries(&mut p, &mut gas, &b, &unit_box(), &setup(), &mut next_id);
+        assert_eq!(
+            events,
+            BoundaryEvents {
+                created: 1,
+                removed: 1
+            }
+        );
+        assert_eq!((gas, next_id, p.len()), (2, 3, 2));
+        assert_eq!(p.id[1], 2, "a new id");
+        assert!((p.position[1][0] - 0.05).abs() < 1e-15);
+        assert_eq!(p.velocity[1][0], 0.5);
+        assert_eq!(p.density[1], 2.0);
+        assert_eq!(p.internal_energy[1], setup().gas.internal_energy(2.0, 1.0));
+        assert_eq!(p.smoothing_length[1], 0.1, "fixed h is kept");
+        assert_eq!(
+            (p.id[0], p.position[0][0]),
+            (0, 0.5),
+            "gas inside is untouched"
+        );
+    }
+
+    #[test]
+    fn free_sides_drop_only_gas_beyond_one_box_length() {
+        let b = Boundaries::<1>::default();
+        let mut p = Particles::<1>::default();
+        push(&mut p, 0, Kind::Gas, 2.5, 1.0);
+        push(&mut p, 1, Kind::Gas, 1.5, 1.0);
+        push(&mut p, 2, Kind::Gas, -0.5, -1.0);
+        push(&mut p, 3, Kind::MorrisWall, -0.05, 0.0);
+        let (mut gas, mut next_id) = (3, 4);
+        let events =
+            apply_flow_boundaries(&mut p, &mut gas, &b, &unit_box(), &setup(), &mut next_id);
+        assert_eq!(
+            events,
+            BoundaryEvents {
+                created: 0,
+                removed: 1
+            }
+        );
+        assert_eq!((gas, p.len()), (2, 3));
+        let mut kept: Vec<u64> = p.id[..gas].to_vec();
+        kept.sort();
+        assert_eq!(kept, vec![1, 2]);
+        assert_eq!(
+            p.kind[2],
+            Kind::MorrisWall,
+            "boundary rows stay after the gas"
+        );
+    }
+
+    #[test]
+    fn outflow_takes_leaving_gas_into_its_buffer_and_inflow_promotes_its_own() {
+        let mut b = Boundaries::<1>::default();
+        b.low[0] = BoundaryKind::Inflow;
+        b.high[0] = BoundaryKind::Outflow;
+        b.inflow[0] = Some(InflowState {
+            density: 1.0,
+            pressure: 1.0,
+            velocity: Vector::<1>::new(1.0),
+        });
+        let mut p = Particles::<1>::default();
+        push(&mut p, 0, Kind::Gas, 0.5, 1.0);
+        push(&mut p, 1, Kind::Gas, 1.01, 1.0); // crossed the outflow side
+        push(&mut p, 2, Kind::InflowBuffer, 0.02, 1.0); // entered the box
+        push(&mut p, 3, Kind::OutflowBuffer, 1.5, 1.0); // beyond its support: deleted
+        let (mut gas, mut next_id) = (2, 4);
+        let events =
+            apply_flow_boundaries(&mut p, &mut gas, &b, &unit_box(), &setup(), &mut next_id);
+        assert_eq!(
+            events,
+            BoundaryEvents {
+                created: 1,
+                removed: 1
+            }
+        );
+        assert_eq!((gas, next_id, p.len()), (2, 5, 4));
+        assert_eq!(p.id[..2], [0, 2], "the inflow particle joined the gas");
+        assert!(p.kind[..2].iter().all(|k| k.is_gas()));
+        assert_eq!((p.id[2], p.kind[2]), (1, Kind::OutflowBuffer));
+        assert_eq!((p.id[3], p.kind[3]), (4, Kind::InflowBuffer));
+        assert!(
+            (p.position[3][0] - (0.02 - 0.1)).abs() < 1e-15,
+            "one depth upstream"
+        );
+    }
+}

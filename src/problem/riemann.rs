@@ -17,7 +17,7 @@ pub struct L1Errors {
 
 /// A shock tube's reference: the exact solution and the window of x over
 /// which L1 errors are taken (the tube away from its ends).
-#[derive(Clone, Debug)]
+#[derive(Clone, Copy, Debug)]
 pub struct RiemannReference {
     pub solution: RiemannSolution,
     pub window: (f64, f64),
@@ -79,7 +79,7 @@ mod tests {
         };
         let solution = RiemannProblem::new(left, right, 1.4, 0.0).solve().unwrap();
         let reference = RiemannReference {
-            solution: solution.clone(),
+            solution,
             window: (-0.4, 0.4),
         };
         // Particles sampled from the exact solution, one outside the window.

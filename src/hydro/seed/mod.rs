@@ -131,7 +131,8 @@ impl<const D: usize> Scheme<D> for Seed<D> {
     /// With continuity density and adaptive h: h = η (m/ρ)^(1/D) from the
     /// integrated ρ.
     fn before_search(&self, exec: Exec, p: &mut Particles<D>) {
-        if !(self.adapts_smoothing() && !self.sums_density()) {
+        let continuity_adaptive = self.adapts_smoothing() && !self.sums_density();
+        if !continuity_adaptive {
             return;
         }
         let eta = self.eta;
@@ -190,5 +191,141 @@ impl<const D: usize> Scheme<D> for Seed<D> {
             max_mu,
             max_signal_speed,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::eos::IdealGas;
+    use crate::math::Vector;
+    use crate::particles::{Kind, NewParticle};
+    use crate::search::{CellList, Geometry, PairList};
+
+    /// A uniform periodic 1D lattice of `n` particles in [0, 1), ρ = 1,
+    /// E = 2.5, moving with `velocity(x)`, h = 2 Δx, with its pair lists.
+    fn lattice(n: usize, velocity: impl Fn(f64) -> f64) -> (Particles<1>, PairList, Geometry<1>) {
+        let dx = 1.0 / n as f64;
+        let mut p = Particles::<1>::default();
+        for k in 0..n {
+            let x = (k as f64 + 0.5) * dx;
+            p.push(
+                k as u64,
+                NewParticle {
+                    kind: Kind::Gas,
+                    position: Vector::<1>::new(x),
+                    velocity: Vector::<1>::new(velocity(x)),
+                    mass: dx,
+                    density: 0.5,
+                    internal_energy: 2.5,
+                    smoothing_length: 2.0 * dx,
+                },
+            );
+        }
+        let (lo, hi) = (Vector::<1>::new(0.0), Vector::<1>::new(1.0));
+        let mut cells = CellList::new();
+        cells
+            .rebuild(&p.position, &lo, &hi, [true], 4.0 * dx)
+            .unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let mut pairs = PairList::default();
+        pairs.build(
+            Exec::new(&pool, n),
+            &cells,
+            &p.position,
+            &p.smoothing_length,
+            2.0,
+        );
+        (p, pairs, Geometry::new(&lo, &hi, [true]))
+    }
+
+    fn fixed_h() -> SchemeConfig {
+        SchemeConfig {
+            smoothing: SmoothingRule::Fixed,
+            ..SchemeConfig::default()
+        }
+    }
+
+    fn with_pressure(p: &mut Particles<1>) {
+        let gas = IdealGas::new(1.4).unwrap();
+        for i in 0..p.len() {
+            p.pressure[i] = gas.pressure(p.density[i], p.internal_energy[i]);
+            p.sound_speed[i] = gas.sound_speed(p.density[i], p.pressure[i]);
+        }
+    }
+
+    #[test]
+    fn a_uniform_lattice_has_its_density_and_no_forces() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let (mut p, pairs, geometry) = lattice(64, |_| 0.3);
+        let mut scheme = Seed::<1>::new(fixed_h());
+        scheme.prepare(&p);
+        assert!(scheme.uniform_h);
+        let n = Neighbourhood {
+            exec: Exec::new(&pool, p.len()),
+            pairs: &pairs,
+            geometry: &geometry,
+        };
+        assert!(!scheme.density(&n, &mut p).needs_wider_lists);
+        for &rho in &p.density {
+            assert!((rho - 1.0).abs() < 1e-12, "ρ = {rho}");
+        }
+        with_pressure(&mut p);
+        let mut rates = vec![Rates::<1>::default(); p.len()];
+        scheme.forces(&n, &p, None, &mut rates);
+        for r in &rates {
+            assert!(r.acceleration[0].abs() < 1e-10, "{r:?}");
+            assert!(
+                r.energy_rate.abs() < 1e-12 && r.density_rate.abs() < 1e-12,
+                "{r:?}"
+            );
+        }
+        let c = scheme.timestep(Exec::new(&pool, p.len()), &p, &rates);
+        assert_eq!(c.max_mu, 0.0, "a uniform flow has no approaching pairs");
+        let h = 2.0 / 64.0;
+        assert!((c.dt_courant - h / (2.2 * p.sound_speed[0])).abs() < 1e-15);
+        assert!(c.dt_force > 1e3, "no force, no force limit");
+    }
+
+    #[test]
+    fn compression_heats_and_the_pair_sums_conserve_momentum_and_energy() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        // Converging flow v = −(x − ½): every pair approaches.
+        let (mut p, pairs, geometry) = lattice(64, |x| -(x - 0.5));
+        let mut scheme = Seed::<1>::new(fixed_h());
+        scheme.prepare(&p);
+        let n = Neighbourhood {
+            exec: Exec::new(&pool, p.len()),
+            pairs: &pairs,
+            geometry: &geometry,
+        };
+        scheme.density(&n, &mut p);
+        with_pressure(&mut p);
+        let mut rates = vec![Rates::<1>::default(); p.len()];
+        scheme.forces(&n, &p, None, &mut rates);
+        // Away from the periodic seam the flow is compressed: E and ρ rise.
+        for i in 16..48 {
+            assert!(rates[i].energy_rate > 0.0, "row {i}: {:?}", rates[i]);
+            assert!(rates[i].density_rate > 0.0, "row {i}: {:?}", rates[i]);
+        }
+        // Momentum and energy are exchanged in pairs: the sums vanish.
+        let m = p.mass[0];
+        let dp: f64 = rates.iter().map(|r| m * r.acceleration[0]).sum();
+        let de: f64 = (0..p.len())
+            .map(|i| m * (rates[i].energy_rate + p.velocity[i][0] * rates[i].acceleration[0]))
+            .sum();
+        assert!(dp.abs() < 1e-12, "dP/dt = {dp}");
+        assert!(de.abs() < 1e-12, "dE/dt = {de}");
+        let c = scheme.timestep(Exec::new(&pool, p.len()), &p, &rates);
+        assert!(c.max_mu > 0.0);
     }
 }
