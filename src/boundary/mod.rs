@@ -272,7 +272,8 @@ fn push_copy<const D: usize>(
 pub struct BoundarySet<const D: usize> {
     pub kinds: Boundaries<D>,
     pub domain: Domain<D>,
-    pub gas: IdealGas,
+    /// The gas law of the particles the boundaries create or restate.
+    pub eos: IdealGas,
     /// Resolved by [`BoundarySet::create`] when the box has Monaghan walls.
     monaghan: Option<MonaghanWalls<D>>,
     flow: FlowSetup<D>,
@@ -283,20 +284,20 @@ pub struct BoundarySet<const D: usize> {
 
 impl<const D: usize> BoundarySet<D> {
     /// The boundaries `kinds` (validated by the caller) of `domain` for gas
-    /// `gas` under `scheme`.
+    /// of law `eos` under `scheme`.
     pub fn new(
         kinds: Boundaries<D>,
         domain: Domain<D>,
-        gas: IdealGas,
+        eos: IdealGas,
         scheme: &dyn Scheme<D>,
     ) -> Self {
         BoundarySet {
             kinds,
             domain,
-            gas,
+            eos,
             monaghan: None,
             flow: FlowSetup {
-                gas,
+                gas: eos,
                 eta: scheme.eta(),
                 support: scheme.support(),
                 fixed_smoothing: !scheme.adapts_smoothing(),
@@ -335,7 +336,7 @@ impl<const D: usize> BoundarySet<D> {
         }
         if kinds.any(BoundaryKind::MonaghanWall) {
             self.monaghan = Some(monaghan::create(
-                particles, kinds, domain, &self.gas, next_id,
+                particles, kinds, domain, &self.eos, next_id,
             ));
         }
         if kinds.any(BoundaryKind::Inflow) {
@@ -368,7 +369,7 @@ impl<const D: usize> BoundarySet<D> {
         if !self.kinds.any(BoundaryKind::MorrisWall) {
             return false;
         }
-        let g = &self.gas;
+        let g = &self.eos;
         match kernel {
             KernelKind::CubicSpline => {
                 morris::take_gas_state::<CubicSpline, D>(particles, gas, pairs, geometry, g)

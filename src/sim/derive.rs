@@ -49,8 +49,8 @@ impl<const D: usize> Sim<D> {
         if sums {
             self.check_state(exec, true)?;
         }
-        let gas = self.boundaries.gas;
-        equation_of_state(exec, &gas, &mut self.particles, 0);
+        let eos = self.eos;
+        equation_of_state(exec, &eos, &mut self.particles, 0);
         let changed = self.boundaries.after_density(
             &mut self.particles,
             self.gas,
@@ -59,7 +59,7 @@ impl<const D: usize> Sim<D> {
             self.scheme.kernel(),
         );
         if changed {
-            equation_of_state(exec, &gas, &mut self.particles, self.gas);
+            equation_of_state(exec, &eos, &mut self.particles, self.gas);
         }
         Ok(())
     }

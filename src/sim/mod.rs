@@ -21,6 +21,7 @@ pub use timestep::TimestepLimiter;
 use crate::boundary::{Boundaries, BoundarySet, Reflections};
 use crate::diagnostics::{Snapshot, Totals};
 use crate::domain::Domain;
+use crate::eos::IdealGas;
 use crate::hydro::{NeighbourRole, Rates, Scheme, SchemeConfig};
 use crate::math::Vector;
 use crate::parallel::Exec;
@@ -53,6 +54,8 @@ pub struct StepInfo {
 
 /// A simulation in D dimensions.
 pub struct Sim<const D: usize> {
+    /// The gas law (eq. 10).
+    eos: IdealGas,
     scheme: Box<dyn Scheme<D>>,
     boundaries: BoundarySet<D>,
     particles: Particles<D>,
@@ -99,7 +102,7 @@ impl<const D: usize> Sim<D> {
         self.steps
     }
     pub fn gamma(&self) -> f64 {
-        self.boundaries.gas.gamma
+        self.eos.gamma
     }
     pub fn scheme(&self) -> &SchemeConfig {
         self.scheme.config()

@@ -29,6 +29,7 @@ impl<const D: usize> Sim<D> {
         Ok(Sim {
             boundaries: BoundarySet::new(boundaries, domain, gas, scheme.as_ref()),
             geometry: Geometry::new(&domain.lo, &domain.hi, boundaries.wrapping()),
+            eos: gas,
             scheme,
             particles: Particles::default(),
             gas: 0,
