@@ -2,12 +2,12 @@
 //! boundaries, scratch buffers and a thread pool. The step reads as the
 //! paper, one file a part, in order:
 //!
-//! - [`setup`]: the box, the gas, the scheme and boundaries; particles
+//! - `setup`: the box, the gas, the scheme and boundaries; particles
 //!   added; boundary particles created and the initial state derived once;
-//! - [`derive`]: what follows from positions, density and energy — the cell
+//! - `derive`: what follows from positions, density and energy — the cell
 //!   list and pair lists, density and h (the scheme's density pass), the
 //!   equation of state (eq. 10), the boundaries after density;
-//! - [`integrate`]: rates at state n → Δt → predicted state → rates again →
+//! - `integrate`: rates at state n → Δt → predicted state → rates again →
 //!   average (RK2, eqs. 13–21) → boundaries act after the step;
 //! - [`timestep`]: Δt of eqs. 22–24 and what limited it.
 
