@@ -1245,3 +1245,85 @@ fn a_disk_too_hot_for_its_potential_is_refused_with_the_radius() {
         other => panic!("expected a refusal, got {:?}", other.map(|s| s.gas_count())),
     }
 }
+
+/// A 2D box [−0.5, 0.5]² of cold gas on a 20 × 20 lattice with `problem`.
+fn blast_scene(problem: &str) -> String {
+    format!(
+        "dimension = 2\nt_end = 0.1\n[domain]\nlo = [-0.5, -0.5]\nhi = [0.5, 0.5]\n[gas]\ngamma = 1.6666666666666667\n\
+         [boundary.x]\nlow = \"periodic\"\nhigh = \"periodic\"\n[boundary.y]\nlow = \"periodic\"\nhigh = \"periodic\"\n\
+         [[region]]\nlo = [-0.5, -0.5]\nhi = [0.5, 0.5]\nparticles = 400\ndensity = 1.0\npressure = 1e-6\n\
+         [problem]\n{problem}\n"
+    )
+}
+
+#[test]
+fn a_sedov_problem_deposits_its_energy_around_the_centre() {
+    let scene = Scene::from_toml(&blast_scene(
+        "kind = \"sedov\"\nenergy = 1.0\nradius = 0.06",
+    ))
+    .unwrap();
+    let sim = scene.build_sim::<2>().unwrap();
+    let p = sim.particles();
+    let n = sim.gas_count();
+    let background = 1e-6 / ((5.0 / 3.0 - 1.0) * 1.0);
+    let added: f64 = (0..n)
+        .map(|i| p.mass[i] * (p.internal_energy[i] - background))
+        .sum();
+    assert!((added - 1.0).abs() < 1e-12, "E = {added}");
+    let hot = (0..n).filter(|&i| p.internal_energy[i] > 1.0).count();
+    assert_eq!(
+        hot, 4,
+        "the four particles nearest the centre (spacing 0.05)"
+    );
+    let off_centre =
+        blast_scene("kind = \"sedov\"\nenergy = 1.0\nradius = 0.01\ncentre = [0.0, 0.0]");
+    let err = Scene::from_toml(&off_centre)
+        .unwrap()
+        .build_sim::<2>()
+        .err()
+        .unwrap();
+    assert!(err.to_string().contains("problem.radius"), "{err}");
+}
+
+#[test]
+fn a_noh_problem_sets_the_gas_falling_in() {
+    let scene = Scene::from_toml(&blast_scene(
+        "kind = \"noh\"\nspeed = 1.0\ncentre = [0.025, 0.025]",
+    ))
+    .unwrap();
+    let sim = scene.build_sim::<2>().unwrap();
+    let p = sim.particles();
+    for i in 0..sim.gas_count() {
+        let d = p.position[i] - sphgas::Vector::<2>::new(0.025, 0.025);
+        if d.norm() > 0.0 {
+            assert!((p.velocity[i].norm() - 1.0).abs() < 1e-12);
+            assert!((p.velocity[i].dot(&d) + d.norm()).abs() < 1e-12);
+        } else {
+            assert_eq!(p.velocity[i].norm(), 0.0);
+        }
+    }
+}
+
+#[test]
+fn bad_problem_keys_are_named() {
+    for (problem, key) in [
+        (
+            "kind = \"sedov\"\nenergy = -1.0\nradius = 0.1",
+            "problem.energy",
+        ),
+        (
+            "kind = \"sedov\"\nenergy = 1.0\nradius = 0.0",
+            "problem.radius",
+        ),
+        ("kind = \"noh\"\nspeed = 0.0", "problem.speed"),
+        (
+            "kind = \"noh\"\nspeed = 1.0\ncentre = [0.0]",
+            "problem.centre",
+        ),
+        ("kind = \"noh\"\nspeed = 1.0\nenergy = 1.0", "energy"),
+        ("kind = \"gresho\"", "problem"),
+    ] {
+        let (got, reason) = scene_error(&blast_scene(problem));
+        assert!(got.contains(key), "{problem:?}: key {got:?} ({reason})");
+    }
+}

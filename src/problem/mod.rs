@@ -3,8 +3,10 @@
 //! [`scene`] reads a TOML scene into initial conditions and a reference;
 //! [`riemann`] is the shock tube against its exact solution (L1 errors);
 //! [`disk`] the seed's galactic gas disk (eq. 28) with its angular momentum
-//! and the mass it keeps.
+//! and the mass it keeps; [`blast`] the set-ups of Sedov's blast and Noh's
+//! implosion on a lattice.
 
+pub mod blast;
 pub mod disk;
 pub mod riemann;
 pub mod scene;

@@ -49,7 +49,20 @@
 //! pressure_law = "isothermal"
 //! sound_speed = 0.1
 //! ```
+//!
+//! A `[problem]` table applies a named set-up to the regions' gas once it is
+//! laid out (keys in [`ProblemSpec`]):
+//!
+//! ```toml
+//! [problem]
+//! kind = "sedov"                 # energy added to the gas within radius of centre
+//! energy = 1.0
+//! radius = 0.02
+//! # kind = "noh", speed = 1.0    # or: all the gas falling in towards centre
+//! centre = [0.0, 0.0]            # optional, default the origin
+//! ```
 
+use super::blast::{self, Seed};
 pub use super::disk::DiskSpec;
 use super::riemann::RiemannReference;
 use crate::boundary::{Boundaries, BoundaryKind, InflowState, Repulsion};
@@ -95,6 +108,31 @@ pub struct Scene {
     /// Fixed external potentials, summed (none: no body force at all).
     #[serde(rename = "potential", default)]
     pub potentials: Vec<PotentialSpec>,
+    /// A named set-up applied to the regions' gas (keys in [`ProblemSpec`]).
+    #[serde(default)]
+    pub problem: Option<ProblemSpec>,
+}
+
+/// A named set-up applied to the gas of the regions once it is laid out.
+/// `centre` is optional (default the origin).
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ProblemSpec {
+    /// Sedov–Taylor blast: `energy` added as internal energy, the same per
+    /// unit mass, to the gas within `radius` of the centre.
+    Sedov {
+        energy: f64,
+        radius: f64,
+        #[serde(default)]
+        centre: Option<Vec<f64>>,
+    },
+    /// Noh's implosion: all the gas moves at `speed` towards the centre
+    /// (replacing the regions' velocities).
+    Noh {
+        speed: f64,
+        #[serde(default)]
+        centre: Option<Vec<f64>>,
+    },
 }
 
 /// A fixed mass distribution whose pull acts on the gas, in scene units.
@@ -293,6 +331,9 @@ impl Scene {
         self.potential::<3>()?;
         if let Some(spec) = &self.disk {
             self.check_disk(spec)?;
+        }
+        if let Some(problem) = &self.problem {
+            self.check_problem(problem)?;
         }
         for (k, r) in self.regions.iter().enumerate() {
             self.lattice(k, r)?;
@@ -592,6 +633,7 @@ impl Scene {
             self.scheme,
         )
         .map_err(Error::in_scene)?;
+        let mut gas = Vec::with_capacity(self.gas_particle_count());
         for (k, r) in self.regions.iter().enumerate() {
             let lat = self.lattice(k, r)?;
             let cell_volume: f64 = lat.spacing.iter().product();
@@ -606,8 +648,34 @@ impl Scene {
                     rem /= lat.counts[a];
                     x[a] = r.lo[a] + (i as f64 + 0.5) * lat.spacing[a];
                 }
-                sim.add_gas(x, v, mass, r.density, e)?;
+                gas.push(Seed {
+                    position: x,
+                    velocity: v,
+                    mass,
+                    density: r.density,
+                    internal_energy: e,
+                });
             }
+        }
+        match &self.problem {
+            Some(ProblemSpec::Sedov {
+                energy,
+                radius,
+                centre,
+            }) => blast::deposit(
+                &mut gas,
+                *energy,
+                *radius,
+                point_or_origin(centre.as_deref()),
+            )
+            .map_err(|e| e.under("problem"))?,
+            Some(ProblemSpec::Noh { speed, centre }) => {
+                blast::implode(&mut gas, *speed, point_or_origin(centre.as_deref()))
+            }
+            None => {}
+        }
+        for s in gas {
+            sim.add_gas(s.position, s.velocity, s.mass, s.density, s.internal_energy)?;
         }
         let potential = self.potential::<D>()?;
         if let Some(spec) = &self.disk {
@@ -706,6 +774,35 @@ impl Scene {
             });
         }
         Ok(Some(Potential { components }))
+    }
+
+    /// The problem's own keys.
+    fn check_problem(&self, problem: &ProblemSpec) -> Result<()> {
+        if self.regions.is_empty() {
+            return Err(Error::scene(
+                "problem",
+                "needs the gas of at least one [[region]]",
+            ));
+        }
+        let centre = match problem {
+            ProblemSpec::Sedov {
+                energy,
+                radius,
+                centre,
+            } => {
+                Error::positive("problem.energy", *energy)?;
+                Error::positive("problem.radius", *radius)?;
+                centre
+            }
+            ProblemSpec::Noh { speed, centre } => {
+                Error::positive("problem.speed", *speed)?;
+                centre
+            }
+        };
+        if let Some(c) = centre {
+            check_len("problem.centre", c, self.dimension)?;
+        }
+        Ok(())
     }
 
     /// The disk's own keys, its place in the domain, and a common centre
