@@ -65,6 +65,8 @@ pub struct SchemeConfig {
     pub courant: f64,
     /// Form of the energy equation (default: the seed's eq. 8).
     pub energy: EnergyEquation,
+    /// α_u of Price's (2008) artificial conductivity (0, the default: none).
+    pub conductivity: f64,
 }
 
 impl Default for SchemeConfig {
@@ -78,6 +80,7 @@ impl Default for SchemeConfig {
             viscosity: Viscosity::default(),
             courant: 0.3,
             energy: EnergyEquation::Symmetric,
+            conductivity: 0.0,
         }
     }
 }
@@ -122,6 +125,13 @@ impl SchemeConfig {
         let k = self.courant;
         if !(k.is_finite() && k > 0.0 && k <= 1.0) {
             return Err(Error::arg("courant", format!("must be in (0, 1], got {k}")));
+        }
+        let a = self.conductivity;
+        if !(a.is_finite() && a >= 0.0) {
+            return Err(Error::arg(
+                "conductivity",
+                format!("must be finite and >= 0, got {a}"),
+            ));
         }
         let v = &self.viscosity;
         for (name, val) in [("viscosity.alpha", v.alpha), ("viscosity.beta", v.beta)] {

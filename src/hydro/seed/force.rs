@@ -9,6 +9,17 @@ use crate::parallel::Exec;
 use crate::particles::{Kind, Particles};
 use crate::search::{Geometry, PairList};
 
+/// What the force pass reads besides the pair factors: the scheme's
+/// parameters and, for the conductivity, pressure and internal energy by row.
+pub struct ForceParams<'a> {
+    pub viscosity: Viscosity,
+    pub energy: EnergyEquation,
+    /// α_u of the artificial conductivity (0: off).
+    pub conductivity: f64,
+    pub pressure: &'a [f64],
+    pub internal_energy: &'a [f64],
+}
+
 /// What the pair loop of the rates needs of a neighbour, packed in one row
 /// (one bounds check and one or two cache lines per neighbour), with the
 /// divisions done once per particle instead of once per pair.
@@ -85,25 +96,39 @@ pub fn pair_factors<K: Kernel, const D: usize>(
 /// particle of prescribed state, so that the gas energy is conserved against
 /// walls at rest. Particles that do not evolve get zero rates. `max_mu_out[i]`
 /// is max_j |μ_ij|, for the Courant term of eq. 24.
+///
+/// With `CONDUCTION`, Price's (2008) artificial conductivity adds
+/// −Σ_j m_j α_u v_u (u_i − u_j) |∇W_ij| / ρ̄_ij to du_i/dt, with the signal
+/// speed v_u = (|p_i − p_j| / ρ̄_ij)^½: heat flows down the jumps of u where
+/// the pressure jumps too (the blip at a contact), not across a contact in
+/// pressure equilibrium. Only gas conducts (walls are adiabatic); the pair
+/// sums stay antisymmetric, so the energy is conserved.
 #[allow(clippy::too_many_arguments)]
-pub fn rates<K: Kernel, const D: usize, const UNIFORM_H: bool, const BOUNDARY: bool>(
+pub fn rates<
+    K: Kernel,
+    const D: usize,
+    const UNIFORM_H: bool,
+    const BOUNDARY: bool,
+    const CONDUCTION: bool,
+>(
     exec: Exec,
     factors: &[PairFactor<D>],
     kind: &[Kind],
     roles: &[NeighbourRole<D>],
     pairs: &PairList,
     geometry: &Geometry<D>,
-    viscosity: &Viscosity,
-    energy: EnergyEquation,
+    params: &ForceParams,
     out: &mut [Rates<D>],
     max_mu_out: &mut [f64],
 ) {
-    let own_pressure = energy == EnergyEquation::Asymmetric;
+    let own_pressure = params.energy == EnergyEquation::Asymmetric;
+    let (alpha_u, pressure, internal_energy) =
+        (params.conductivity, params.pressure, params.internal_energy);
     let Viscosity {
         alpha,
         beta,
         epsilon,
-    } = *viscosity;
+    } = params.viscosity;
     let eps2 = epsilon * epsilon;
     exec.for_each2(out, max_mu_out, |i, rate, max_mu_i| {
         if !kind[i].evolves() {
@@ -166,8 +191,21 @@ pub fn rates<K: Kernel, const D: usize, const UNIFORM_H: bool, const BOUNDARY: b
             max_mu = max_mu.max(-mu);
             let c_mean = 0.5 * (ci + fj.sound_speed);
             let visc = (beta * mu - alpha * c_mean) * mu * 2.0 * (inv * r * mu_den);
+            let grad = g;
             let g = g * inv_r;
             let mj = fj.mass;
+            if CONDUCTION && (!BOUNDARY || share == 0.5) {
+                let j = j as usize;
+                // 1/ρ̄_ij = 2/(ρ_i + ρ_j), from the shared reciprocal.
+                let inv_rho_mean = 2.0 * (inv * r * mu_den);
+                let v_u = ((pressure[i] - pressure[j]).abs() * inv_rho_mean).sqrt();
+                de += mj
+                    * alpha_u
+                    * v_u
+                    * (internal_energy[i] - internal_energy[j])
+                    * grad
+                    * inv_rho_mean;
+            }
             let mpg = mj * (pti + fj.pressure_term + visc) * g;
             acc -= dx * mpg;
             de += if own_pressure {

@@ -6,7 +6,7 @@
 mod density;
 mod force;
 
-pub use force::PairFactor;
+pub use force::{ForceParams, PairFactor};
 
 use super::{
     DensityPass, Neighbourhood, Rates, Scheme, SchemeConfig, SmoothingRule, TimestepCriteria,
@@ -66,38 +66,35 @@ impl<const D: usize> Seed<D> {
         force::pair_factors::<K, D>(n.exec, p, &mut self.factors);
         self.max_mu.resize(p.len(), 0.0);
         let (exec, f, kind, pairs, g) = (n.exec, &self.factors, &p.kind, n.pairs, n.geometry);
-        let (visc, energy, mu) = (&self.config.viscosity, self.config.energy, &mut self.max_mu);
-        match (self.uniform_h, roles) {
-            (true, None) => force::rates::<K, D, true, false>(
-                exec,
-                f,
-                kind,
-                &[],
-                pairs,
-                g,
-                visc,
-                energy,
-                out,
-                mu,
-            ),
-            (false, None) => force::rates::<K, D, false, false>(
-                exec,
-                f,
-                kind,
-                &[],
-                pairs,
-                g,
-                visc,
-                energy,
-                out,
-                mu,
-            ),
-            (true, Some(roles)) => force::rates::<K, D, true, true>(
-                exec, f, kind, roles, pairs, g, visc, energy, out, mu,
-            ),
-            (false, Some(roles)) => force::rates::<K, D, false, true>(
-                exec, f, kind, roles, pairs, g, visc, energy, out, mu,
-            ),
+        let params = ForceParams {
+            viscosity: self.config.viscosity,
+            energy: self.config.energy,
+            conductivity: self.config.conductivity,
+            pressure: &p.pressure,
+            internal_energy: &p.internal_energy,
+        };
+        let mu = &mut self.max_mu;
+        let boundary = roles.is_some();
+        let roles = roles.unwrap_or(&[]);
+        let conduction = self.config.conductivity > 0.0;
+        // One monomorphised loop per combination: what a run does not use
+        // costs nothing in the pair loop.
+        macro_rules! pass {
+            ($uniform:literal, $boundary:literal, $conduction:literal) => {
+                force::rates::<K, D, $uniform, $boundary, $conduction>(
+                    exec, f, kind, roles, pairs, g, &params, out, mu,
+                )
+            };
+        }
+        match (self.uniform_h, boundary, conduction) {
+            (true, false, false) => pass!(true, false, false),
+            (false, false, false) => pass!(false, false, false),
+            (true, true, false) => pass!(true, true, false),
+            (false, true, false) => pass!(false, true, false),
+            (true, false, true) => pass!(true, false, true),
+            (false, false, true) => pass!(false, false, true),
+            (true, true, true) => pass!(true, true, true),
+            (false, true, true) => pass!(false, true, true),
         }
     }
 }
@@ -327,5 +324,89 @@ mod tests {
         assert!(de.abs() < 1e-12, "dE/dt = {de}");
         let c = scheme.timestep(Exec::new(&pool, p.len()), &p, &rates);
         assert!(c.max_mu > 0.0);
+    }
+}
+
+#[cfg(test)]
+mod conduction_tests {
+    use super::*;
+    use crate::eos::IdealGas;
+    use crate::math::Vector;
+    use crate::particles::{Kind, NewParticle};
+    use crate::search::{CellList, Geometry, PairList};
+
+    /// A periodic 1D lattice at rest, hot (E = 2) in [0.25, 0.75), cold (E = 1)
+    /// elsewhere, ρ = 1, h = 2 Δx: the energy and pressure jump together.
+    fn two_temperatures(conductivity: f64) -> (Particles<1>, Vec<Rates<1>>) {
+        let n = 64;
+        let dx = 1.0 / n as f64;
+        let mut p = Particles::<1>::default();
+        for k in 0..n {
+            let x = (k as f64 + 0.5) * dx;
+            p.push(
+                k as u64,
+                NewParticle {
+                    kind: Kind::Gas,
+                    position: Vector::<1>::new(x),
+                    velocity: Vector::<1>::zeros(),
+                    mass: dx,
+                    density: 1.0,
+                    internal_energy: if (0.25..0.75).contains(&x) { 2.0 } else { 1.0 },
+                    smoothing_length: 2.0 * dx,
+                },
+            );
+        }
+        let gas = IdealGas::new(1.4).unwrap();
+        for i in 0..n {
+            p.pressure[i] = gas.pressure(p.density[i], p.internal_energy[i]);
+            p.sound_speed[i] = gas.sound_speed(p.density[i], p.pressure[i]);
+        }
+        let (lo, hi) = (Vector::<1>::new(0.0), Vector::<1>::new(1.0));
+        let mut cells = CellList::new();
+        cells
+            .rebuild(&p.position, &lo, &hi, [true], 4.0 * dx)
+            .unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let exec = Exec::new(&pool, n);
+        let mut pairs = PairList::default();
+        pairs.build(exec, &cells, &p.position, &p.smoothing_length, 2.0);
+        let geometry = Geometry::new(&lo, &hi, [true]);
+        let mut scheme = Seed::<1>::new(SchemeConfig {
+            smoothing: SmoothingRule::Fixed,
+            conductivity,
+            ..SchemeConfig::default()
+        });
+        scheme.prepare(&p);
+        let nb = Neighbourhood {
+            exec,
+            pairs: &pairs,
+            geometry: &geometry,
+        };
+        let mut rates = vec![Rates::<1>::default(); n];
+        scheme.forces(&nb, &p, None, &mut rates);
+        (p, rates)
+    }
+
+    #[test]
+    fn heat_flows_down_a_pressure_jump_and_the_energy_is_kept() {
+        let (p, off) = two_temperatures(0.0);
+        let (_, on) = two_temperatures(1.0);
+        let m = p.mass[0];
+        // At rest nothing heats without conduction; with it the hot side
+        // next to the jump cools and the cold side warms, by the same total.
+        assert!(off.iter().all(|r| r.energy_rate == 0.0));
+        let edge_hot = 16; // x = 0.2578…, first hot row
+        assert!(on[edge_hot].energy_rate < 0.0, "{:?}", on[edge_hot]);
+        assert!(on[edge_hot - 1].energy_rate > 0.0, "{:?}", on[edge_hot - 1]);
+        assert_eq!(on[32].energy_rate, 0.0, "far from the jump");
+        let total: f64 = on.iter().map(|r| m * r.energy_rate).sum();
+        assert!(total.abs() < 1e-12, "Σ m dE/dt = {total}");
+        // The momentum equation is not touched.
+        for (a, b) in off.iter().zip(&on) {
+            assert_eq!(a.acceleration, b.acceleration);
+        }
     }
 }
