@@ -10,3 +10,17 @@ pub mod sedov;
 pub use noh::Noh;
 pub use riemann::{specific_internal_energy, Region, RiemannProblem, RiemannSolution, State};
 pub use sedov::SedovTaylor;
+
+/// γ (through [`crate::eos::IdealGas::new`]) and a dimension of 1, 2 or 3,
+/// as the self-similar solutions need them.
+fn check_gas(gamma: f64, dimension: usize) -> crate::Result<()> {
+    crate::eos::IdealGas::new(gamma)?;
+    if (1..=3).contains(&dimension) {
+        Ok(())
+    } else {
+        Err(crate::Error::arg(
+            "dimension",
+            format!("must be 1, 2 or 3, got {dimension}"),
+        ))
+    }
+}

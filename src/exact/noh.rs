@@ -20,18 +20,7 @@ pub struct Noh {
 impl Noh {
     /// Gas of density `density` falling in at `speed` (both > 0).
     pub fn new(gamma: f64, dimension: usize, density: f64, speed: f64) -> Result<Self> {
-        if !(gamma.is_finite() && gamma > 1.0) {
-            return Err(Error::arg(
-                "gamma",
-                format!("must be finite and > 1, got {gamma}"),
-            ));
-        }
-        if !(1..=3).contains(&dimension) {
-            return Err(Error::arg(
-                "dimension",
-                format!("must be 1, 2 or 3, got {dimension}"),
-            ));
-        }
+        super::check_gas(gamma, dimension)?;
         for (name, v) in [("density", density), ("speed", speed)] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(Error::arg(name, format!("must be positive, got {v}")));

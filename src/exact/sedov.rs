@@ -14,7 +14,7 @@
 //! ξ0 = 1.1517 in 3D, 1.1538 in 2D).
 
 use super::State;
-use crate::{Error, Result};
+use crate::Result;
 use std::f64::consts::PI;
 
 /// Step in ln λ of the integration.
@@ -35,18 +35,7 @@ pub struct SedovTaylor {
 impl SedovTaylor {
     /// The solution for adiabatic index `gamma` (> 1) in `dimension` 1, 2 or 3.
     pub fn new(gamma: f64, dimension: usize) -> Result<Self> {
-        if !(gamma.is_finite() && gamma > 1.0) {
-            return Err(Error::arg(
-                "gamma",
-                format!("must be finite and > 1, got {gamma}"),
-            ));
-        }
-        if !(1..=3).contains(&dimension) {
-            return Err(Error::arg(
-                "dimension",
-                format!("must be 1, 2 or 3, got {dimension}"),
-            ));
-        }
+        super::check_gas(gamma, dimension)?;
         let nu = dimension as f64;
         // R ∝ t^δ; k = (δ − 1)/δ = −ν/2.
         let k = -0.5 * nu;
