@@ -53,13 +53,7 @@ impl Error {
     /// A bad argument of a constructor as the scene key `prefix.name`
     /// (other errors unchanged).
     pub(crate) fn under(self, prefix: &str) -> Self {
-        match self {
-            Error::InvalidArgument { name, reason } => Error::Scene {
-                key: format!("{prefix}.{name}"),
-                reason,
-            },
-            e => e,
-        }
+        self.prefixed(prefix).in_scene()
     }
 
     /// A bad argument `name` of a part as the argument `prefix.name` of the

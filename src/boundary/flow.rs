@@ -13,6 +13,7 @@ use crate::{Error, Result};
 /// What the flow boundaries need to create particles.
 #[derive(Clone, Copy, Debug)]
 pub struct FlowSetup<const D: usize> {
+    /// The gas law of the particles the boundaries create or restate.
     pub gas: IdealGas,
     /// η of h = η (m/ρ)^(1/D) for particles created with the inflow state.
     pub eta: f64,

@@ -272,8 +272,6 @@ fn push_copy<const D: usize>(
 pub struct BoundarySet<const D: usize> {
     pub kinds: Boundaries<D>,
     pub domain: Domain<D>,
-    /// The gas law of the particles the boundaries create or restate.
-    pub eos: IdealGas,
     /// Resolved by [`BoundarySet::create`] when the box has Monaghan walls.
     monaghan: Option<MonaghanWalls<D>>,
     flow: FlowSetup<D>,
@@ -294,7 +292,6 @@ impl<const D: usize> BoundarySet<D> {
         BoundarySet {
             kinds,
             domain,
-            eos,
             monaghan: None,
             flow: FlowSetup {
                 gas: eos,
@@ -336,7 +333,11 @@ impl<const D: usize> BoundarySet<D> {
         }
         if kinds.any(BoundaryKind::MonaghanWall) {
             self.monaghan = Some(monaghan::create(
-                particles, kinds, domain, &self.eos, next_id,
+                particles,
+                kinds,
+                domain,
+                &self.flow.gas,
+                next_id,
             ));
         }
         if kinds.any(BoundaryKind::Inflow) {
@@ -369,7 +370,7 @@ impl<const D: usize> BoundarySet<D> {
         if !self.kinds.any(BoundaryKind::MorrisWall) {
             return false;
         }
-        let g = &self.eos;
+        let g = &self.flow.gas;
         match kernel {
             KernelKind::CubicSpline => {
                 morris::take_gas_state::<CubicSpline, D>(particles, gas, pairs, geometry, g)
