@@ -438,6 +438,21 @@ pub struct RiemannSolution {
 }
 
 impl RiemannSolution {
+    /// Where the two states met at t = 0.
+    pub fn x0(&self) -> f64 {
+        self.x0
+    }
+
+    /// The initial state on the left.
+    pub fn left(&self) -> State {
+        self.left
+    }
+
+    /// The initial state on the right.
+    pub fn right(&self) -> State {
+        self.right
+    }
+
     /// `p*`; 0 when vacuum is generated.
     pub fn star_pressure(&self) -> f64 {
         self.p_star

@@ -3,6 +3,7 @@
 //! Sedov's blast deposits energy in the gas around a point; Noh's implosion
 //! sets the gas falling in towards it.
 
+use crate::diagnostics::Snapshot;
 use crate::math::Vector;
 use crate::{Error, Result};
 
@@ -50,6 +51,69 @@ pub fn implode<const D: usize>(gas: &mut [Seed<D>], speed: f64, centre: Vector<D
         } else {
             Vector::<D>::zeros()
         };
+    }
+}
+
+/// Distance of particle `k` of a snapshot from `centre` (the snapshot's axes).
+pub fn distance(s: &Snapshot, k: usize, centre: &[f64]) -> f64 {
+    (0..s.dimension)
+        .map(|a| (s.x(k, a) - centre.get(a).copied().unwrap_or(0.0)).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// The mean density in concentric shells about a centre out to `r_max`,
+/// each half the median smoothing length of the particles inside `r_max`
+/// thick: the radial profile that blast and implosion measures read.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Shells {
+    /// (shell's middle radius, mean density) of the non-empty shells, outwards.
+    pub profile: Vec<(f64, f64)>,
+}
+
+impl Shells {
+    pub fn new(s: &Snapshot, centre: &[f64], r_max: f64) -> Shells {
+        let inside: Vec<usize> = (0..s.len())
+            .filter(|&k| distance(s, k, centre) < r_max)
+            .collect();
+        let mut h: Vec<f64> = inside.iter().map(|&k| s.smoothing_length[k]).collect();
+        h.sort_by(f64::total_cmp);
+        let width = 0.5 * h.get(h.len() / 2).copied().unwrap_or(r_max);
+        let bins = ((r_max / width).ceil() as usize).max(1);
+        let mut sum = vec![(0.0, 0usize); bins];
+        for &k in &inside {
+            let b = ((distance(s, k, centre) / width) as usize).min(bins - 1);
+            sum[b].0 += s.density[k];
+            sum[b].1 += 1;
+        }
+        let profile = sum
+            .into_iter()
+            .enumerate()
+            .filter(|(_, (_, n))| *n > 0)
+            .map(|(b, (v, n))| ((b as f64 + 0.5) * width, v / n as f64))
+            .collect();
+        Shells { profile }
+    }
+
+    /// The largest shell density.
+    pub fn max(&self) -> f64 {
+        self.profile.iter().fold(f64::NAN, |a, p| a.max(p.1))
+    }
+
+    /// Coming in from outside, the radius where the profile first reaches
+    /// `level`, interpolated linearly between two shells (NaN if never).
+    pub fn outermost_crossing(&self, level: f64) -> f64 {
+        let p = &self.profile;
+        for k in (0..p.len()).rev() {
+            if p[k].1 >= level {
+                let Some(&(r_out, v_out)) = p.get(k + 1) else {
+                    return p[k].0;
+                };
+                let (r_in, v_in) = p[k];
+                return r_in + (v_in - level) / (v_in - v_out) * (r_out - r_in);
+            }
+        }
+        f64::NAN
     }
 }
 

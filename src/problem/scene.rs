@@ -536,6 +536,31 @@ impl Scene {
         self.validate()
     }
 
+    /// Override `[scheme]` keys with TOML lines (`energy = "asymmetric"`,
+    /// dotted keys for the tables: `viscosity.alpha = 0.5`), as `sphgas
+    /// suite --scheme` does. Errors name the key under `scheme`.
+    pub fn override_scheme(&mut self, lines: &str) -> Result<()> {
+        let patch: toml::Table = lines
+            .parse()
+            .map_err(|e: toml::de::Error| Error::scene("scheme", e.message().to_string()))?;
+        let mut table = toml::Table::try_from(self.scheme)
+            .map_err(|e| Error::scene("scheme", e.to_string()))?;
+        merge_tables(&mut table, patch);
+        let scheme: SchemeConfig =
+            toml::Value::Table(table)
+                .try_into()
+                .map_err(|e: toml::de::Error| {
+                    let message = e.message().to_string();
+                    let key = message.split('`').nth(1).unwrap_or_default();
+                    Error::scene(format!("scheme.{key}").trim_end_matches('.'), message)
+                })?;
+        scheme
+            .validate()
+            .map_err(|e| e.prefixed("scheme").in_scene())?;
+        self.scheme = scheme;
+        Ok(())
+    }
+
     /// Stop at `t_end` instead; output times after it are dropped.
     pub fn set_t_end(&mut self, t_end: f64) -> Result<()> {
         if !(t_end.is_finite() && t_end > 0.0) {
@@ -884,6 +909,18 @@ fn toml_error_key(text: &str, span: Option<std::ops::Range<usize>>, message: &st
         (_, true) => table,
         (true, false) => key,
         (false, false) => format!("{table}.{key}"),
+    }
+}
+
+/// `patch`'s keys into `table`, table by table.
+fn merge_tables(table: &mut toml::Table, patch: toml::Table) {
+    for (key, value) in patch {
+        match (table.get_mut(&key), value) {
+            (Some(toml::Value::Table(t)), toml::Value::Table(p)) => merge_tables(t, p),
+            (_, value) => {
+                table.insert(key, value);
+            }
+        }
     }
 }
 

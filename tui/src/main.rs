@@ -1,4 +1,5 @@
-//! `sphgas`: run scenes headless (`run`) or watch them live in the terminal (`watch`).
+//! `sphgas`: run scenes headless (`run`), watch them live in the terminal
+//! (`watch`), or run the hard-case suite (`suite`).
 
 mod app;
 mod cli;
@@ -10,7 +11,7 @@ mod terminal;
 mod ui;
 
 use clap::{Parser, Subcommand};
-use cli::{run, watch};
+use cli::{run, suite, watch};
 use std::io::Write;
 use std::process::ExitCode;
 
@@ -32,6 +33,10 @@ enum Command {
     /// Step a scene live in the terminal: profiles, timestep and CFL stats,
     /// messages (without a terminal, or with --headless, the same as `run`).
     Watch(watch::WatchArgs),
+    /// The hard cases against their references: one table, pass or fail
+    /// per measure (exit 1 if a case fails); --report writes markdown and
+    /// figures.
+    Suite(suite::SuiteArgs),
 }
 
 fn main() -> ExitCode {
@@ -46,6 +51,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(args) => run::run(&args).map(|()| 0),
         Command::Watch(args) => watch::watch(&args),
+        Command::Suite(args) => suite::suite(&args),
     };
     match result {
         Ok(code) => ExitCode::from(code),

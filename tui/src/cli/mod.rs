@@ -1,7 +1,10 @@
-//! The two commands, `run` ([`run`]) and `watch` ([`watch`]), the options
-//! they share, and the summary both print at the end ([`summary`]).
+//! The commands: `run` ([`run`]) and `watch` ([`watch`]), the options
+//! they share and the summary both print at the end ([`summary`]); `suite`
+//! ([`suite`]), the hard cases, with its figures ([`plot`]).
 
+pub mod plot;
 pub mod run;
+pub mod suite;
 pub mod summary;
 pub mod watch;
 

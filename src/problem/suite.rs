@@ -1,0 +1,777 @@
+//! The hard-case suite: each case is a scene of `examples/scenes/hard/`, the
+//! measures a run of it is judged by, and a criterion for each — the same
+//! for `sphgas suite` and the tests. A case that stops early (a named
+//! unstable step) fails and says why.
+//!
+//! ```no_run
+//! use sphgas::problem::suite::{self, Tier};
+//! let case = suite::case("toro_3").unwrap();
+//! let outcome = case.run(Tier::Quick, None, None).unwrap();
+//! for m in &outcome.measures {
+//!     println!("{}: {} ({})", m.name, m.value, m.criterion);
+//! }
+//! ```
+
+use super::blast::{distance, Shells};
+use super::scene::Scene;
+use crate::diagnostics::{Snapshot, Totals};
+use crate::exact::{Noh, SedovTaylor};
+use crate::sim::TimestepLimiter;
+use crate::{Error, Result};
+use std::fmt;
+use std::time::Instant;
+
+/// How hard a case is run: `Quick` at the resolution of its scene file (the
+/// tier CI runs), `Full` at [`Case::full_particles`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tier {
+    Quick,
+    Full,
+}
+
+/// What a measured value must satisfy.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Criterion {
+    AtMost(f64),
+    AtLeast(f64),
+    /// Strictly greater.
+    Above(f64),
+    /// |value − target| ≤ tolerance.
+    Within {
+        target: f64,
+        tolerance: f64,
+    },
+    /// Reported only.
+    Report,
+}
+
+impl Criterion {
+    /// `target` ± `fraction`·|target|.
+    pub fn within_fraction(target: f64, fraction: f64) -> Criterion {
+        Criterion::Within {
+            target,
+            tolerance: fraction * target.abs(),
+        }
+    }
+
+    pub fn holds(&self, value: f64) -> bool {
+        match *self {
+            Criterion::AtMost(x) => value <= x,
+            Criterion::AtLeast(x) => value >= x,
+            Criterion::Above(x) => value > x,
+            Criterion::Within { target, tolerance } => (value - target).abs() <= tolerance,
+            Criterion::Report => true,
+        }
+    }
+}
+
+impl fmt::Display for Criterion {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Criterion::AtMost(x) => write!(f, "≤ {}", short(x)),
+            Criterion::AtLeast(x) => write!(f, "≥ {}", short(x)),
+            Criterion::Above(x) => write!(f, "> {}", short(x)),
+            Criterion::Within { target, tolerance } => {
+                write!(f, "{} ± {}", short(target), short(tolerance))
+            }
+            Criterion::Report => write!(f, "reported"),
+        }
+    }
+}
+
+/// A number in four significant digits.
+pub fn short(x: f64) -> String {
+    if x == 0.0 || (1e-3..1e5).contains(&x.abs()) {
+        let digits = (3 - x.abs().log10().floor() as i32).clamp(0, 6) as usize;
+        let s = format!("{x:.digits$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// One measured value of a run and its criterion.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Measure {
+    pub name: String,
+    pub value: f64,
+    pub criterion: Criterion,
+}
+
+impl Measure {
+    pub fn new(name: impl Into<String>, value: f64, criterion: Criterion) -> Measure {
+        Measure {
+            name: name.into(),
+            value,
+            criterion,
+        }
+    }
+
+    /// The criterion holds (a NaN never passes).
+    pub fn passed(&self) -> bool {
+        !self.value.is_nan() && self.criterion.holds(self.value)
+    }
+}
+
+/// A profile of the run against its reference, for the report's figure.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Plot {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    /// One point a particle (or a subsample of them).
+    pub particles: Vec<[f64; 2]>,
+    /// The exact solution as a line (empty: none).
+    pub reference: Vec<[f64; 2]>,
+    /// Published reference values, drawn as markers.
+    pub markers: Vec<[f64; 2]>,
+    pub log_y: bool,
+}
+
+/// What a run of a case recorded.
+pub struct CaseRun {
+    pub scene: Scene,
+    /// The initial state, then one snapshot at each output time reached,
+    /// the last at t_end when the run got there.
+    pub snapshots: Vec<Snapshot>,
+    pub steps: u64,
+    /// Δt of every step but those shortened to land on an output time.
+    pub dt: Vec<f64>,
+    pub initial: Totals,
+    pub last: Totals,
+    pub wall_seconds: f64,
+    /// Why the run stopped before t_end.
+    pub error: Option<Error>,
+}
+
+impl CaseRun {
+    /// The last snapshot (t_end if the run got there).
+    pub fn last_snapshot(&self) -> &Snapshot {
+        self.snapshots.last().expect("the initial snapshot")
+    }
+
+    /// The snapshot at time `t`, if the run reached it.
+    pub fn at(&self, t: f64) -> Option<&Snapshot> {
+        self.snapshots
+            .iter()
+            .find(|s| (s.time - t).abs() <= 1e-12 * t.abs().max(1.0))
+    }
+
+    pub fn finished(&self) -> bool {
+        self.error.is_none()
+    }
+}
+
+/// A case's verdict: its measures and figures.
+#[derive(Clone, Debug, Default)]
+pub struct Judgement {
+    pub measures: Vec<Measure>,
+    pub plots: Vec<Plot>,
+}
+
+/// One row group of the suite's table.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    pub case: &'static str,
+    pub title: String,
+    pub dimension: usize,
+    pub particles: usize,
+    pub steps: u64,
+    pub wall_seconds: f64,
+    /// t reached (t_end unless the run stopped).
+    pub time: f64,
+    pub t_end: f64,
+    pub measures: Vec<Measure>,
+    pub plots: Vec<Plot>,
+    /// The error the run stopped with.
+    pub error: Option<String>,
+}
+
+impl Outcome {
+    /// Ran to t_end and every measure meets its criterion.
+    pub fn passed(&self) -> bool {
+        self.error.is_none() && self.measures.iter().all(Measure::passed)
+    }
+}
+
+/// A case of the suite.
+pub struct Case {
+    /// Short name (`toro_3`), also the scene file's stem.
+    pub name: &'static str,
+    /// The scene at the quick tier's resolution.
+    pub scene_text: &'static str,
+    /// Gas particles at the full tier.
+    pub full_particles: usize,
+    judge: fn(&CaseRun) -> Result<Judgement>,
+}
+
+impl Case {
+    /// The case's scene at `tier`, with `scheme` (TOML `key = value` lines)
+    /// overriding its `[scheme]` keys.
+    pub fn scene(&self, tier: Tier, scheme: Option<&str>) -> Result<Scene> {
+        let mut scene = Scene::from_toml(self.scene_text)?;
+        if let Some(s) = scheme {
+            scene.override_scheme(s)?;
+        }
+        if tier == Tier::Full {
+            scene.set_particle_count(self.full_particles)?;
+        }
+        Ok(scene)
+    }
+
+    /// Run the case. Errors are set-up errors (a bad `scheme` override);
+    /// a run that stops early is an outcome that fails and names the error.
+    pub fn run(&self, tier: Tier, scheme: Option<&str>, threads: Option<usize>) -> Result<Outcome> {
+        let scene = self.scene(tier, scheme)?;
+        let run = run_scene(scene, threads)?;
+        let judgement = (self.judge)(&run)?;
+        let last = run.last_snapshot();
+        Ok(Outcome {
+            case: self.name,
+            title: run.scene.name.clone().unwrap_or_else(|| self.name.into()),
+            dimension: run.scene.dimension,
+            particles: run.snapshots[0].len(),
+            steps: run.steps,
+            wall_seconds: run.wall_seconds,
+            time: last.time,
+            t_end: run.scene.t_end,
+            measures: judgement.measures,
+            plots: judgement.plots,
+            error: run.error.as_ref().map(|e| e.to_string()),
+        })
+    }
+}
+
+/// Run a scene to its end, keeping a snapshot at t = 0, at each output time
+/// and at the end (or where it stopped).
+pub fn run_scene(scene: Scene, threads: Option<usize>) -> Result<CaseRun> {
+    let mut sim = scene.build()?;
+    if let Some(n) = threads {
+        sim.set_threads(n)?;
+    }
+    sim.prepare()?;
+    let start = Instant::now();
+    let initial = sim.totals();
+    let mut snapshots = vec![sim.snapshot()];
+    let mut dt = Vec::new();
+    let mut error = None;
+    let mut stops = scene.output_times.clone();
+    stops.push(scene.t_end);
+    'run: for t in stops {
+        while sim.time() < t {
+            match sim.step_until(t) {
+                Ok(info) if info.limiter == TimestepLimiter::Output => {}
+                Ok(info) => dt.push(info.dt),
+                Err(e) => {
+                    error = Some(e);
+                    snapshots.push(sim.snapshot());
+                    break 'run;
+                }
+            }
+        }
+        snapshots.push(sim.snapshot());
+    }
+    Ok(CaseRun {
+        steps: sim.steps(),
+        last: sim.totals(),
+        wall_seconds: start.elapsed().as_secs_f64(),
+        scene,
+        snapshots,
+        dt,
+        initial,
+        error,
+    })
+}
+
+/// Every case, in the order of the table.
+pub fn cases() -> &'static [Case] {
+    CASES
+}
+
+/// The case called `name`.
+pub fn case(name: &str) -> Option<&'static Case> {
+    CASES.iter().find(|c| c.name == name)
+}
+
+macro_rules! scene {
+    ($name:literal) => {
+        include_str!(concat!("../../examples/scenes/hard/", $name, ".toml"))
+    };
+}
+
+static CASES: &[Case] = &[
+    Case {
+        name: "toro_1",
+        scene_text: scene!("toro_1"),
+        full_particles: 3600,
+        judge: judge_toro_1,
+    },
+    Case {
+        name: "toro_2",
+        scene_text: scene!("toro_2"),
+        full_particles: 8000,
+        judge: judge_toro_2,
+    },
+    Case {
+        name: "toro_3",
+        scene_text: scene!("toro_3"),
+        full_particles: 8000,
+        judge: judge_toro_3,
+    },
+    Case {
+        name: "leblanc",
+        scene_text: scene!("leblanc"),
+        full_particles: 7200,
+        judge: judge_leblanc,
+    },
+    Case {
+        name: "woodward_colella",
+        scene_text: scene!("woodward_colella"),
+        full_particles: 8000,
+        judge: judge_woodward_colella,
+    },
+    Case {
+        name: "noh_1d",
+        scene_text: scene!("noh_1d"),
+        full_particles: 4000,
+        judge: judge_noh,
+    },
+    Case {
+        name: "noh_2d",
+        scene_text: scene!("noh_2d"),
+        full_particles: 40_000,
+        judge: judge_noh,
+    },
+    Case {
+        name: "noh_3d",
+        scene_text: scene!("noh_3d"),
+        full_particles: 110_000,
+        judge: judge_noh,
+    },
+    Case {
+        name: "sedov_2d",
+        scene_text: scene!("sedov_2d"),
+        full_particles: 40_000,
+        judge: judge_sedov,
+    },
+    Case {
+        name: "sedov_3d",
+        scene_text: scene!("sedov_3d"),
+        full_particles: 110_000,
+        judge: judge_sedov,
+    },
+    Case {
+        name: "seed_tube_free",
+        scene_text: scene!("seed_tube_free"),
+        full_particles: 4000,
+        judge: judge_seed_tube_free,
+    },
+];
+
+/// Most particles drawn in a figure (an even subsample beyond).
+const PLOT_POINTS: usize = 2500;
+
+fn subsample(points: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
+    let every = points.len().div_ceil(PLOT_POINTS).max(1);
+    points.into_iter().step_by(every).collect()
+}
+
+/// Density against x of the last snapshot.
+fn density_along_x(run: &CaseRun) -> Vec<[f64; 2]> {
+    let s = run.last_snapshot();
+    subsample((0..s.len()).map(|k| [s.x(k, 0), s.density[k]]).collect())
+}
+
+/// The L1 errors of a Riemann case and its figure (density against the
+/// exact solution); also returns the reference for further measures.
+fn riemann_measures(
+    run: &CaseRun,
+    l1_density: Criterion,
+) -> Result<(Judgement, super::riemann::RiemannReference)> {
+    let reference = run
+        .scene
+        .riemann()?
+        .ok_or_else(|| Error::scene("reference", "the case needs reference = \"riemann\""))?;
+    let s = run.last_snapshot();
+    let l1 = reference.l1(s);
+    // The exact line over the window the errors are taken in.
+    let (lo, hi) = reference.window;
+    let exact = (0..=2000)
+        .map(|k| {
+            let x = lo + (hi - lo) * k as f64 / 2000.0;
+            [x, reference.solution.sample(x, s.time).density]
+        })
+        .collect();
+    let judgement = Judgement {
+        measures: vec![
+            Measure::new("L1(ρ)", l1.density, l1_density),
+            Measure::new("L1(p)", l1.pressure, Criterion::Report),
+            Measure::new("L1(v)", l1.velocity, Criterion::Report),
+        ],
+        plots: vec![Plot {
+            title: format!("{} at t = {}", title(run), short(s.time)),
+            x_label: "x".into(),
+            y_label: "density".into(),
+            particles: density_along_x(run),
+            reference: exact,
+            ..Plot::default()
+        }],
+    };
+    Ok((judgement, reference))
+}
+
+fn title(run: &CaseRun) -> String {
+    run.scene.name.clone().unwrap_or_default()
+}
+
+fn judge_toro_1(run: &CaseRun) -> Result<Judgement> {
+    // Issue 12: L1(ρ) ≤ 0.0020 at 900 particles.
+    Ok(riemann_measures(run, Criterion::AtMost(0.0020))?.0)
+}
+
+fn judge_toro_2(run: &CaseRun) -> Result<Judgement> {
+    let (mut j, reference) = riemann_measures(run, Criterion::AtMost(0.004))?;
+    let s = run.last_snapshot();
+    let sol = &reference.solution;
+    // The mean density of the particles inside the inner half of the star
+    // region (between the rarefactions' tails), against ρ*.
+    let tail = sol.wave_speeds()[1].abs().min(sol.wave_speeds()[3].abs()) * s.time;
+    let x0 = run.scene.riemann_problem()?.map_or(0.5, |p| p.x0);
+    let centre: Vec<f64> = (0..s.len())
+        .filter(|&k| (s.x(k, 0) - x0).abs() <= 0.5 * tail)
+        .map(|k| s.density[k])
+        .collect();
+    let rho_star = sol.star_density_left();
+    let centre_density = if centre.is_empty() {
+        f64::NAN
+    } else {
+        centre.iter().sum::<f64>() / centre.len() as f64
+    };
+    j.measures.push(Measure::new(
+        "centre ρ",
+        centre_density,
+        Criterion::within_fraction(rho_star, 0.2),
+    ));
+    j.measures.push(Measure::new(
+        "min e",
+        min_of(&s.internal_energy),
+        Criterion::Above(0.0),
+    ));
+    j.plots[0].log_y = true;
+    Ok(j)
+}
+
+fn judge_toro_3(run: &CaseRun) -> Result<Judgement> {
+    let (mut j, reference) = riemann_measures(run, Criterion::AtMost(0.015))?;
+    j.measures
+        .push(contact_pressure_peak(run.last_snapshot(), &reference));
+    Ok(j)
+}
+
+/// The largest pressure between the contact's tail-side star region and the
+/// shock, over p* (1 for the exact solution): the "blip" at a contact.
+fn contact_pressure_peak(s: &Snapshot, reference: &super::riemann::RiemannReference) -> Measure {
+    let sol = &reference.solution;
+    let speeds = sol.wave_speeds();
+    let x0 = sol.x0();
+    // From halfway between the left tail and the contact to just before the shock.
+    let (tail, contact, shock) = (speeds[1], speeds[2], speeds[4]);
+    let lo = x0 + 0.5 * (tail + contact) * s.time;
+    let hi = x0 + (contact + 0.9 * (shock - contact)) * s.time;
+    let peak = (0..s.len())
+        .filter(|&k| (lo..hi).contains(&s.x(k, 0)))
+        .map(|k| s.pressure[k])
+        .fold(f64::NAN, f64::max);
+    Measure::new(
+        "max p / p* at the contact",
+        peak / sol.star_pressure(),
+        Criterion::AtMost(1.1),
+    )
+}
+
+fn judge_leblanc(run: &CaseRun) -> Result<Judgement> {
+    // The issue asks for a running case, its shock and the contact's
+    // energy overshoot; L1(ρ) is reported.
+    let (mut j, reference) = riemann_measures(run, Criterion::Report)?;
+    let s = run.last_snapshot();
+    let sol = &reference.solution;
+    // The shock: the rightmost x where ρ exceeds the mean of the states on its sides.
+    let level = 0.5 * (sol.star_density_right() + sol.right().density);
+    let shock = (0..s.len())
+        .filter(|&k| s.density[k] >= level)
+        .map(|k| s.x(k, 0))
+        .fold(f64::NAN, f64::max);
+    j.measures.push(Measure::new(
+        "shock x",
+        shock,
+        Criterion::within_fraction(sol.x0() + sol.wave_speeds()[4] * s.time, 0.01),
+    ));
+    // The contact's overshoot: the largest e over the exact e behind the shock.
+    let e_star = sol.star_pressure() / ((run.scene.gas.gamma - 1.0) * sol.star_density_right());
+    j.measures.push(Measure::new(
+        "max e / e* (right)",
+        s.internal_energy.iter().fold(f64::NAN, |a, &b| a.max(b)) / e_star,
+        Criterion::AtMost(1.5),
+    ));
+    j.plots[0].log_y = true;
+    Ok(j)
+}
+
+fn judge_woodward_colella(run: &CaseRun) -> Result<Judgement> {
+    let s = run.last_snapshot();
+    let (rho_max, x_max) = (0..s.len())
+        .map(|k| (s.density[k], s.x(k, 0)))
+        .fold((f64::NAN, f64::NAN), |a, b| if b.0 > a.0 || a.0.is_nan() { b } else { a });
+    // Woodward & Colella (1984), their converged profile at t = 0.038:
+    // ρ_max ≈ 6 at x ≈ 0.78.
+    Ok(Judgement {
+        measures: vec![
+            Measure::new("ρ_max", rho_max, Criterion::within_fraction(6.0, 0.2)),
+            Measure::new(
+                "x of ρ_max",
+                x_max,
+                Criterion::Within {
+                    target: 0.78,
+                    tolerance: 0.02,
+                },
+            ),
+        ],
+        plots: vec![Plot {
+            title: format!("{} at t = {}", title(run), short(s.time)),
+            x_label: "x".into(),
+            y_label: "density".into(),
+            particles: density_along_x(run),
+            markers: vec![[0.78, 6.0]],
+            ..Plot::default()
+        }],
+    })
+}
+
+fn centre_of(run: &CaseRun) -> Vec<f64> {
+    match &run.scene.problem {
+        Some(super::scene::ProblemSpec::Sedov { centre, .. })
+        | Some(super::scene::ProblemSpec::Noh { centre, .. }) => centre
+            .clone()
+            .unwrap_or_else(|| vec![0.0; run.scene.dimension]),
+        None => vec![0.0; run.scene.dimension],
+    }
+}
+
+/// Density against r of the last snapshot.
+fn density_along_r(s: &Snapshot, centre: &[f64]) -> Vec<[f64; 2]> {
+    subsample(
+        (0..s.len())
+            .map(|k| [distance(s, k, centre), s.density[k]])
+            .collect(),
+    )
+}
+
+fn judge_noh(run: &CaseRun) -> Result<Judgement> {
+    let scene = &run.scene;
+    let Some(super::scene::ProblemSpec::Noh { speed, .. }) = scene.problem else {
+        return Err(Error::scene("problem", "the case needs kind = \"noh\""));
+    };
+    let d = scene.dimension;
+    let rho0 = scene.regions[0].density;
+    let noh = Noh::new(scene.gas.gamma, d, rho0, speed)?;
+    let s = run.last_snapshot();
+    let t = s.time;
+    let centre = centre_of(run);
+    let r_s = noh.shock_radius(t);
+    let plateau = noh.shocked_density();
+    let shells = Shells::new(s, &centre, 2.0 * r_s);
+    // The plateau: between a quarter and three quarters of the shock radius.
+    let mean_in = |lo: f64, hi: f64, f: &dyn Fn(usize) -> f64| {
+        let v: Vec<f64> = (0..s.len())
+            .filter(|&k| (lo..hi).contains(&distance(s, k, &centre)))
+            .map(f)
+            .collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let plateau_density = mean_in(0.25 * r_s, 0.75 * r_s, &|k| s.density[k]);
+    let h_plateau = mean_in(0.25 * r_s, 0.75 * r_s, &|k| s.smoothing_length[k]);
+    // The shock: where the profile falls through the mean of the exact
+    // states on its two sides.
+    let level = 0.5 * (plateau + noh.sample(r_s * (1.0 + 1e-9), t).density);
+    let shock = shells.outermost_crossing(level);
+    // Wall heating: the deepest density inside the inner half of the shocked gas.
+    let centre_density = (0..s.len())
+        .filter(|&k| distance(s, k, &centre) < 0.5 * r_s)
+        .map(|k| s.density[k])
+        .fold(f64::NAN, f64::min);
+    let exact = (1..=1000)
+        .map(|k| {
+            let r = 2.0 * r_s * k as f64 / 1000.0;
+            [r, noh.sample(r, t).density]
+        })
+        .collect();
+    Ok(Judgement {
+        measures: vec![
+            Measure::new(
+                "plateau ρ",
+                plateau_density,
+                Criterion::within_fraction(plateau, 0.05),
+            ),
+            Measure::new(
+                "shock r",
+                shock,
+                Criterion::Within {
+                    target: r_s,
+                    tolerance: 2.0 * h_plateau,
+                },
+            ),
+            Measure::new(
+                "min ρ / exact inside r_s/2",
+                centre_density / plateau,
+                Criterion::Report,
+            ),
+        ],
+        plots: vec![Plot {
+            title: format!("{} at t = {}", title(run), short(t)),
+            x_label: "r".into(),
+            y_label: "density".into(),
+            particles: density_along_r(s, &centre)
+                .into_iter()
+                .filter(|p| p[0] <= 2.0 * r_s)
+                .collect(),
+            reference: exact,
+            ..Plot::default()
+        }],
+    })
+}
+
+fn judge_sedov(run: &CaseRun) -> Result<Judgement> {
+    let scene = &run.scene;
+    let Some(super::scene::ProblemSpec::Sedov { energy, .. }) = scene.problem else {
+        return Err(Error::scene("problem", "the case needs kind = \"sedov\""));
+    };
+    let d = scene.dimension;
+    let rho0 = scene.regions[0].density;
+    let sedov = SedovTaylor::new(scene.gas.gamma, d)?;
+    let s = run.last_snapshot();
+    let t = s.time;
+    let centre = centre_of(run);
+    let radius = sedov.shock_radius(energy, rho0, t);
+    let shells = Shells::new(s, &centre, 1.5 * radius);
+    // The shock: where the profile falls through halfway between its peak
+    // and the undisturbed gas.
+    let level = 0.5 * (shells.max() + rho0);
+    let shock = shells.outermost_crossing(level);
+    let e0 = run.initial.energy();
+    let energy_error = (run.last.energy() - e0).abs() / e0;
+    // Time-step collapse: the smallest Δt of the second half of the run
+    // against the largest of the run.
+    let half = run.dt.len() / 2;
+    let dt_max = run.dt.iter().fold(f64::NAN, |a, &b| a.max(b));
+    let dt_late = run.dt[half..].iter().fold(f64::NAN, |a, &b| a.min(b));
+    let exact = (1..=1000)
+        .map(|k| {
+            let r = 1.5 * radius * k as f64 / 1000.0;
+            [r, sedov.sample(energy, rho0, r, t).density]
+        })
+        .collect();
+    Ok(Judgement {
+        measures: vec![
+            Measure::new("shock r", shock, Criterion::within_fraction(radius, 0.02)),
+            Measure::new("|ΔE| / E", energy_error, Criterion::AtMost(1e-4)),
+            Measure::new(
+                "late min Δt / max Δt",
+                dt_late / dt_max,
+                Criterion::AtLeast(0.1),
+            ),
+        ],
+        plots: vec![Plot {
+            title: format!("{} at t = {}", title(run), short(t)),
+            x_label: "r".into(),
+            y_label: "density".into(),
+            particles: density_along_r(s, &centre)
+                .into_iter()
+                .filter(|p| p[0] <= 1.5 * radius)
+                .collect(),
+            reference: exact,
+            ..Plot::default()
+        }],
+    })
+}
+
+fn judge_seed_tube_free(run: &CaseRun) -> Result<Judgement> {
+    let mut measures = Vec::new();
+    let mut times = run.scene.output_times.clone();
+    times.push(run.scene.t_end);
+    for t in times {
+        let mass = run.at(t).map_or(f64::NAN, |s| s.mass.iter().sum::<f64>());
+        measures.push(Measure::new(
+            format!("mass in box at t = {}", short(t)),
+            mass,
+            Criterion::Report,
+        ));
+    }
+    let s = run.last_snapshot();
+    Ok(Judgement {
+        measures,
+        plots: vec![Plot {
+            title: format!("{} at t = {}", title(run), short(s.time)),
+            x_label: "x".into(),
+            y_label: "density".into(),
+            particles: density_along_x(run),
+            ..Plot::default()
+        }],
+    })
+}
+
+fn min_of(v: &[f64]) -> f64 {
+    v.iter().fold(f64::NAN, |a, &b| a.min(b))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_case_parses_at_both_tiers() {
+        for case in cases() {
+            let quick = case.scene(Tier::Quick, None).unwrap();
+            let full = case.scene(Tier::Full, None).unwrap();
+            let (nq, nf) = (quick.gas_particle_count(), full.gas_particle_count());
+            assert!(nf > nq, "{}: {nq} → {nf}", case.name);
+            let ratio = nf as f64 / case.full_particles as f64;
+            assert!((0.8..1.25).contains(&ratio), "{}: {nf}", case.name);
+        }
+    }
+
+    #[test]
+    fn criteria_hold_as_written() {
+        assert!(Criterion::AtMost(1.0).holds(1.0));
+        assert!(!Criterion::AtMost(1.0).holds(1.0 + 1e-12));
+        assert!(!Criterion::Above(0.0).holds(0.0));
+        assert!(Criterion::within_fraction(4.0, 0.05).holds(4.19));
+        assert!(!Criterion::within_fraction(4.0, 0.05).holds(4.21));
+        assert!(!Measure::new("x", f64::NAN, Criterion::Report).passed());
+        assert_eq!(Criterion::AtMost(0.0015).to_string(), "≤ 0.0015");
+        assert_eq!(short(7.975), "7.975");
+        assert_eq!(short(1e-4), "1.000e-4");
+    }
+
+    #[test]
+    fn a_scheme_override_reaches_the_scene_and_bad_keys_are_named() {
+        let case = case("toro_1").unwrap();
+        let scene = case
+            .scene(
+                Tier::Quick,
+                Some("energy = \"asymmetric\"\nviscosity.alpha = 0.5"),
+            )
+            .unwrap();
+        assert_eq!(scene.scheme.energy, crate::EnergyEquation::Asymmetric);
+        assert_eq!(scene.scheme.viscosity.alpha, 0.5);
+        assert_eq!(scene.scheme.viscosity.beta, 2.0);
+        let e = case.scene(Tier::Quick, Some("colour = 1")).unwrap_err();
+        assert!(e.to_string().contains("scheme"), "{e}");
+        assert!(e.to_string().contains("colour"), "{e}");
+        let e = case.scene(Tier::Quick, Some("courant = 3.0")).unwrap_err();
+        assert!(e.to_string().contains("scheme.courant"), "{e}");
+    }
+}
