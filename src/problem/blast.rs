@@ -4,6 +4,7 @@
 //! sets the gas falling in towards it.
 
 use crate::diagnostics::Snapshot;
+use crate::exact::{Noh, SedovTaylor, State};
 use crate::math::Vector;
 use crate::{Error, Result};
 
@@ -51,6 +52,61 @@ pub fn implode<const D: usize>(gas: &mut [Seed<D>], speed: f64, centre: Vector<D
         } else {
             Vector::<D>::zeros()
         };
+    }
+}
+
+/// The exact solution of a blast or an implosion scene.
+#[derive(Clone, Debug)]
+pub enum RadialSolution {
+    /// Sedov–Taylor for `energy` in gas of density `density`.
+    Sedov {
+        exact: SedovTaylor,
+        energy: f64,
+        density: f64,
+    },
+    Noh(Noh),
+}
+
+/// A radial problem's reference: its exact solution about its centre
+/// (what the suite measures against and `watch` draws over the profile).
+#[derive(Clone, Debug)]
+pub struct RadialReference {
+    pub solution: RadialSolution,
+    /// The centre, one coordinate per axis of the scene.
+    pub centre: Vec<f64>,
+}
+
+impl RadialReference {
+    /// Density, radial velocity and pressure at distance `r` at time `t`.
+    pub fn sample(&self, r: f64, t: f64) -> State {
+        match &self.solution {
+            RadialSolution::Sedov {
+                exact,
+                energy,
+                density,
+            } => exact.sample(*energy, *density, r, t),
+            RadialSolution::Noh(noh) => noh.sample(r, t),
+        }
+    }
+
+    /// The shock's distance from the centre at time `t`.
+    pub fn shock_radius(&self, t: f64) -> f64 {
+        match &self.solution {
+            RadialSolution::Sedov {
+                exact,
+                energy,
+                density,
+            } => exact.shock_radius(*energy, *density, t),
+            RadialSolution::Noh(noh) => noh.shock_radius(t),
+        }
+    }
+
+    /// The density of the gas the shock runs into.
+    pub fn ambient_density(&self) -> f64 {
+        match &self.solution {
+            RadialSolution::Sedov { density, .. } => *density,
+            RadialSolution::Noh(noh) => noh.density,
+        }
     }
 }
 

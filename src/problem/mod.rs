@@ -13,6 +13,7 @@ pub mod riemann;
 pub mod scene;
 pub mod suite;
 
+pub use blast::RadialReference;
 pub use disk::{DiskReference, DiskTotals};
 pub use riemann::{L1Errors, RiemannReference};
 pub use scene::Scene;

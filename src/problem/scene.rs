@@ -62,13 +62,13 @@
 //! centre = [0.0, 0.0]            # optional, default the origin
 //! ```
 
-use super::blast::{self, Seed};
+use super::blast::{self, RadialReference, RadialSolution, Seed};
 pub use super::disk::DiskSpec;
 use super::riemann::RiemannReference;
 use crate::boundary::{Boundaries, BoundaryKind, InflowState, Repulsion};
 use crate::domain::Domain;
 use crate::eos::IdealGas;
-use crate::exact::{RiemannProblem, State};
+use crate::exact::{Noh, RiemannProblem, SedovTaylor, State};
 use crate::hydro::SchemeConfig;
 use crate::math::{point_or_origin, Vector, AXIS_NAMES};
 use crate::potential::{
@@ -624,6 +624,38 @@ impl Scene {
             None => RiemannReference::default_window(self.domain.lo[0], self.domain.hi[0]),
         };
         Ok(Some(RiemannReference { solution, window }))
+    }
+
+    /// The exact solution of a `[problem]` blast or implosion, about its
+    /// centre, in gas of the first region's density (the set-ups assume
+    /// uniform gas); None for other scenes.
+    pub fn radial_reference(&self) -> Result<Option<RadialReference>> {
+        let (Some(problem), Some(region)) = (&self.problem, self.regions.first()) else {
+            return Ok(None);
+        };
+        let gamma = self.gas.gamma;
+        let (solution, centre) = match problem {
+            ProblemSpec::Sedov { energy, centre, .. } => (
+                RadialSolution::Sedov {
+                    exact: SedovTaylor::new(gamma, self.dimension)
+                        .map_err(|e| e.under("problem"))?,
+                    energy: *energy,
+                    density: region.density,
+                },
+                centre,
+            ),
+            ProblemSpec::Noh { speed, centre } => (
+                RadialSolution::Noh(
+                    Noh::new(gamma, self.dimension, region.density, *speed)
+                        .map_err(|e| e.under("problem"))?,
+                ),
+                centre,
+            ),
+        };
+        Ok(Some(RadialReference {
+            solution,
+            centre: centre.clone().unwrap_or_else(|| vec![0.0; self.dimension]),
+        }))
     }
 
     /// Build the simulation the scene describes.

@@ -12,10 +12,9 @@
 //! }
 //! ```
 
-use super::blast::{distance, Shells};
+use super::blast::{distance, RadialReference, Shells};
 use super::scene::Scene;
 use crate::diagnostics::{Snapshot, Totals};
-use crate::exact::{Noh, SedovTaylor};
 use crate::sim::TimestepLimiter;
 use crate::{Error, Result};
 use std::fmt;
@@ -523,9 +522,16 @@ fn judge_leblanc(run: &CaseRun) -> Result<Judgement> {
 
 fn judge_woodward_colella(run: &CaseRun) -> Result<Judgement> {
     let s = run.last_snapshot();
-    let (rho_max, x_max) = (0..s.len())
-        .map(|k| (s.density[k], s.x(k, 0)))
-        .fold((f64::NAN, f64::NAN), |a, b| if b.0 > a.0 || a.0.is_nan() { b } else { a });
+    let (rho_max, x_max) =
+        (0..s.len())
+            .map(|k| (s.density[k], s.x(k, 0)))
+            .fold((f64::NAN, f64::NAN), |a, b| {
+                if b.0 > a.0 || a.0.is_nan() {
+                    b
+                } else {
+                    a
+                }
+            });
     // Woodward & Colella (1984), their converged profile at t = 0.038:
     // ρ_max ≈ 6 at x ≈ 0.78.
     Ok(Judgement {
@@ -551,16 +557,6 @@ fn judge_woodward_colella(run: &CaseRun) -> Result<Judgement> {
     })
 }
 
-fn centre_of(run: &CaseRun) -> Vec<f64> {
-    match &run.scene.problem {
-        Some(super::scene::ProblemSpec::Sedov { centre, .. })
-        | Some(super::scene::ProblemSpec::Noh { centre, .. }) => centre
-            .clone()
-            .unwrap_or_else(|| vec![0.0; run.scene.dimension]),
-        None => vec![0.0; run.scene.dimension],
-    }
-}
-
 /// Density against r of the last snapshot.
 fn density_along_r(s: &Snapshot, centre: &[f64]) -> Vec<[f64; 2]> {
     subsample(
@@ -570,24 +566,51 @@ fn density_along_r(s: &Snapshot, centre: &[f64]) -> Vec<[f64; 2]> {
     )
 }
 
+/// The radial reference of a Sedov or Noh case.
+fn radial(run: &CaseRun) -> Result<RadialReference> {
+    run.scene
+        .radial_reference()?
+        .ok_or_else(|| Error::scene("problem", "the case needs kind = \"sedov\" or \"noh\""))
+}
+
+/// The reference as a line from the centre out to `r_max`.
+fn radial_line(reference: &RadialReference, r_max: f64, t: f64) -> Vec<[f64; 2]> {
+    (1..=1000)
+        .map(|k| {
+            let r = r_max * k as f64 / 1000.0;
+            [r, reference.sample(r, t).density]
+        })
+        .collect()
+}
+
+/// Density against r out to `r_max` with the reference.
+fn radial_plot(run: &CaseRun, reference: &RadialReference, r_max: f64) -> Plot {
+    let s = run.last_snapshot();
+    Plot {
+        title: format!("{} at t = {}", title(run), short(s.time)),
+        x_label: "r".into(),
+        y_label: "density".into(),
+        particles: density_along_r(s, &reference.centre)
+            .into_iter()
+            .filter(|p| p[0] <= r_max)
+            .collect(),
+        reference: radial_line(reference, r_max, s.time),
+        ..Plot::default()
+    }
+}
+
 fn judge_noh(run: &CaseRun) -> Result<Judgement> {
-    let scene = &run.scene;
-    let Some(super::scene::ProblemSpec::Noh { speed, .. }) = scene.problem else {
-        return Err(Error::scene("problem", "the case needs kind = \"noh\""));
-    };
-    let d = scene.dimension;
-    let rho0 = scene.regions[0].density;
-    let noh = Noh::new(scene.gas.gamma, d, rho0, speed)?;
+    let reference = radial(run)?;
     let s = run.last_snapshot();
     let t = s.time;
-    let centre = centre_of(run);
-    let r_s = noh.shock_radius(t);
-    let plateau = noh.shocked_density();
-    let shells = Shells::new(s, &centre, 2.0 * r_s);
+    let centre = &reference.centre;
+    let r_s = reference.shock_radius(t);
+    let plateau = reference.sample(0.5 * r_s, t).density;
+    let shells = Shells::new(s, centre, 2.0 * r_s);
     // The plateau: between a quarter and three quarters of the shock radius.
     let mean_in = |lo: f64, hi: f64, f: &dyn Fn(usize) -> f64| {
         let v: Vec<f64> = (0..s.len())
-            .filter(|&k| (lo..hi).contains(&distance(s, k, &centre)))
+            .filter(|&k| (lo..hi).contains(&distance(s, k, centre)))
             .map(f)
             .collect();
         v.iter().sum::<f64>() / v.len() as f64
@@ -596,19 +619,13 @@ fn judge_noh(run: &CaseRun) -> Result<Judgement> {
     let h_plateau = mean_in(0.25 * r_s, 0.75 * r_s, &|k| s.smoothing_length[k]);
     // The shock: where the profile falls through the mean of the exact
     // states on its two sides.
-    let level = 0.5 * (plateau + noh.sample(r_s * (1.0 + 1e-9), t).density);
+    let level = 0.5 * (plateau + reference.sample(r_s * (1.0 + 1e-9), t).density);
     let shock = shells.outermost_crossing(level);
     // Wall heating: the deepest density inside the inner half of the shocked gas.
     let centre_density = (0..s.len())
-        .filter(|&k| distance(s, k, &centre) < 0.5 * r_s)
+        .filter(|&k| distance(s, k, centre) < 0.5 * r_s)
         .map(|k| s.density[k])
         .fold(f64::NAN, f64::min);
-    let exact = (1..=1000)
-        .map(|k| {
-            let r = 2.0 * r_s * k as f64 / 1000.0;
-            [r, noh.sample(r, t).density]
-        })
-        .collect();
     Ok(Judgement {
         measures: vec![
             Measure::new(
@@ -630,36 +647,18 @@ fn judge_noh(run: &CaseRun) -> Result<Judgement> {
                 Criterion::Report,
             ),
         ],
-        plots: vec![Plot {
-            title: format!("{} at t = {}", title(run), short(t)),
-            x_label: "r".into(),
-            y_label: "density".into(),
-            particles: density_along_r(s, &centre)
-                .into_iter()
-                .filter(|p| p[0] <= 2.0 * r_s)
-                .collect(),
-            reference: exact,
-            ..Plot::default()
-        }],
+        plots: vec![radial_plot(run, &reference, 2.0 * r_s)],
     })
 }
 
 fn judge_sedov(run: &CaseRun) -> Result<Judgement> {
-    let scene = &run.scene;
-    let Some(super::scene::ProblemSpec::Sedov { energy, .. }) = scene.problem else {
-        return Err(Error::scene("problem", "the case needs kind = \"sedov\""));
-    };
-    let d = scene.dimension;
-    let rho0 = scene.regions[0].density;
-    let sedov = SedovTaylor::new(scene.gas.gamma, d)?;
+    let reference = radial(run)?;
     let s = run.last_snapshot();
-    let t = s.time;
-    let centre = centre_of(run);
-    let radius = sedov.shock_radius(energy, rho0, t);
-    let shells = Shells::new(s, &centre, 1.5 * radius);
+    let radius = reference.shock_radius(s.time);
+    let shells = Shells::new(s, &reference.centre, 1.5 * radius);
     // The shock: where the profile falls through halfway between its peak
     // and the undisturbed gas.
-    let level = 0.5 * (shells.max() + rho0);
+    let level = 0.5 * (shells.max() + reference.ambient_density());
     let shock = shells.outermost_crossing(level);
     let e0 = run.initial.energy();
     let energy_error = (run.last.energy() - e0).abs() / e0;
@@ -668,12 +667,6 @@ fn judge_sedov(run: &CaseRun) -> Result<Judgement> {
     let half = run.dt.len() / 2;
     let dt_max = run.dt.iter().fold(f64::NAN, |a, &b| a.max(b));
     let dt_late = run.dt[half..].iter().fold(f64::NAN, |a, &b| a.min(b));
-    let exact = (1..=1000)
-        .map(|k| {
-            let r = 1.5 * radius * k as f64 / 1000.0;
-            [r, sedov.sample(energy, rho0, r, t).density]
-        })
-        .collect();
     Ok(Judgement {
         measures: vec![
             Measure::new("shock r", shock, Criterion::within_fraction(radius, 0.02)),
@@ -684,17 +677,7 @@ fn judge_sedov(run: &CaseRun) -> Result<Judgement> {
                 Criterion::AtLeast(0.1),
             ),
         ],
-        plots: vec![Plot {
-            title: format!("{} at t = {}", title(run), short(t)),
-            x_label: "r".into(),
-            y_label: "density".into(),
-            particles: density_along_r(s, &centre)
-                .into_iter()
-                .filter(|p| p[0] <= 1.5 * radius)
-                .collect(),
-            reference: exact,
-            ..Plot::default()
-        }],
+        plots: vec![radial_plot(run, &reference, 1.5 * radius)],
     })
 }
 

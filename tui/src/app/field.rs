@@ -1,5 +1,5 @@
 //! The quantities the views draw: [`Field`], its symbol and its value in a
-//! snapshot and in an exact (1D Riemann) state.
+//! snapshot and in an exact (1D Riemann or radial) state.
 
 use sphgas::exact::{specific_internal_energy, State};
 use sphgas::Snapshot;
@@ -15,6 +15,10 @@ pub enum Field {
         centre: [f64; 2],
     },
     Energy,
+    /// v·r̂ about `centre` (blast and implosion scenes, instead of v_x).
+    RadialVelocity {
+        centre: [f64; 3],
+    },
 }
 
 impl Field {
@@ -37,6 +41,7 @@ impl Field {
             Field::VelocityX => "v_x",
             Field::Rotation { .. } => "v_φ",
             Field::Energy => "e",
+            Field::RadialVelocity { .. } => "v_r",
         }
     }
     /// The value of particle `k` of a snapshot.
@@ -47,14 +52,24 @@ impl Field {
             Field::VelocityX => s.v(k, 0),
             Field::Rotation { centre } => s.rotation_speed(k, centre),
             Field::Energy => s.internal_energy[k],
+            Field::RadialVelocity { centre } => {
+                let d: Vec<f64> = (0..s.dimension).map(|a| s.x(k, a) - centre[a]).collect();
+                let r = d.iter().map(|x| x * x).sum::<f64>().sqrt();
+                if r == 0.0 {
+                    0.0
+                } else {
+                    (0..s.dimension).map(|a| s.v(k, a) * d[a]).sum::<f64>() / r
+                }
+            }
         }
     }
-    /// The value in an exact (1D Riemann) state; v_φ has none.
+    /// The value in an exact state (1D Riemann, or radial: its velocity is
+    /// v_r); v_φ has none.
     pub fn of_exact(self, s: &State, gamma: f64) -> Option<f64> {
         Some(match self {
             Field::Density => s.density,
             Field::Pressure => s.pressure,
-            Field::VelocityX => s.velocity,
+            Field::VelocityX | Field::RadialVelocity { .. } => s.velocity,
             Field::Rotation { .. } => return None,
             Field::Energy => specific_internal_energy(s, gamma),
         })

@@ -13,6 +13,7 @@ use crate::metrics::disk::{DiskReference, DiskTotals};
 use crate::metrics::riemann;
 use field::Field;
 use keys::Action;
+use sphgas::problem::RadialReference;
 use sphgas::RiemannReference;
 use sphgas::{L1Errors, Scene, Totals};
 use stats::{drift, rates, Sample, RATE_WINDOW};
@@ -31,6 +32,9 @@ pub struct SceneInfo {
     pub hi: Vec<f64>,
     /// The `[disk]`, if any: the Profile view is then radial.
     pub disk: Option<DiskReference>,
+    /// A blast's or an implosion's exact solution: the Profile view is then
+    /// against r, with the solution over it.
+    pub radial: Option<RadialReference>,
 }
 
 impl SceneInfo {
@@ -43,6 +47,7 @@ impl SceneInfo {
             lo: scene.domain.lo.clone(),
             hi: scene.domain.hi.clone(),
             disk: DiskReference::of(scene),
+            radial: scene.radial_reference().ok().flatten(),
         }
     }
 
@@ -63,7 +68,17 @@ impl SceneInfo {
                 Field::Rotation { centre: d.centre },
                 Field::Energy,
             ],
-            None => Field::ALL,
+            None => match &self.radial {
+                Some(r) => [
+                    Field::Density,
+                    Field::Pressure,
+                    Field::RadialVelocity {
+                        centre: std::array::from_fn(|a| r.centre.get(a).copied().unwrap_or(0.0)),
+                    },
+                    Field::Energy,
+                ],
+                None => Field::ALL,
+            },
         }
     }
 }

@@ -7,6 +7,9 @@
 //! cylindrical radius R about the disk's centre, the mean in [`ANNULI`]
 //! annuli, and for the density of a 2D disk (which is Σ) the initial
 //! Σ₀/cosh(R/L) out to R_max as the reference. Its velocity field is v_φ.
+//!
+//! A blast's or an implosion's profile (`[problem]` sedov or noh) is against
+//! r about its centre, with the exact solution over it; its velocity is v_r.
 
 use super::{min_max, sig, Theme};
 use crate::app::field::Field;
@@ -19,6 +22,8 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Paragraph};
 use ratatui::Frame;
 use sphgas::exact::RiemannSolution;
+use sphgas::problem::blast::distance;
+use sphgas::problem::RadialReference;
 use sphgas::{L1Errors, Snapshot};
 
 /// Mean, min and max of a field in bins along x.
@@ -146,7 +151,7 @@ pub fn field_l1(l1: &L1Errors, field: Field) -> Option<f64> {
         Field::Density => Some(l1.density),
         Field::Pressure => Some(l1.pressure),
         Field::VelocityX => Some(l1.velocity),
-        Field::Rotation { .. } | Field::Energy => None,
+        Field::Rotation { .. } | Field::RadialVelocity { .. } | Field::Energy => None,
     }
 }
 
@@ -200,7 +205,12 @@ fn reference_layer(data: Vec<(f64, f64)>, theme: &Theme) -> Layer {
 pub fn draw(f: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let field = app.field;
     let disk = app.scene.disk.as_ref();
-    let against = if disk.is_some() { "R" } else { "x" };
+    let radial = app.scene.radial.as_ref().filter(|_| disk.is_none());
+    let against = match (disk, radial) {
+        (Some(_), _) => "R",
+        (None, Some(_)) => "r",
+        (None, None) => "x",
+    };
     let mut block = Block::bordered().title(Span::styled(
         format!(" Profile: {}({against}) ", app.scene.symbol(field)),
         theme.title(),
@@ -232,9 +242,10 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let inner = block.inner(area);
     // Braille cells are 2 dots wide.
     let columns = (inner.width as usize * 2).clamp(8, 800);
-    let plot = match disk {
-        Some(d) => radial_plot(s, field, d, columns, theme),
-        None => x_plot(s, app, columns, inner.height, theme),
+    let plot = match (disk, radial) {
+        (Some(d), _) => radial_plot(s, field, d, columns, theme),
+        (None, Some(r)) => blast_plot(s, field, r, app.scene.gamma, columns, theme),
+        (None, None) => x_plot(s, app, columns, inner.height, theme),
     };
     let ys = plot.layers.iter().flat_map(|l| l.data.iter().map(|p| p.1));
     let [y0, y1] = y_bounds(ys);
@@ -332,6 +343,59 @@ fn x_plot(s: &Snapshot, app: &App, columns: usize, height: u16, theme: &Theme) -
         legend,
         x: [lo, hi],
         x_name: None,
+    }
+}
+
+/// The field against r about a blast's or an implosion's centre: particles,
+/// the shell mean, and the exact solution out to 1.5 times the shock radius
+/// (at least the farthest particle within the box's half width).
+fn blast_plot(
+    s: &Snapshot,
+    field: Field,
+    reference: &RadialReference,
+    gamma: f64,
+    columns: usize,
+    theme: &Theme,
+) -> Plot {
+    let centre = &reference.centre;
+    let r_of = |s: &Snapshot, k: usize| distance(s, k, centre);
+    let outer = (1.5 * reference.shock_radius(s.time)).max(1e-12);
+    let particles: Vec<(f64, f64)> = (0..s.len())
+        .map(|k| (r_of(s, k), field.of(s, k)))
+        .filter(|p| p.0 <= outer)
+        .collect();
+    let mean = bin_by(s, field, r_of, 0.0, outer, ANNULI);
+    let exact: Vec<(f64, f64)> = samples(0.0, outer, columns)
+        .skip(1)
+        .filter_map(|r| Some((r, field.of_exact(&reference.sample(r, s.time), gamma)?)))
+        .collect();
+    let mut layers = vec![
+        Layer {
+            data: particles,
+            style: theme.band(),
+            marker: Marker::Braille,
+            graph: GraphType::Scatter,
+        },
+        Layer {
+            data: mean.bins.iter().map(|b| (b.0, b.1)).collect(),
+            style: theme.particles(),
+            marker: Marker::Braille,
+            graph: GraphType::Line,
+        },
+    ];
+    let mut legend = vec![
+        Span::styled(" · particles", theme.band()),
+        Span::styled(" — mean", theme.particles()),
+    ];
+    if !exact.is_empty() {
+        layers.push(reference_layer(exact, theme));
+        legend.push(Span::styled(" — exact ", theme.exact()));
+    }
+    Plot {
+        layers,
+        legend,
+        x: [0.0, outer],
+        x_name: Some("r"),
     }
 }
 

@@ -534,3 +534,47 @@ fn a_disk_on_the_smallest_screen_and_without_colour() {
     // Without colour the reference is drawn with dots.
     assert!(text(&buf).contains('•'), "{}", text(&buf));
 }
+
+/// A 2D Sedov blast after a few steps, as `watch` would show it.
+fn blast_app() -> App {
+    let mut scene = sphgas::problem::suite::case("sedov_2d")
+        .unwrap()
+        .scene(
+            sphgas::problem::suite::Tier::Quick,
+            Some("energy = \"asymmetric\""),
+        )
+        .unwrap();
+    scene.set_particle_count(1600).unwrap();
+    let mut sim = crate::scene::build_sim(&scene, 1).unwrap();
+    for _ in 0..30 {
+        sim.step_until(scene.t_end).unwrap();
+    }
+    let mut app = App::new(SceneInfo::of(&scene), None, true);
+    app.receive(Outbox {
+        frame: Some(crate::app::tests::sim_frame(
+            sim.as_ref(),
+            crate::metrics::RunStats::default(),
+            crate::engine::messages::EngineState::Running,
+        )),
+        ..Default::default()
+    });
+    app
+}
+
+#[test]
+fn a_blast_is_drawn_against_r_with_its_exact_solution() {
+    let mut app = blast_app();
+    assert!(app.scene.radial.is_some());
+    let symbols: Vec<&str> = app.scene.fields().iter().map(|f| f.symbol()).collect();
+    assert_eq!(symbols, ["ρ", "p", "v_r", "e"]);
+    for symbol in symbols {
+        let screen = text(&render(&app, 100, 30));
+        assert_has(
+            &screen,
+            &[&format!("Profile: {symbol}(r)"), "· particles", "— mean"],
+        );
+        // Each of the four has an exact curve (v_r that of the solution).
+        assert_has(&screen, &["— exact"]);
+        app.update(Action::NextField);
+    }
+}
