@@ -1,12 +1,17 @@
 //! Exact solutions to measure errors against: the Riemann problem
 //! ([`riemann`], Toro's exact solver), the Sedov–Taylor blast wave
-//! ([`sedov`], the similarity solution in 1, 2 and 3 dimensions) and Noh's
-//! implosion ([`noh`]).
+//! ([`sedov`], the similarity solution in 1, 2 and 3 dimensions), Noh's
+//! implosion ([`noh`]), the Gresho–Chan vortex ([`gresho`]) and the linear
+//! growth rate of the Kelvin–Helmholtz instability ([`kelvin_helmholtz`]).
 
+pub mod gresho;
+pub mod kelvin_helmholtz;
 pub mod noh;
 pub mod riemann;
 pub mod sedov;
 
+pub use gresho::GreshoVortex;
+pub use kelvin_helmholtz::ShearLayer;
 pub use noh::Noh;
 pub use riemann::{specific_internal_energy, Region, RiemannProblem, RiemannSolution, State};
 pub use sedov::SedovTaylor;

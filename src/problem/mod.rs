@@ -4,13 +4,22 @@
 //! [`riemann`] is the shock tube against its exact solution (L1 errors);
 //! [`disk`] the seed's galactic gas disk (eq. 28) with its angular momentum
 //! and the mass it keeps; [`blast`] the set-ups of Sedov's blast and Noh's
-//! implosion on a lattice.
+//! implosion on a lattice; [`vortex`] the Gresho–Chan vortex and its L1 of
+//! v_φ; [`kelvin_helmholtz`] the shear layers of McNally et al. and the
+//! growth of their seeded mode; [`square`] the dense square in pressure
+//! equilibrium, its pressure scatter and its corners.
 
 pub mod blast;
 pub mod disk;
+pub mod kelvin_helmholtz;
 pub mod riemann;
 pub mod scene;
+pub mod square;
+pub mod vortex;
 
 pub use disk::{DiskReference, DiskTotals};
+pub use kelvin_helmholtz::KelvinHelmholtz;
 pub use riemann::{L1Errors, RiemannReference};
 pub use scene::Scene;
+pub use square::Square;
+pub use vortex::{GreshoReference, RadialBin};
