@@ -1321,7 +1321,7 @@ fn bad_problem_keys_are_named() {
             "problem.centre",
         ),
         ("kind = \"noh\"\nspeed = 1.0\nenergy = 1.0", "energy"),
-        ("kind = \"gresho\"", "problem"),
+        ("kind = \"vortex\"", "problem"),
     ] {
         let (got, reason) = scene_error(&blast_scene(problem));
         assert!(got.contains(key), "{problem:?}: key {got:?} ({reason})");

@@ -61,14 +61,50 @@
 //! # kind = "noh", speed = 1.0    # or: all the gas falling in towards centre
 //! centre = [0.0, 0.0]            # optional, default the origin
 //! ```
+//!
+//! The other kinds, each with its defaults (every key optional):
+//!
+//! ```toml
+//! [problem]                      # 2D, or a column along z in 3D; the gas of one density
+//! kind = "gresho"                # Gresho–Chan vortex: v_φ and p(r) (through e) set
+//! peak_velocity = 1.0            # v0 = v_φ at r = 0.2; p = central_pressure + ρ v0² × the rise
+//! central_pressure = 5.0         # p at r = 0 (5: the standard vortex)
+//! centre = [0.0, 0.0]
+//! ```
+//!
+//! ```toml
+//! [problem]                      # 2D; regions: a dense stripe (middle half in y), light layers
+//! kind = "kelvin_helmholtz"      # McNally et al. 2012: velocities set, densities from the regions
+//! shear_velocity = 1.0           # Δv: layers at +Δv/2, the stripe at −Δv/2
+//! smoothing = 0.025              # δ, the width of the velocity change at each interface
+//! amplitude = 0.01               # v_y = amplitude sin(k (x − x0)), k = 2π mode / L_x
+//! mode = 2
+//! ```
+//!
+//! ```toml
+//! [problem]                      # 2D; regions: the dense square (middle half in x and y)
+//! kind = "square"                #   and the gas around it
+//! velocity = [0.0, 0.0]          # all the gas carried at this velocity
+//! ```
+//!
+//! The Kelvin–Helmholtz and square set-ups take the densities from the
+//! regions: with equal-mass particles a density ratio is a ratio of lattice
+//! spacings (ρ ∝ spacing^−D), so each region gets its own spacing, and all
+//! regions must share one pressure (`region[k].pressure` named if not).
+//! The Gresho vortex needs one density for all regions. Their references:
+//! [`Scene::gresho`], [`Scene::kelvin_helmholtz`] and [`Scene::shear_layer`],
+//! [`Scene::square`].
 
 use super::blast::{self, Seed};
 pub use super::disk::DiskSpec;
+use super::kelvin_helmholtz::KelvinHelmholtz;
 use super::riemann::RiemannReference;
+use super::square::Square;
+use super::vortex::GreshoReference;
 use crate::boundary::{Boundaries, BoundaryKind, InflowState, Repulsion};
 use crate::domain::Domain;
 use crate::eos::IdealGas;
-use crate::exact::{RiemannProblem, State};
+use crate::exact::{GreshoVortex, RiemannProblem, ShearLayer, State};
 use crate::hydro::SchemeConfig;
 use crate::math::{point_or_origin, Vector, AXIS_NAMES};
 use crate::potential::{
@@ -133,6 +169,59 @@ pub enum ProblemSpec {
         #[serde(default)]
         centre: Option<Vec<f64>>,
     },
+    /// The Gresho–Chan vortex ([`GreshoVortex`]) about the centre (2D, or a
+    /// column along z in 3D): the gas, of one density, rotates at
+    /// `peak_velocity` (default 1) × the standard profile, with the pressure
+    /// `central_pressure` (default 5) + ρ v0² × the standard rise.
+    Gresho {
+        #[serde(default)]
+        centre: Option<Vec<f64>>,
+        #[serde(default = "one")]
+        peak_velocity: f64,
+        #[serde(default = "five")]
+        central_pressure: f64,
+    },
+    /// McNally et al.'s Kelvin–Helmholtz shear layers (2D; see
+    /// [`KelvinHelmholtz`]): the regions give the dense stripe (the middle
+    /// half in y) and the light layers; the set-up sets the velocities.
+    KelvinHelmholtz {
+        /// Δv (default 1): the layers at +Δv/2, the stripe at −Δv/2.
+        #[serde(default = "one")]
+        shear_velocity: f64,
+        /// δ (default 0.025).
+        #[serde(default = "mcnally_smoothing")]
+        smoothing: f64,
+        /// A of v_y = A sin(k x) (default 0.01).
+        #[serde(default = "mcnally_amplitude")]
+        amplitude: f64,
+        /// n: k = 2π n / L_x (default 2).
+        #[serde(default = "mcnally_mode")]
+        mode: u32,
+    },
+    /// The square test (2D; see [`Square`]): the regions give the dense
+    /// square (the middle half of the box in x and y) and the gas around
+    /// it, at one pressure; all the gas moves at `velocity` (default at
+    /// rest).
+    Square {
+        #[serde(default)]
+        velocity: Option<Vec<f64>>,
+    },
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn five() -> f64 {
+    5.0
+}
+fn mcnally_smoothing() -> f64 {
+    0.025
+}
+fn mcnally_amplitude() -> f64 {
+    0.01
+}
+fn mcnally_mode() -> u32 {
+    2
 }
 
 /// A fixed mass distribution whose pull acts on the gas, in scene units.
@@ -672,6 +761,21 @@ impl Scene {
             Some(ProblemSpec::Noh { speed, centre }) => {
                 blast::implode(&mut gas, *speed, point_or_origin(centre.as_deref()))
             }
+            Some(ProblemSpec::Gresho { .. }) => {
+                if let Some(vortex) = self.gresho()? {
+                    vortex.spin(&mut gas, &eos);
+                }
+            }
+            Some(ProblemSpec::KelvinHelmholtz { .. }) => {
+                if let Some(kh) = self.kelvin_helmholtz()? {
+                    kh.seed(&mut gas);
+                }
+            }
+            Some(ProblemSpec::Square { .. }) => {
+                if let Some(square) = self.square()? {
+                    square.advect(&mut gas);
+                }
+            }
             None => {}
         }
         for s in gas {
@@ -798,11 +902,171 @@ impl Scene {
                 Error::positive("problem.speed", *speed)?;
                 centre
             }
+            ProblemSpec::Gresho { centre, .. } => {
+                self.check_problem_dimension("gresho", &[2, 3])?;
+                self.one_region_value("density", |r| r.density)?;
+                self.gresho()?;
+                centre
+            }
+            ProblemSpec::KelvinHelmholtz {
+                shear_velocity,
+                smoothing,
+                amplitude,
+                mode,
+            } => {
+                self.check_problem_dimension("kelvin_helmholtz", &[2])?;
+                self.one_region_value("pressure", |r| r.pressure)?;
+                Error::positive("problem.shear_velocity", *shear_velocity)?;
+                Error::positive("problem.smoothing", *smoothing)?;
+                if !(amplitude.is_finite() && *amplitude >= 0.0) {
+                    return Err(Error::scene(
+                        "problem.amplitude",
+                        format!("must be >= 0, got {amplitude}"),
+                    ));
+                }
+                if *mode == 0 {
+                    return Err(Error::scene("problem.mode", "must be at least 1"));
+                }
+                &None
+            }
+            ProblemSpec::Square { velocity } => {
+                self.check_problem_dimension("square", &[2])?;
+                self.one_region_value("pressure", |r| r.pressure)?;
+                if let Some(v) = velocity {
+                    check_len("problem.velocity", v, self.dimension)?;
+                }
+                &None
+            }
         };
         if let Some(c) = centre {
             check_len("problem.centre", c, self.dimension)?;
         }
         Ok(())
+    }
+
+    /// `problem.kind` refused for a dimension it is not made for.
+    fn check_problem_dimension(&self, kind: &str, dimensions: &[usize]) -> Result<()> {
+        if dimensions.contains(&self.dimension) {
+            return Ok(());
+        }
+        let allowed: Vec<String> = dimensions.iter().map(|d| format!("{d}D")).collect();
+        Err(Error::scene(
+            "problem.kind",
+            format!(
+                "{kind} is a {} problem, the scene is {}D",
+                allowed.join(" or "),
+                self.dimension
+            ),
+        ))
+    }
+
+    /// The one value of a region key that every region must share (the
+    /// problem's equilibrium needs it).
+    fn one_region_value(&self, key: &str, value: impl Fn(&RegionSpec) -> f64) -> Result<f64> {
+        let first = value(&self.regions[0]);
+        for (k, r) in self.regions.iter().enumerate().skip(1) {
+            if value(r) != first {
+                return Err(Error::scene(
+                    format!("region[{k}].{key}"),
+                    format!(
+                        "this problem needs one {key} for all the gas: {} here, {first} in region[0]",
+                        value(r)
+                    ),
+                ));
+            }
+        }
+        Ok(first)
+    }
+
+    /// The lower corner and the lengths of the domain's x–y plane.
+    fn plane(&self) -> ([f64; 2], [f64; 2]) {
+        let (lo, hi) = (&self.domain.lo, &self.domain.hi);
+        ([lo[0], lo[1]], [hi[0] - lo[0], hi[1] - lo[1]])
+    }
+
+    /// The vortex of a `kind = "gresho"` scene (the regions' density; the
+    /// keys checked and named).
+    pub fn gresho(&self) -> Result<Option<GreshoReference>> {
+        let Some(ProblemSpec::Gresho {
+            centre,
+            peak_velocity,
+            central_pressure,
+        }) = &self.problem
+        else {
+            return Ok(None);
+        };
+        let density = self.regions.first().map_or(1.0, |r| r.density);
+        let vortex = GreshoVortex::new(*peak_velocity, *central_pressure, density)
+            .map_err(|e| e.under("problem"))?;
+        let c = centre.as_deref().unwrap_or(&[0.0, 0.0]);
+        Ok(Some(GreshoReference {
+            vortex,
+            centre: [c[0], c.get(1).copied().unwrap_or(0.0)],
+        }))
+    }
+
+    /// The flow of a `kind = "kelvin_helmholtz"` scene in its box.
+    pub fn kelvin_helmholtz(&self) -> Result<Option<KelvinHelmholtz>> {
+        let Some(ProblemSpec::KelvinHelmholtz {
+            shear_velocity,
+            smoothing,
+            amplitude,
+            mode,
+        }) = &self.problem
+        else {
+            return Ok(None);
+        };
+        let (origin, [length, height]) = self.plane();
+        Ok(Some(KelvinHelmholtz {
+            origin,
+            length,
+            height,
+            shear_velocity: *shear_velocity,
+            smoothing: *smoothing,
+            amplitude: *amplitude,
+            mode: *mode,
+        }))
+    }
+
+    /// The shear layer whose sharp-interface growth rate a
+    /// `kind = "kelvin_helmholtz"` scene is compared with: the least and
+    /// the greatest density of its regions, its Δv and k.
+    pub fn shear_layer(&self) -> Result<Option<ShearLayer>> {
+        let Some(kh) = self.kelvin_helmholtz()? else {
+            return Ok(None);
+        };
+        let densities = self.regions.iter().map(|r| r.density);
+        let low = densities.clone().fold(f64::INFINITY, f64::min);
+        let high = densities.fold(0.0, f64::max);
+        ShearLayer::new([low, high], kh.shear_velocity, kh.wavenumber())
+            .map(Some)
+            .map_err(|e| e.under("problem"))
+    }
+
+    /// The square of a `kind = "square"` scene: the middle half of the box
+    /// in x and y, its density that of the region holding the box's centre,
+    /// the density outside that of the region holding the box's corner.
+    pub fn square(&self) -> Result<Option<Square>> {
+        let Some(ProblemSpec::Square { velocity }) = &self.problem else {
+            return Ok(None);
+        };
+        let (origin, size) = self.plane();
+        let at = |f: [f64; 2]| -> f64 {
+            let p = [origin[0] + f[0] * size[0], origin[1] + f[1] * size[1]];
+            self.regions
+                .iter()
+                .find(|r| (0..2).all(|a| r.lo[a] <= p[a] && p[a] <= r.hi[a]))
+                .map_or(0.0, |r| r.density)
+        };
+        let v = velocity.as_deref().unwrap_or(&[0.0, 0.0]);
+        Ok(Some(Square {
+            lo: [origin[0] + 0.25 * size[0], origin[1] + 0.25 * size[1]],
+            hi: [origin[0] + 0.75 * size[0], origin[1] + 0.75 * size[1]],
+            box_lo: origin,
+            box_hi: [origin[0] + size[0], origin[1] + size[1]],
+            velocity: [v[0], v[1]],
+            densities: [at([0.5, 0.5]), at([0.0, 0.0])],
+        }))
     }
 
     /// The disk's own keys, its place in the domain, and a common centre

@@ -1,0 +1,333 @@
+//! Initial conditions: the problem set-ups (Gresho–Chan vortex,
+//! Kelvin–Helmholtz shear layers, the square) produce their profiles and
+//! their measures start where they should; each runs a few steps
+//! conserving mass and energy.
+
+mod common;
+
+use sphgas::exact::ShearLayer;
+use sphgas::problem::kelvin_helmholtz::growth_rate;
+use sphgas::problem::Square;
+use sphgas::{Error, Scene, Simulation, Snapshot};
+
+const GRESHO: &str = include_str!("../examples/scenes/gresho_2d.toml");
+const KH: &str = include_str!("../examples/scenes/kelvin_helmholtz_2d.toml");
+const SQUARE: &str = include_str!("../examples/scenes/square_2d.toml");
+
+fn edit(text: &str, from: &str, to: &str) -> String {
+    assert!(text.contains(from), "{from:?} not in the scene");
+    text.replace(from, to)
+}
+
+/// The scene's error key and reason.
+fn scene_error(text: &str) -> (String, String) {
+    let err = Scene::from_toml(text)
+        .and_then(|s| s.build().map(drop))
+        .expect_err("the scene is refused");
+    match err {
+        Error::Scene { key, reason } => (key, reason),
+        e => panic!("not a scene error: {e}"),
+    }
+}
+
+/// The state after `prepare` (SPH density, pressure from it).
+fn prepared(scene: &Scene) -> (Box<dyn Simulation>, Snapshot) {
+    let mut sim = scene.build().unwrap();
+    sim.prepare().unwrap();
+    let s = sim.snapshot();
+    (sim, s)
+}
+
+/// Run a few steps; the relative change of mass and of energy.
+fn drift(sim: &mut Box<dyn Simulation>, steps: usize) -> (f64, f64) {
+    let start = sim.totals();
+    for _ in 0..steps {
+        sim.step().unwrap();
+    }
+    let end = sim.totals();
+    (
+        (end.mass - start.mass).abs() / start.mass,
+        (end.energy() - start.energy()).abs() / start.energy(),
+    )
+}
+
+/// The Kelvin–Helmholtz scene with light spacing 1/`light` and dense
+/// 1/`dense` (2 dense² ≈ light² for one mass).
+fn kh_scene(light: u32, dense: u32) -> Scene {
+    let text = KH
+        .replace(
+            "spacing = 0.007142857142857143",
+            &format!("spacing = {}", 1.0 / light as f64),
+        )
+        .replace(
+            "spacing = 0.005050505050505051",
+            &format!("spacing = {}", 1.0 / dense as f64),
+        );
+    Scene::from_toml(&text).unwrap()
+}
+
+#[test]
+fn the_gresho_vortex_starts_on_its_exact_profile() {
+    let scene = common::scene(GRESHO, Some(1600));
+    let reference = scene.gresho().unwrap().unwrap();
+    let (_, s) = prepared(&scene);
+    assert_eq!(s.len(), 1600);
+    let l1 = reference.l1_rotation_speed(&s);
+    assert!(l1 < 1e-15, "L1(v_phi) = {l1}");
+    // p from the SPH density of the lattice: close to the profile.
+    let l1p = reference.l1_pressure(&s);
+    println!("gresho t = 0: L1(v_phi) = {l1:e}, L1(p) = {l1p:e}");
+    assert!(l1p < 5e-4, "L1(p) = {l1p}, measured 3.0e-4");
+    let profile = reference.rotation_profile(&s, 0.5, 10);
+    for bin in &profile {
+        assert!((bin.mean.unwrap() - bin.exact).abs() < 0.05, "{bin:?}");
+    }
+}
+
+#[test]
+fn the_gresho_vortex_scales_with_its_keys_and_refuses_1d() {
+    let scene = Scene::from_toml(&edit(
+        &edit(GRESHO, "peak_velocity = 1.0", "peak_velocity = 0.5"),
+        "central_pressure = 5.0",
+        "central_pressure = 1.0\ncentre = [0.1, 0.0]",
+    ))
+    .unwrap();
+    let reference = scene.gresho().unwrap().unwrap();
+    assert_eq!(reference.centre, [0.1, 0.0]);
+    assert!((reference.vortex.velocity(0.2) - 0.5).abs() < 1e-15);
+    assert!((reference.vortex.pressure(0.2) - 1.125).abs() < 1e-15);
+    for (from, to, key) in [
+        (
+            "peak_velocity = 1.0",
+            "peak_velocity = 0.0",
+            "problem.peak_velocity",
+        ),
+        (
+            "central_pressure = 5.0",
+            "central_pressure = -1.0",
+            "problem.central_pressure",
+        ),
+        ("# centre = [0.0, 0.0]", "centre = [0.0]", "problem.centre"),
+        (
+            "kind = \"gresho\"",
+            "kind = \"gresho\"\nspeed = 1.0",
+            "problem",
+        ),
+    ] {
+        let (got, reason) = scene_error(&edit(GRESHO, from, to));
+        assert!(got.contains(key), "{to}: {got} ({reason})");
+    }
+    let one_d = "dimension = 1\nt_end = 0.1\n[domain]\nlo = [-0.5]\nhi = [0.5]\n[gas]\ngamma = 1.4\n\
+                 [boundary.x]\nlow = \"periodic\"\nhigh = \"periodic\"\n[[region]]\nlo = [-0.5]\nhi = [0.5]\n\
+                 particles = 100\ndensity = 1.0\npressure = 1.0\n[problem]\nkind = \"gresho\"\n";
+    let (key, reason) = scene_error(one_d);
+    assert_eq!(key, "problem.kind", "{reason}");
+    assert!(reason.contains("2D or 3D"), "{reason}");
+}
+
+#[test]
+fn the_gresho_vortex_runs_a_few_steps_conserving_mass_and_energy() {
+    let scene = common::scene(GRESHO, Some(400));
+    let (mut sim, _) = prepared(&scene);
+    let (mass, energy) = drift(&mut sim, 20);
+    let reference = scene.gresho().unwrap().unwrap();
+    let l1 = reference.l1_rotation_speed(&sim.snapshot());
+    println!(
+        "gresho 400, 20 steps to t = {}: mass {mass:e}, energy {energy:e}, L1(v_phi) {l1:e}",
+        sim.time()
+    );
+    assert_eq!(mass, 0.0);
+    assert!(energy < 1e-7, "{energy}, measured 1.9e-8");
+}
+
+#[test]
+fn the_shear_layers_have_their_density_ratio_and_seeded_amplitude() {
+    let scene = kh_scene(48, 68);
+    let kh = scene.kelvin_helmholtz().unwrap().unwrap();
+    let (_, s) = prepared(&scene);
+    assert_eq!(s.len(), 48 * 12 * 2 + 68 * 34);
+    let masses = s
+        .mass
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &m| (a.min(m), b.max(m)));
+    println!("kh masses {:e} .. {:e}", masses.0, masses.1);
+    assert!(masses.1 / masses.0 - 1.0 < 4e-3, "one mass to 0.35 %");
+    // The mean SPH density away from the interfaces.
+    let mean = |band: (f64, f64)| {
+        let rows: Vec<f64> = (0..s.len())
+            .filter(|&k| (band.0..band.1).contains(&s.x(k, 1)))
+            .map(|k| s.density[k])
+            .collect();
+        rows.iter().sum::<f64>() / rows.len() as f64
+    };
+    let (light, dense) = (mean((0.05, 0.2)), mean((0.35, 0.65)));
+    let ratio = dense / light;
+    let amplitude = kh.mode_amplitude(&s);
+    println!("kh t = 0: light {light}, dense {dense}, ratio {ratio}, amplitude {amplitude:e}");
+    assert!((ratio - 2.0).abs() < 1e-9, "{ratio}, measured 2 - 3e-14");
+    assert!(
+        (amplitude - 0.01).abs() < 1e-9,
+        "{amplitude}, measured 0.01 - 2.9e-11"
+    );
+    let layer = scene.shear_layer().unwrap().unwrap();
+    assert_eq!(layer.densities, [1.0, 2.0]);
+    assert!((layer.growth_rate() - 4.0 * std::f64::consts::PI * 2f64.sqrt() / 3.0).abs() < 1e-12);
+    // The flow: +0.5 in the layers, -0.5 in the stripe.
+    let vx_at = |y0: f64| {
+        let k = (0..s.len())
+            .min_by(|&a, &b| (s.x(a, 1) - y0).abs().total_cmp(&(s.x(b, 1) - y0).abs()))
+            .unwrap();
+        s.v(k, 0)
+    };
+    assert!((vx_at(0.1) - 0.5).abs() < 1e-3 && (vx_at(0.5) + 0.5).abs() < 1e-3);
+}
+
+#[test]
+fn bad_shear_layer_keys_are_named() {
+    for (from, to, key) in [
+        (
+            "shear_velocity = 1.0",
+            "shear_velocity = -1.0",
+            "problem.shear_velocity",
+        ),
+        ("smoothing = 0.025", "smoothing = 0.0", "problem.smoothing"),
+        ("amplitude = 0.01", "amplitude = -0.01", "problem.amplitude"),
+        ("mode = 2", "mode = 0", "problem.mode"),
+        ("mode = 2", "mode = 1.5", "problem"),
+        ("mode = 2", "mode = 2\ndensity_ratio = 2.0", "problem"),
+        (
+            "pressure = 2.5\n\n[[region]]                      # the light layer above",
+            "pressure = 2.0\n\n[[region]]",
+            "region[1].pressure",
+        ),
+    ] {
+        let text = edit(KH, from, to);
+        let (got, reason) = scene_error(&text);
+        assert!(got.contains(key), "{to}: {got} ({reason})");
+    }
+}
+
+#[test]
+fn the_shear_layers_and_the_square_need_2d() {
+    for (dimension, kind) in [(3, "kelvin_helmholtz"), (1, "square"), (3, "square")] {
+        let axes = ["x", "y", "z"];
+        let ones = vec!["1.0"; dimension].join(", ");
+        let zeros = vec!["0.0"; dimension].join(", ");
+        let mut text = format!(
+            "dimension = {dimension}\nt_end = 0.1\n[domain]\nlo = [{zeros}]\nhi = [{ones}]\n[gas]\ngamma = 1.4\n"
+        );
+        for a in &axes[..dimension] {
+            text += &format!("[boundary.{a}]\nlow = \"periodic\"\nhigh = \"periodic\"\n");
+        }
+        text += &format!(
+            "[[region]]\nlo = [{zeros}]\nhi = [{ones}]\nspacing = 0.25\ndensity = 1.0\npressure = 1.0\n\
+             [problem]\nkind = \"{kind}\"\n"
+        );
+        let (key, reason) = scene_error(&text);
+        assert_eq!(key, "problem.kind", "{reason}");
+        assert!(reason.contains("a 2D problem"), "{reason}");
+    }
+}
+
+#[test]
+fn the_shear_layers_run_a_few_steps_conserving_mass_and_energy() {
+    let scene = kh_scene(24, 34);
+    let kh = scene.kelvin_helmholtz().unwrap().unwrap();
+    let (mut sim, s0) = prepared(&scene);
+    let a0 = kh.mode_amplitude(&s0);
+    let (mass, energy) = drift(&mut sim, 20);
+    let a1 = kh.mode_amplitude(&sim.snapshot());
+    println!(
+        "kh 866, 20 steps to t = {}: mass {mass:e}, energy {energy:e}, amplitude {a0:e} -> {a1:e}",
+        sim.time()
+    );
+    assert_eq!(mass, 0.0);
+    assert!(energy < 5e-6, "{energy}, measured 1.2e-6");
+    // The fit of a seeded exponential.
+    let times = [0.0, 0.1, 0.2];
+    let rate = ShearLayer::new([1.0, 2.0], 1.0, kh.wavenumber())
+        .unwrap()
+        .growth_rate();
+    let amps: Vec<f64> = times.iter().map(|&t: &f64| a0 * (rate * t).exp()).collect();
+    assert!((growth_rate(&times, &amps).unwrap() - rate).abs() < 1e-12);
+}
+
+#[test]
+fn the_square_starts_in_pressure_equilibrium() {
+    let text = SQUARE
+        .replace("spacing = 0.00390625", "spacing = 0.015625")
+        .replace("spacing = 0.0078125", "spacing = 0.03125");
+    let scene = Scene::from_toml(&text).unwrap();
+    let square = scene.square().unwrap().unwrap();
+    assert_eq!(
+        (square.lo, square.hi, square.densities),
+        ([0.25, 0.25], [0.75, 0.75], [4.0, 1.0])
+    );
+    // The set-up: p = 2.5 on every particle.
+    let sim = scene.build_sim::<2>().unwrap();
+    let p = sim.particles();
+    let eos = scene.gas().unwrap();
+    for i in 0..sim.gas_count() {
+        assert!((eos.pressure(p.density[i], p.internal_energy[i]) - 2.5).abs() < 1e-14);
+    }
+    assert_eq!(sim.gas_count(), 32 * 32 + 768);
+    // SPH smooths the density over the contact: p there is off.
+    let (_, s) = prepared(&scene);
+    let scatter = Square::pressure_scatter(&s);
+    let inside = square.inside_fraction(&s, &s);
+    let area = square.dense_area(&s);
+    println!("square t = 0: p scatter {scatter:e}, inside {inside}, dense area {area}");
+    assert_eq!(inside, 1.0);
+    assert!(
+        (scatter - 0.126).abs() < 0.005,
+        "{scatter}, measured 0.1264"
+    );
+    assert!((area - 1.030).abs() < 0.005, "{area}, measured 1.0296");
+}
+
+#[test]
+fn the_square_runs_a_few_steps_carried_along() {
+    let text = SQUARE
+        .replace("spacing = 0.00390625", "spacing = 0.03125")
+        .replace("spacing = 0.0078125", "spacing = 0.0625")
+        .replace("# velocity = [1.0, 0.0]", "velocity = [1.0, 0.5]");
+    let scene = Scene::from_toml(&text).unwrap();
+    let square = scene.square().unwrap().unwrap();
+    assert_eq!(square.velocity, [1.0, 0.5]);
+    let (mut sim, s0) = prepared(&scene);
+    let (mass, energy) = drift(&mut sim, 20);
+    let s = sim.snapshot();
+    let inside = square.inside_fraction(&s0, &s);
+    println!("square 448, 20 steps to t = {}: mass {mass:e}, energy {energy:e}, inside {inside}, scatter {:e}", sim.time(), Square::pressure_scatter(&s));
+    assert_eq!(mass, 0.0);
+    assert!(energy < 2e-5, "{energy}, measured 5.8e-6");
+    assert_eq!(
+        inside, 1.0,
+        "20 steps move no particle out of the carried square"
+    );
+    let (key, _) = scene_error(&edit(
+        SQUARE,
+        "pressure = 2.5\n\n[[region]]                      # below",
+        "pressure = 3.0\n\n[[region]]",
+    ));
+    assert_eq!(key, "region[1].pressure");
+    let (key, _) = scene_error(&edit(SQUARE, "# velocity = [1.0, 0.0]", "velocity = [1.0]"));
+    assert_eq!(key, "problem.velocity");
+}
+
+#[test]
+fn the_example_scenes_have_the_particles_their_comments_give() {
+    for (text, n) in [
+        (GRESHO, 10_000),
+        (KH, 9_800 + 19_602),
+        (SQUARE, 16_384 + 12_288),
+    ] {
+        assert_eq!(Scene::from_toml(text).unwrap().gas_particle_count(), n);
+    }
+    let kh = Scene::from_toml(KH).unwrap();
+    let layer = kh.shear_layer().unwrap().unwrap();
+    assert!(
+        (layer.growth_time() - 0.1688).abs() < 1e-4,
+        "as the comment says"
+    );
+}
