@@ -205,7 +205,10 @@ pub struct Case {
     pub scene_text: &'static str,
     /// Gas particles at the full tier.
     pub full_particles: usize,
-    judge: fn(&CaseRun) -> Result<Judgement>,
+    /// Particle counts run, as fractions of the tier's (a convergence case
+    /// runs several); the last is the tier's own resolution.
+    pub resolutions: &'static [f64],
+    judge: fn(&[CaseRun]) -> Result<Judgement>,
 }
 
 impl Case {
@@ -226,21 +229,38 @@ impl Case {
     /// a run that stops early is an outcome that fails and names the error.
     pub fn run(&self, tier: Tier, scheme: Option<&str>, threads: Option<usize>) -> Result<Outcome> {
         let scene = self.scene(tier, scheme)?;
-        let run = run_scene(scene, threads)?;
-        let judgement = (self.judge)(&run)?;
-        let last = run.last_snapshot();
+        let count = scene.gas_particle_count();
+        let mut runs = Vec::with_capacity(self.resolutions.len());
+        for &fraction in self.resolutions {
+            let mut scene = scene.clone();
+            if fraction != 1.0 {
+                scene.set_particle_count((fraction * count as f64).round() as usize)?;
+            }
+            let run = run_scene(scene, threads)?;
+            let stopped = run.error.is_some();
+            runs.push(run);
+            if stopped {
+                break;
+            }
+        }
+        let last = runs.last().expect("one resolution at least");
+        let error = runs
+            .iter()
+            .find_map(|r| r.error.as_ref().map(|e| e.to_string()));
+        let judgement = (self.judge)(&runs)?;
+        let end = last.last_snapshot();
         Ok(Outcome {
             case: self.name,
-            title: run.scene.name.clone().unwrap_or_else(|| self.name.into()),
-            dimension: run.scene.dimension,
-            particles: run.snapshots[0].len(),
-            steps: run.steps,
-            wall_seconds: run.wall_seconds,
-            time: last.time,
-            t_end: run.scene.t_end,
+            title: last.scene.name.clone().unwrap_or_else(|| self.name.into()),
+            dimension: last.scene.dimension,
+            particles: last.snapshots[0].len(),
+            steps: runs.iter().map(|r| r.steps).sum(),
+            wall_seconds: runs.iter().map(|r| r.wall_seconds).sum(),
+            time: end.time,
+            t_end: last.scene.t_end,
             measures: judgement.measures,
             plots: judgement.plots,
-            error: run.error.as_ref().map(|e| e.to_string()),
+            error,
         })
     }
 }
@@ -302,72 +322,124 @@ macro_rules! scene {
     };
 }
 
+/// One run at the tier's resolution.
+const ONE: &[f64] = &[1.0];
+
+/// The measures of a case run once, from its only run.
+macro_rules! once {
+    ($judge:ident) => {{
+        fn judge(runs: &[CaseRun]) -> Result<Judgement> {
+            $judge(&runs[0])
+        }
+        judge
+    }};
+}
+
 static CASES: &[Case] = &[
     Case {
         name: "toro_1",
         scene_text: scene!("toro_1"),
         full_particles: 3600,
-        judge: judge_toro_1,
+        resolutions: ONE,
+        judge: once!(judge_toro_1),
     },
     Case {
         name: "toro_2",
         scene_text: scene!("toro_2"),
         full_particles: 8000,
-        judge: judge_toro_2,
+        resolutions: ONE,
+        judge: once!(judge_toro_2),
     },
     Case {
         name: "toro_3",
         scene_text: scene!("toro_3"),
         full_particles: 8000,
-        judge: judge_toro_3,
+        resolutions: ONE,
+        judge: once!(judge_toro_3),
     },
     Case {
         name: "leblanc",
         scene_text: scene!("leblanc"),
         full_particles: 7200,
-        judge: judge_leblanc,
+        resolutions: ONE,
+        judge: once!(judge_leblanc),
     },
     Case {
         name: "woodward_colella",
         scene_text: scene!("woodward_colella"),
         full_particles: 8000,
-        judge: judge_woodward_colella,
+        resolutions: ONE,
+        judge: once!(judge_woodward_colella),
     },
     Case {
         name: "noh_1d",
         scene_text: scene!("noh_1d"),
         full_particles: 4000,
-        judge: judge_noh,
+        resolutions: ONE,
+        judge: once!(judge_noh),
     },
     Case {
         name: "noh_2d",
         scene_text: scene!("noh_2d"),
         full_particles: 40_000,
-        judge: judge_noh,
+        resolutions: ONE,
+        judge: once!(judge_noh),
     },
     Case {
         name: "noh_3d",
         scene_text: scene!("noh_3d"),
         full_particles: 110_000,
-        judge: judge_noh,
+        resolutions: ONE,
+        judge: once!(judge_noh),
     },
     Case {
         name: "sedov_2d",
         scene_text: scene!("sedov_2d"),
         full_particles: 40_000,
-        judge: judge_sedov,
+        resolutions: ONE,
+        judge: once!(judge_sedov),
     },
     Case {
         name: "sedov_3d",
         scene_text: scene!("sedov_3d"),
         full_particles: 110_000,
-        judge: judge_sedov,
+        resolutions: ONE,
+        judge: once!(judge_sedov),
+    },
+    Case {
+        name: "kelvin_helmholtz",
+        scene_text: scene!("kelvin_helmholtz"),
+        full_particles: 120_000,
+        resolutions: ONE,
+        judge: once!(judge_kelvin_helmholtz),
+    },
+    Case {
+        name: "kelvin_helmholtz_seed",
+        scene_text: scene!("kelvin_helmholtz_seed"),
+        full_particles: 120_000,
+        resolutions: ONE,
+        judge: once!(judge_kelvin_helmholtz),
+    },
+    Case {
+        name: "gresho",
+        scene_text: scene!("gresho"),
+        full_particles: 65_536,
+        resolutions: &[0.25, 0.5, 1.0],
+        judge: judge_gresho,
+    },
+    Case {
+        name: "square",
+        scene_text: scene!("square"),
+        full_particles: 28_672,
+        resolutions: ONE,
+        judge: once!(judge_square),
     },
     Case {
         name: "seed_tube_free",
         scene_text: scene!("seed_tube_free"),
         full_particles: 4000,
-        judge: judge_seed_tube_free,
+        resolutions: ONE,
+        judge: once!(judge_seed_tube_free),
     },
 ];
 
@@ -701,6 +773,183 @@ fn judge_seed_tube_free(run: &CaseRun) -> Result<Judgement> {
             x_label: "x".into(),
             y_label: "density".into(),
             particles: density_along_x(run),
+            ..Plot::default()
+        }],
+    })
+}
+
+fn judge_kelvin_helmholtz(run: &CaseRun) -> Result<Judgement> {
+    let scene = &run.scene;
+    let (Some(kh), Some(layer)) = (scene.kelvin_helmholtz()?, scene.shear_layer()?) else {
+        return Err(Error::scene(
+            "problem",
+            "the case needs kind = \"kelvin_helmholtz\"",
+        ));
+    };
+    let times: Vec<f64> = run.snapshots.iter().map(|s| s.time).collect();
+    let amplitudes: Vec<f64> = run.snapshots.iter().map(|s| kh.mode_amplitude(s)).collect();
+    let a0 = amplitudes[0];
+    // The linear phase: from the start while the mode is below ten times
+    // its seed (at least the first two snapshots after t = 0).
+    let linear = amplitudes
+        .iter()
+        .position(|&a| a > 10.0 * a0)
+        .unwrap_or(amplitudes.len())
+        .max(3);
+    let sigma = super::kelvin_helmholtz::growth_rate(&times[..linear], &amplitudes[..linear])
+        .unwrap_or(f64::NAN);
+    let peak = amplitudes.iter().fold(f64::NAN, |a, &b| a.max(b));
+    let s = run.last_snapshot();
+    Ok(Judgement {
+        measures: vec![
+            Measure::new(
+                "growth rate / sharp-interface theory",
+                sigma / layer.growth_rate(),
+                Criterion::Report,
+            ),
+            // The billows roll up: the seeded mode grows tenfold.
+            Measure::new(
+                "max mode amplitude / seed",
+                peak / a0,
+                Criterion::AtLeast(10.0),
+            ),
+        ],
+        plots: vec![
+            Plot {
+                title: format!("{}: mode amplitude", title(run)),
+                x_label: "t".into(),
+                y_label: "amplitude of the seeded mode in v_y".into(),
+                particles: times
+                    .iter()
+                    .zip(&amplitudes)
+                    .map(|(&t, &a)| [t, a])
+                    .collect(),
+                reference: (0..=50)
+                    .map(|k| {
+                        let t = times[linear - 1] * k as f64 / 50.0;
+                        [t, a0 * (layer.growth_rate() * t).exp()]
+                    })
+                    .collect(),
+                log_y: true,
+                ..Plot::default()
+            },
+            Plot {
+                title: format!("{}: density at t = {}", title(run), short(s.time)),
+                x_label: "x".into(),
+                y_label: "y".into(),
+                // Only the dense gas: the shape of the billows.
+                particles: subsample(
+                    (0..s.len())
+                        .filter(|&k| s.density[k] > 1.5)
+                        .map(|k| [s.x(k, 0), s.x(k, 1)])
+                        .collect(),
+                ),
+                ..Plot::default()
+            },
+        ],
+    })
+}
+
+fn judge_gresho(runs: &[CaseRun]) -> Result<Judgement> {
+    let mut measures = Vec::new();
+    let mut l1 = Vec::new();
+    for run in runs {
+        let vortex = run
+            .scene
+            .gresho()?
+            .ok_or_else(|| Error::scene("problem", "the case needs kind = \"gresho\""))?;
+        let s = run.last_snapshot();
+        let e = vortex.l1_rotation_speed(s);
+        measures.push(Measure::new(
+            format!("L1(v_φ) at N = {}", s.len()),
+            e,
+            Criterion::Report,
+        ));
+        l1.push((s.len() as f64, e));
+    }
+    // Convergence: the order in the particle spacing between successive
+    // resolutions (h ∝ N^(−1/2)); positive means the error falls.
+    for w in l1.windows(2) {
+        let order = (w[0].1 / w[1].1).ln() / (w[1].0 / w[0].0).sqrt().ln();
+        measures.push(Measure::new(
+            format!("order N = {} → {}", w[0].0, w[1].0),
+            order,
+            Criterion::Above(0.0),
+        ));
+    }
+    let run = runs.last().expect("one run");
+    let vortex = run.scene.gresho()?.expect("checked above");
+    let s = run.last_snapshot();
+    let profile = vortex.rotation_profile(s, 0.5, 50);
+    Ok(Judgement {
+        measures,
+        plots: vec![Plot {
+            title: format!("{} at t = {}", title(run), short(s.time)),
+            x_label: "R".into(),
+            y_label: "v_φ".into(),
+            particles: subsample(
+                (0..s.len())
+                    .map(|k| {
+                        let c = vortex.centre;
+                        let (dx, dy) = (s.x(k, 0) - c[0], s.x(k, 1) - c[1]);
+                        let r = dx.hypot(dy);
+                        let v_phi = if r > 0.0 {
+                            (dx * s.v(k, 1) - dy * s.v(k, 0)) / r
+                        } else {
+                            0.0
+                        };
+                        [r, v_phi]
+                    })
+                    .filter(|p| p[0] <= 0.5)
+                    .collect(),
+            ),
+            reference: profile.iter().map(|b| [b.radius, b.exact]).collect(),
+            ..Plot::default()
+        }],
+    })
+}
+
+fn judge_square(run: &CaseRun) -> Result<Judgement> {
+    let square = run
+        .scene
+        .square()?
+        .ok_or_else(|| Error::scene("problem", "the case needs kind = \"square\""))?;
+    let s = run.last_snapshot();
+    Ok(Judgement {
+        measures: vec![
+            Measure::new(
+                "pressure scatter σ_p / p",
+                super::square::Square::pressure_scatter(s),
+                Criterion::AtMost(0.02),
+            ),
+            Measure::new(
+                "square's particles still inside it",
+                square.inside_fraction(&run.snapshots[0], s),
+                Criterion::AtLeast(0.95),
+            ),
+            Measure::new(
+                "dense area / square's",
+                square.dense_area(s),
+                Criterion::Report,
+            ),
+        ],
+        plots: vec![Plot {
+            title: format!("{}: dense gas at t = {}", title(run), short(s.time)),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            particles: subsample(
+                (0..s.len())
+                    .filter(|&k| s.density[k] > 0.5 * (square.densities[0] + square.densities[1]))
+                    .map(|k| [s.x(k, 0), s.x(k, 1)])
+                    .collect(),
+            ),
+            reference: vec![
+                [square.lo[0], square.lo[1]],
+                [square.hi[0], square.lo[1]],
+                [square.hi[0], square.hi[1]],
+                [square.lo[0], square.hi[1]],
+                [square.lo[0], square.lo[1]],
+            ],
             ..Plot::default()
         }],
     })
