@@ -49,7 +49,9 @@ pub use diagnostics::{Snapshot, Totals};
 pub use domain::{Domain, Side};
 pub use eos::IdealGas;
 pub use error::{Error, Result};
-pub use hydro::{DensityMethod, EnergyEquation, SchemeConfig, SmoothingRule, Viscosity};
+pub use hydro::{
+    DensityMethod, EnergyEquation, SchemeConfig, SmoothingRule, Viscosity, ViscositySwitch,
+};
 pub use kernel::{CubicSpline, Kernel, KernelKind, WendlandC2};
 pub use math::Vector;
 pub use potential::{

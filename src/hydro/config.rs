@@ -148,17 +148,75 @@ impl SchemeConfig {
                 format!("must be a positive number, got {}", v.epsilon),
             ));
         }
+        if v.switch == ViscositySwitch::None {
+            if v.balsara {
+                return Err(Error::arg(
+                    "viscosity.balsara",
+                    "needs a viscosity switch (switch = \"morris_monaghan\")",
+                ));
+            }
+        } else {
+            if !pos(v.alpha) {
+                return Err(Error::arg(
+                    "viscosity.alpha",
+                    format!(
+                        "must be positive with a switch (it is α_max), got {}",
+                        v.alpha
+                    ),
+                ));
+            }
+            if !(v.alpha_min.is_finite() && v.alpha_min >= 0.0 && v.alpha_min <= v.alpha) {
+                return Err(Error::arg(
+                    "viscosity.alpha_min",
+                    format!("must be in [0, alpha = {}], got {}", v.alpha, v.alpha_min),
+                ));
+            }
+            if !pos(v.sigma) {
+                return Err(Error::arg(
+                    "viscosity.sigma",
+                    format!("must be a positive number, got {}", v.sigma),
+                ));
+            }
+        }
         Ok(())
     }
 }
 
-/// Monaghan artificial viscosity parameters (eqs. 11–12).
+/// How the viscosity's α varies per particle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ViscositySwitch {
+    /// The seed's constant α and β everywhere.
+    #[default]
+    None,
+    /// Morris & Monaghan (1997): α_i in an extra column `alpha`, evolved by
+    /// dα_i/dt = −(α_i − α_min)/τ_i + S_i (α_max − α_i) with
+    /// τ_i = h_i/(σ c_i) and S_i = max(−∇·v_i, 0) (times the Balsara factor
+    /// with `balsara = true`); α_max is `alpha`. A pair uses
+    /// α_ij = ½(α_i + α_j) and β_ij = β α_ij/α_max. α starts at α_max.
+    MorrisMonaghan,
+}
+
+/// Monaghan artificial viscosity parameters (eqs. 11–12), and the optional
+/// switch that lowers α away from shocks.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Viscosity {
+    /// α (with a switch: α_max, the value in shocks).
     pub alpha: f64,
+    /// β (with a switch: β at α = α_max, scaled with α).
     pub beta: f64,
     pub epsilon: f64,
+    /// The switch (default `none`: α and β constant, the seed's).
+    pub switch: ViscositySwitch,
+    /// With a switch: the floor α relaxes to away from compression (default 0.1).
+    pub alpha_min: f64,
+    /// With a switch: σ of the decay time τ = h/(σ c) (default 0.1).
+    pub sigma: f64,
+    /// With a switch: multiply the source by Balsara's (1995) shear limiter
+    /// f_i = |∇·v|/(|∇·v| + |∇×v| + 10⁻⁴ c_i/h_i), so that shear does not
+    /// raise α (default false).
+    pub balsara: bool,
 }
 
 impl Default for Viscosity {
@@ -167,6 +225,10 @@ impl Default for Viscosity {
             alpha: 1.0,
             beta: 2.0,
             epsilon: 0.1,
+            switch: ViscositySwitch::None,
+            alpha_min: 0.1,
+            sigma: 0.1,
+            balsara: false,
         }
     }
 }

@@ -13,7 +13,9 @@
 pub mod config;
 pub mod seed;
 
-pub use config::{DensityMethod, EnergyEquation, SchemeConfig, SmoothingRule, Viscosity};
+pub use config::{
+    DensityMethod, EnergyEquation, SchemeConfig, SmoothingRule, Viscosity, ViscositySwitch,
+};
 
 use crate::kernel::KernelKind;
 use crate::math::Vector;
@@ -142,6 +144,12 @@ pub trait Scheme<const D: usize>: Send {
         roles: Option<&[NeighbourRole<D>]>,
         out: &mut [Rates<D>],
     );
+    /// Once per step, when Δt is chosen from the rates at the start of the
+    /// step (the lists and `particles` are those of that state): update the
+    /// scheme's own per-particle state (an evolved viscosity α) over Δt. The
+    /// step's second force pass sees the updated values; a failed step puts
+    /// back the columns with the rest of the state.
+    fn after_timestep(&mut self, _n: &Neighbourhood<D>, _particles: &mut Particles<D>, _dt: f64) {}
     /// The time-step criteria from the rates of the last force pass.
     fn timestep(
         &self,

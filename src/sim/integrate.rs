@@ -47,6 +47,12 @@ impl<const D: usize> Sim<D> {
                 value: dt,
             });
         }
+        let n = Neighbourhood {
+            exec: Exec::new(&self.pool, self.particles.len()),
+            pairs: &self.pairs,
+            geometry: &self.geometry,
+        };
+        self.scheme.after_timestep(&n, &mut self.particles, dt);
         std::mem::swap(&mut self.k1, &mut self.rates);
         self.advance_stage(dt, false);
         self.boundaries.wrap(&mut self.particles.position);

@@ -18,6 +18,8 @@ pub struct ForceParams<'a> {
     pub conductivity: f64,
     pub pressure: &'a [f64],
     pub internal_energy: &'a [f64],
+    /// α per row, with a viscosity switch (else empty).
+    pub alpha: &'a [f64],
 }
 
 /// What the pair loop of the rates needs of a neighbour, packed in one row
@@ -103,6 +105,10 @@ pub fn pair_factors<K: Kernel, const D: usize>(
 /// the pressure jumps too (the blip at a contact), not across a contact in
 /// pressure equilibrium. Only gas conducts (walls are adiabatic); the pair
 /// sums stay antisymmetric, so the energy is conserved.
+///
+/// With `SWITCH` (a viscosity switch), α is per particle (`params.alpha`):
+/// a pair uses α_ij = ½(α_i + α_j) and β_ij = β α_ij/α, α being the
+/// configured α_max.
 #[allow(clippy::too_many_arguments)]
 pub fn rates<
     K: Kernel,
@@ -110,6 +116,7 @@ pub fn rates<
     const UNIFORM_H: bool,
     const BOUNDARY: bool,
     const CONDUCTION: bool,
+    const SWITCH: bool,
 >(
     exec: Exec,
     factors: &[PairFactor<D>],
@@ -128,8 +135,11 @@ pub fn rates<
         alpha,
         beta,
         epsilon,
+        ..
     } = params.viscosity;
     let eps2 = epsilon * epsilon;
+    let alphas = params.alpha;
+    let beta_per_alpha = if SWITCH { beta / alpha } else { 0.0 };
     exec.for_each2(out, max_mu_out, |i, rate, max_mu_i| {
         if !kind[i].evolves() {
             *rate = Rates::default();
@@ -145,6 +155,7 @@ pub fn rates<
             me.grad_norm,
         );
         let (rhoi, ci, pti) = (me.density, me.sound_speed, me.pressure_term);
+        let alpha_i = if SWITCH { alphas[i] } else { alpha };
         let mut acc = Vector::<D>::zeros();
         let (mut drho, mut de, mut max_mu) = (0.0f64, 0.0f64, 0.0f64);
         for &j in pairs.of(i) {
@@ -190,7 +201,12 @@ pub fn rates<
             let mu = h_pair * vr.min(0.0) * (inv * r * rho_sum);
             max_mu = max_mu.max(-mu);
             let c_mean = 0.5 * (ci + fj.sound_speed);
-            let visc = (beta * mu - alpha * c_mean) * mu * 2.0 * (inv * r * mu_den);
+            let visc = if SWITCH {
+                let a = 0.5 * (alpha_i + alphas[j as usize]);
+                (beta_per_alpha * a * mu - a * c_mean) * mu * 2.0 * (inv * r * mu_den)
+            } else {
+                (beta * mu - alpha * c_mean) * mu * 2.0 * (inv * r * mu_den)
+            };
             let grad = g;
             let g = g * inv_r;
             let mj = fj.mass;

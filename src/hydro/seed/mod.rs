@@ -5,21 +5,40 @@
 
 mod density;
 mod force;
+pub mod switch;
 
 pub use force::{ForceParams, PairFactor};
 
+use super::ViscositySwitch;
 use super::{
     DensityPass, Neighbourhood, Rates, Scheme, SchemeConfig, SmoothingRule, TimestepCriteria,
 };
 use crate::hydro::NeighbourRole;
 use crate::kernel::{CubicSpline, Kernel, KernelKind, WendlandC2};
 use crate::parallel::Exec;
-use crate::particles::Particles;
+use crate::particles::{ColumnSpec, Particles};
+use crate::search::{Geometry, PairList};
 
 /// In an adaptive solve h may grow by this factor within one set of pair
 /// lists; a particle that wants more makes the engine rebuild them from the
 /// h it reached (rare: h changes little in one stage).
 const GROWTH: f64 = 1.1;
+
+/// `dispatch!(mac; []; [b1, b2, …])` expands to `mac!(c1, c2, …)` with
+/// each `c` the literal `true` or `false` that the run-time bool `b` has:
+/// one arm per combination, written once.
+macro_rules! dispatch {
+    ($mac:ident; [$($done:literal),*]; []) => {
+        $mac!($($done),*)
+    };
+    ($mac:ident; [$($done:literal),*]; [$head:expr $(, $rest:expr)*]) => {
+        if $head {
+            dispatch!($mac; [$($done,)* true]; [$($rest),*])
+        } else {
+            dispatch!($mac; [$($done,)* false]; [$($rest),*])
+        }
+    };
+}
 
 /// The seed scheme in D dimensions, with its scratch (kept between stages:
 /// no allocation once warm).
@@ -32,17 +51,35 @@ pub struct Seed<const D: usize> {
     factors: Vec<PairFactor<D>>,
     /// max_j |μ_ij| per row from the last force pass (eq. 24).
     max_mu: Vec<f64>,
+    /// The extra columns the options need (α of a viscosity switch).
+    columns: Vec<ColumnSpec>,
 }
 
 impl<const D: usize> Seed<D> {
     pub fn new(config: SchemeConfig) -> Self {
+        let mut columns = Vec::new();
+        if config.viscosity.switch != ViscositySwitch::None {
+            columns.push(switch::column(config.viscosity.alpha));
+        }
         Seed {
             eta: config.eta_for(D),
             config,
             uniform_h: false,
             factors: Vec::new(),
             max_mu: Vec::new(),
+            columns,
         }
+    }
+
+    fn switch_with<K: Kernel>(
+        &self,
+        exec: Exec,
+        p: &mut Particles<D>,
+        pairs: &PairList,
+        g: &Geometry<D>,
+        dt: f64,
+    ) {
+        switch::advance::<K, D>(exec, &self.config.viscosity, p, pairs, g, dt);
     }
 
     fn density_with<K: Kernel>(&self, n: &Neighbourhood<D>, p: &mut Particles<D>) -> DensityPass {
@@ -72,30 +109,22 @@ impl<const D: usize> Seed<D> {
             conductivity: self.config.conductivity,
             pressure: &p.pressure,
             internal_energy: &p.internal_energy,
+            alpha: p.column(switch::ALPHA).unwrap_or(&[]),
         };
         let mu = &mut self.max_mu;
         let boundary = roles.is_some();
         let roles = roles.unwrap_or(&[]);
         let conduction = self.config.conductivity > 0.0;
+        let switch = !params.alpha.is_empty();
         // One monomorphised loop per combination: what a run does not use
-        // costs nothing in the pair loop.
+        // costs nothing in the pair loop. `dispatch!` turns the run-time
+        // flags, in order, into the const parameters of `force::rates`.
         macro_rules! pass {
-            ($uniform:literal, $boundary:literal, $conduction:literal) => {
-                force::rates::<K, D, $uniform, $boundary, $conduction>(
-                    exec, f, kind, roles, pairs, g, &params, out, mu,
-                )
+            ($($flag:literal),*) => {
+                force::rates::<K, D, $($flag),*>(exec, f, kind, roles, pairs, g, &params, out, mu)
             };
         }
-        match (self.uniform_h, boundary, conduction) {
-            (true, false, false) => pass!(true, false, false),
-            (false, false, false) => pass!(false, false, false),
-            (true, true, false) => pass!(true, true, false),
-            (false, true, false) => pass!(false, true, false),
-            (true, false, true) => pass!(true, false, true),
-            (false, false, true) => pass!(false, false, true),
-            (true, true, true) => pass!(true, true, true),
-            (false, true, true) => pass!(false, true, true),
-        }
+        dispatch!(pass; []; [self.uniform_h, boundary, conduction, switch]);
     }
 }
 
@@ -106,6 +135,26 @@ impl<const D: usize> Scheme<D> for Seed<D> {
 
     fn eta(&self) -> f64 {
         self.eta
+    }
+
+    fn columns(&self) -> &[ColumnSpec] {
+        &self.columns
+    }
+
+    /// With a viscosity switch: α over Δt from ∇·v (and ∇×v) at the start
+    /// of the step.
+    fn after_timestep(&mut self, n: &Neighbourhood<D>, p: &mut Particles<D>, dt: f64) {
+        if self.columns.is_empty() {
+            return;
+        }
+        match self.config.kernel {
+            KernelKind::CubicSpline => {
+                self.switch_with::<CubicSpline>(n.exec, p, n.pairs, n.geometry, dt)
+            }
+            KernelKind::WendlandC2 => {
+                self.switch_with::<WendlandC2>(n.exec, p, n.pairs, n.geometry, dt)
+            }
+        }
     }
 
     /// Pairs within support · max(h_i, h_j), with room for h to grow by

@@ -1,0 +1,148 @@
+//! The Morris & Monaghan (1997) viscosity switch: α_i per particle, in the
+//! extra column [`ALPHA`], relaxing to α_min away from compression and
+//! driven towards α_max by −∇·v, with Balsara's (1995) shear limiter as an
+//! option. Updated once per step (implicitly, so it stays in
+//! [α_min, α_max] for any Δt) from the velocity gradient at the start of the
+//! step; each particle writes only its own row (gather).
+
+use crate::hydro::Viscosity;
+use crate::kernel::Kernel;
+use crate::math::Vector;
+use crate::parallel::Exec;
+use crate::particles::{ColumnSpec, Particles};
+use crate::search::{Geometry, PairList};
+
+/// The name of the α column (written into snapshots).
+pub const ALPHA: &str = "alpha";
+
+/// The α column of a switch whose α_max is `alpha_max` (its starting value).
+pub fn column(alpha_max: f64) -> ColumnSpec {
+    ColumnSpec {
+        name: ALPHA,
+        initial: alpha_max,
+        output: true,
+    }
+}
+
+/// ∇·v_i and |∇×v_i| from Σ_j m_j (v_j − v_i) ⊗ ∇_i W_ij / ρ_i, with the
+/// pair-mean kernel gradient of the force pass.
+pub fn velocity_gradient<K: Kernel, const D: usize>(
+    i: usize,
+    p: &Particles<D>,
+    pairs: &PairList,
+    geometry: &Geometry<D>,
+) -> (f64, f64) {
+    let sigma = K::sigma(D);
+    let (xi, vi, hi) = (p.position[i], p.velocity[i], p.smoothing_length[i]);
+    let inv_hi = 1.0 / hi;
+    let gni = sigma * inv_hi.powi(D as i32 + 1);
+    let mut m = [[0.0f64; D]; D];
+    for &j in pairs.of(i) {
+        let j = j as usize;
+        let dx: Vector<D> = geometry.separation(&xi, &p.position[j]);
+        let r2 = dx.norm_squared();
+        if r2 == 0.0 {
+            continue;
+        }
+        let r = r2.sqrt();
+        let inv_hj = 1.0 / p.smoothing_length[j];
+        let gnj = sigma * inv_hj.powi(D as i32 + 1);
+        // ∇_i W = dx · g, with the mean of ∇W(h_i) and ∇W(h_j).
+        let g = 0.5 * (gni * K::df(r * inv_hi, D) + gnj * K::df(r * inv_hj, D)) / r;
+        if g == 0.0 {
+            continue;
+        }
+        let w = p.mass[j] * g;
+        let vji = p.velocity[j] - vi;
+        for (a, row) in m.iter_mut().enumerate() {
+            for (b, e) in row.iter_mut().enumerate() {
+                *e += w * vji[a] * dx[b];
+            }
+        }
+    }
+    let inv_rho = 1.0 / p.density[i];
+    let div: f64 = (0..D).map(|a| m[a][a]).sum::<f64>() * inv_rho;
+    let mut curl2 = 0.0;
+    for a in 0..D {
+        for b in a + 1..D {
+            let w = m[a][b] - m[b][a];
+            curl2 += w * w;
+        }
+    }
+    (div, curl2.sqrt() * inv_rho)
+}
+
+/// One implicit step of dα/dt = −(α − α_min)/τ + S (α_max − α) for a
+/// particle with ∇·v = `div`, |∇×v| = `curl`, sound speed `c` and smoothing
+/// length `h`.
+pub fn update(v: &Viscosity, alpha: f64, div: f64, curl: f64, c: f64, h: f64, dt: f64) -> f64 {
+    let inv_tau = v.sigma * c / h;
+    let mut source = (-div).max(0.0);
+    if v.balsara {
+        source *= div.abs() / (div.abs() + curl + 1e-4 * c / h);
+    }
+    let new =
+        (alpha + dt * (v.alpha_min * inv_tau + source * v.alpha)) / (1.0 + dt * (inv_tau + source));
+    new.clamp(v.alpha_min, v.alpha)
+}
+
+/// Update the α of every gas particle over `dt` from the state in `p`.
+pub fn advance<K: Kernel, const D: usize>(
+    exec: Exec,
+    v: &Viscosity,
+    p: &mut Particles<D>,
+    pairs: &PairList,
+    geometry: &Geometry<D>,
+    dt: f64,
+) {
+    let Some(k) = p.extra.iter().position(|c| c.spec.name == ALPHA) else {
+        return;
+    };
+    let mut alpha = std::mem::take(&mut p.extra[k].values);
+    let q: &Particles<D> = p;
+    exec.for_each(&mut alpha, |i, a| {
+        if !q.kind[i].evolves() {
+            return; // boundary rows keep α_max
+        }
+        let (div, curl) = velocity_gradient::<K, D>(i, q, pairs, geometry);
+        *a = update(
+            v,
+            *a,
+            div,
+            curl,
+            q.sound_speed[i],
+            q.smoothing_length[i],
+            dt,
+        );
+    });
+    p.extra[k].values = alpha;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn alpha_rises_in_compression_decays_elsewhere_and_stays_in_bounds() {
+        let v = Viscosity {
+            alpha_min: 0.1,
+            sigma: 0.1,
+            ..Viscosity::default()
+        };
+        // Quiet flow: relaxes towards α_min at the rate σ c/h.
+        let a = update(&v, 1.0, 0.0, 0.0, 1.0, 0.01, 0.01);
+        assert!((a - (1.0 + 0.01 * 0.1 * 10.0) / (1.0 + 0.1)).abs() < 1e-15);
+        assert!(update(&v, 1.0, 0.0, 0.0, 1.0, 0.01, 1e9) - 0.1 < 1e-9);
+        // Strong compression: to α_max; expansion adds nothing.
+        assert!(update(&v, 0.1, -1e6, 0.0, 1.0, 0.01, 1e-3) > 0.99);
+        assert_eq!(
+            update(&v, 0.5, 10.0, 0.0, 1.0, 0.01, 1e-3),
+            update(&v, 0.5, 0.0, 0.0, 1.0, 0.01, 1e-3)
+        );
+        // Balsara: shear dominated compression barely drives α.
+        let b = Viscosity { balsara: true, ..v };
+        let plain = update(&v, 0.1, -1.0, 100.0, 1.0, 0.01, 1e-2);
+        let limited = update(&b, 0.1, -1.0, 100.0, 1.0, 0.01, 1e-2);
+        assert!(limited < 0.1 + 0.02 * (plain - 0.1), "{limited} vs {plain}");
+    }
+}
