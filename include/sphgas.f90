@@ -74,6 +74,7 @@ module sphgas
     integer(c_int32_t), parameter :: SPHGAS_LIMITER_COURANT = 2
     integer(c_int32_t), parameter :: SPHGAS_LIMITER_OUTPUT = 3
     integer(c_int32_t), parameter :: SPHGAS_LIMITER_WALL = 4
+    integer(c_int32_t), parameter :: SPHGAS_LIMITER_ENERGY = 5
 
     ! SphgasDensityMethod.
     integer(c_int32_t), parameter :: SPHGAS_DENSITY_SUMMATION = 0

@@ -429,6 +429,11 @@ typedef struct SphgasTotals {
 #define SPHGAS_LIMITER_WALL 4
 
 /**
+ * The energy limiter Δt ≤ C_u E/(−dE/dt) (scene key `energy_limiter`).
+ */
+#define SPHGAS_LIMITER_ENERGY 5
+
+/**
  * ρ_i = Σ_j m_j W(r_ij, h_i), from the positions at every stage (the default).
  */
 #define SPHGAS_DENSITY_SUMMATION 0

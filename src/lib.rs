@@ -50,7 +50,8 @@ pub use domain::{Domain, Side};
 pub use eos::IdealGas;
 pub use error::{Error, Result};
 pub use hydro::{
-    DensityMethod, EnergyEquation, SchemeConfig, SmoothingRule, Viscosity, ViscositySwitch,
+    ConductivitySignal, DensityMethod, EnergyEquation, SchemeConfig, SmoothingRule, Viscosity,
+    ViscositySwitch,
 };
 pub use kernel::{CubicSpline, Kernel, KernelKind, WendlandC2};
 pub use math::Vector;

@@ -770,6 +770,7 @@ fn step_info<const D: usize>(
             TimestepLimiter::Courant => SPHGAS_LIMITER_COURANT,
             TimestepLimiter::Output => SPHGAS_LIMITER_OUTPUT,
             TimestepLimiter::Wall => SPHGAS_LIMITER_WALL,
+            TimestepLimiter::Energy => SPHGAS_LIMITER_ENERGY,
         },
         reserved: 0,
     }

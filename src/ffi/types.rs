@@ -101,6 +101,8 @@ pub const SPHGAS_LIMITER_COURANT: SphgasLimiter = 2;
 pub const SPHGAS_LIMITER_OUTPUT: SphgasLimiter = 3;
 /// The Monaghan wall criterion Δt3 = |df/dr|^(-1/2) of the wall repulsion.
 pub const SPHGAS_LIMITER_WALL: SphgasLimiter = 4;
+/// The energy limiter Δt ≤ C_u E/(−dE/dt) (scene key `energy_limiter`).
+pub const SPHGAS_LIMITER_ENERGY: SphgasLimiter = 5;
 
 /// How density is obtained (sphgas_set_density_method()).
 pub type SphgasDensityMethod = u32;

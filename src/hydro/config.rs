@@ -47,6 +47,20 @@ pub enum EnergyEquation {
     Asymmetric,
 }
 
+/// The signal speed v_u of the artificial conductivity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ConductivitySignal {
+    /// v_u = (|p_i − p_j|/ρ̄_ij)^½ (Price 2008): heat flows where the
+    /// pressure jumps.
+    #[default]
+    Pressure,
+    /// v_u = |v_ij · r̂_ij| (Wadsley et al. 2008; Price et al. 2018): heat
+    /// flows only where the particles move relative to each other, not at
+    /// a contact at rest nor in a smooth flow at rest.
+    Velocity,
+}
+
 /// Everything numerical about a run (the physics is γ plus the boundaries).
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
@@ -67,6 +81,13 @@ pub struct SchemeConfig {
     pub energy: EnergyEquation,
     /// α_u of Price's (2008) artificial conductivity (0, the default: none).
     pub conductivity: f64,
+    /// The conductivity's signal speed (default `pressure`, Price 2008's).
+    pub conductivity_signal: ConductivitySignal,
+    /// C_u of the energy limiter of the time step: Δt ≤ C_u E_i/(−dE_i/dt)
+    /// over the gas that cools, so that no particle loses more than that
+    /// share of its internal energy in the step's first stage (0, the
+    /// default: off).
+    pub energy_limiter: f64,
 }
 
 impl Default for SchemeConfig {
@@ -81,6 +102,8 @@ impl Default for SchemeConfig {
             courant: 0.3,
             energy: EnergyEquation::Symmetric,
             conductivity: 0.0,
+            conductivity_signal: ConductivitySignal::Pressure,
+            energy_limiter: 0.0,
         }
     }
 }
@@ -131,6 +154,19 @@ impl SchemeConfig {
             return Err(Error::arg(
                 "conductivity",
                 format!("must be finite and >= 0, got {a}"),
+            ));
+        }
+        if self.conductivity_signal != ConductivitySignal::Pressure && a == 0.0 {
+            return Err(Error::arg(
+                "conductivity_signal",
+                "needs a conductivity (conductivity > 0)",
+            ));
+        }
+        let c = self.energy_limiter;
+        if !(c.is_finite() && (0.0..1.0).contains(&c)) {
+            return Err(Error::arg(
+                "energy_limiter",
+                format!("must be in [0, 1) (0: off), got {c}"),
             ));
         }
         let v = &self.viscosity;

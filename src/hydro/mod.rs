@@ -14,7 +14,8 @@ pub mod config;
 pub mod seed;
 
 pub use config::{
-    DensityMethod, EnergyEquation, SchemeConfig, SmoothingRule, Viscosity, ViscositySwitch,
+    ConductivitySignal, DensityMethod, EnergyEquation, SchemeConfig, SmoothingRule, Viscosity,
+    ViscositySwitch,
 };
 
 use crate::kernel::KernelKind;
@@ -78,6 +79,10 @@ pub struct TimestepCriteria {
     pub max_mu: f64,
     /// The largest signal speed of eq. 24.
     pub max_signal_speed: f64,
+    /// The energy limiter's min C_u E_i/(−dE_i/dt) over the gas that cools
+    /// (`SchemeConfig::energy_limiter`; not scaled by the Courant factor);
+    /// infinite when it is off.
+    pub dt_energy: f64,
 }
 
 /// What a pass reads of the engine's state for one stage.

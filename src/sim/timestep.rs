@@ -17,15 +17,18 @@ pub enum TimestepLimiter {
     Wall,
     /// Shortened to land exactly on a requested time.
     Output,
+    /// The energy limiter C_u E/(−dE/dt) (`SchemeConfig::energy_limiter`).
+    Energy,
 }
 
 impl TimestepLimiter {
     /// Every limiter, in the order of [`TimestepLimiter::index`].
-    pub const ALL: [TimestepLimiter; 4] = [
+    pub const ALL: [TimestepLimiter; 5] = [
         TimestepLimiter::Force,
         TimestepLimiter::Courant,
         TimestepLimiter::Wall,
         TimestepLimiter::Output,
+        TimestepLimiter::Energy,
     ];
     /// Position in [`TimestepLimiter::ALL`], for counting.
     pub fn index(self) -> usize {
@@ -34,6 +37,7 @@ impl TimestepLimiter {
             TimestepLimiter::Courant => 1,
             TimestepLimiter::Wall => 2,
             TimestepLimiter::Output => 3,
+            TimestepLimiter::Energy => 4,
         }
     }
     pub fn name(self) -> &'static str {
@@ -42,13 +46,14 @@ impl TimestepLimiter {
             TimestepLimiter::Courant => "courant",
             TimestepLimiter::Wall => "wall",
             TimestepLimiter::Output => "output",
+            TimestepLimiter::Energy => "energy",
         }
     }
 }
 
 /// Δt and its limiter from the scheme's criteria, the boundaries' limit
 /// `dt_boundary` (before the Courant factor) and the Courant number `k`
-/// (eq. 22).
+/// (eq. 22); then the energy limiter's Δt as it is.
 pub fn choose(
     criteria: &TimestepCriteria,
     dt_boundary: Option<f64>,
@@ -63,6 +68,9 @@ pub fn choose(
         if k * dt3 < dt {
             (dt, limiter) = (k * dt3, TimestepLimiter::Wall);
         }
+    }
+    if criteria.dt_energy < dt {
+        (dt, limiter) = (criteria.dt_energy, TimestepLimiter::Energy);
     }
     (dt, limiter)
 }
@@ -90,6 +98,7 @@ mod tests {
             dt_courant,
             max_mu: 0.0,
             max_signal_speed: 1.0,
+            dt_energy: f64::INFINITY,
         }
     }
 
@@ -115,6 +124,14 @@ mod tests {
         assert_eq!(
             choose(&criteria(2.0, 2.0), None, 1.0).1,
             TimestepLimiter::Courant
+        );
+        let energy = TimestepCriteria {
+            dt_energy: 0.1,
+            ..criteria(3.0, 2.0)
+        };
+        assert_eq!(
+            choose(&energy, Some(0.5), 0.5),
+            (0.1, TimestepLimiter::Energy)
         );
         for (k, l) in TimestepLimiter::ALL.iter().enumerate() {
             assert_eq!(l.index(), k);

@@ -2,7 +2,7 @@
 //! energy (8) and momentum (9) equations with the Monaghan viscosity of
 //! eqs. 11–12. Each particle writes only its own row.
 
-use crate::hydro::{EnergyEquation, NeighbourRole, Rates, Viscosity};
+use crate::hydro::{ConductivitySignal, EnergyEquation, NeighbourRole, Rates, Viscosity};
 use crate::kernel::Kernel;
 use crate::math::Vector;
 use crate::parallel::Exec;
@@ -16,6 +16,7 @@ pub struct ForceParams<'a> {
     pub energy: EnergyEquation,
     /// α_u of the artificial conductivity (0: off).
     pub conductivity: f64,
+    pub conductivity_signal: ConductivitySignal,
     pub pressure: &'a [f64],
     pub internal_energy: &'a [f64],
     /// α per row, with a viscosity switch (else empty).
@@ -104,7 +105,8 @@ pub fn pair_factors<K: Kernel, const D: usize>(
 /// speed v_u = (|p_i − p_j| / ρ̄_ij)^½: heat flows down the jumps of u where
 /// the pressure jumps too (the blip at a contact), not across a contact in
 /// pressure equilibrium. Only gas conducts (walls are adiabatic); the pair
-/// sums stay antisymmetric, so the energy is conserved.
+/// sums stay antisymmetric, so the energy is conserved. With
+/// [`ConductivitySignal::Velocity`], v_u = |v_ij · r̂_ij| instead.
 ///
 /// With `SWITCH` (a viscosity switch), α is per particle (`params.alpha`):
 /// a pair uses α_ij = ½(α_i + α_j) and β_ij = β α_ij/α, α being the
@@ -129,6 +131,7 @@ pub fn rates<
     max_mu_out: &mut [f64],
 ) {
     let own_pressure = params.energy == EnergyEquation::Asymmetric;
+    let velocity_signal = params.conductivity_signal == ConductivitySignal::Velocity;
     let (alpha_u, pressure, internal_energy) =
         (params.conductivity, params.pressure, params.internal_energy);
     let Viscosity {
@@ -214,7 +217,11 @@ pub fn rates<
                 let j = j as usize;
                 // 1/ρ̄_ij = 2/(ρ_i + ρ_j), from the shared reciprocal.
                 let inv_rho_mean = 2.0 * (inv * r * mu_den);
-                let v_u = ((pressure[i] - pressure[j]).abs() * inv_rho_mean).sqrt();
+                let v_u = if velocity_signal {
+                    vr.abs() * inv_r
+                } else {
+                    ((pressure[i] - pressure[j]).abs() * inv_rho_mean).sqrt()
+                };
                 de += mj
                     * alpha_u
                     * v_u

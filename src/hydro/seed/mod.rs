@@ -107,6 +107,7 @@ impl<const D: usize> Seed<D> {
             viscosity: self.config.viscosity,
             energy: self.config.energy,
             conductivity: self.config.conductivity,
+            conductivity_signal: self.config.conductivity_signal,
             pressure: &p.pressure,
             internal_energy: &p.internal_energy,
             alpha: p.column(switch::ALPHA).unwrap_or(&[]),
@@ -210,7 +211,9 @@ impl<const D: usize> Scheme<D> for Seed<D> {
     }
 
     /// Δt1 = (h/|a|)^½ over the gas (eq. 23; boundary rows do not move) and
-    /// Δt2 = h / (c + 1.2(α c + β max_j|μ_ij|)) over every row (eq. 24).
+    /// Δt2 = h / (c + 1.2(α c + β max_j|μ_ij|)) over every row (eq. 24);
+    /// with a viscosity switch α and β are their maxima. With an energy
+    /// limiter, C_u E/(−dE/dt) over the gas.
     fn timestep(&self, exec: Exec, p: &Particles<D>, rates: &[Rates<D>]) -> TimestepCriteria {
         let (alpha, beta) = (self.config.viscosity.alpha, self.config.viscosity.beta);
         let max_mu = &self.max_mu;
@@ -231,11 +234,30 @@ impl<const D: usize> Scheme<D> for Seed<D> {
             },
             |a: (f64, f64, f64, f64), b| (a.0.min(b.0), a.1.min(b.1), a.2.max(b.2), a.3.max(b.3)),
         );
+        let c_u = self.config.energy_limiter;
+        let dt_energy = if c_u > 0.0 {
+            exec.map_reduce(
+                p.len(),
+                f64::INFINITY,
+                |i| {
+                    let loss = -rates[i].energy_rate;
+                    if p.kind[i].evolves() && loss > 0.0 {
+                        c_u * p.internal_energy[i] / loss
+                    } else {
+                        f64::INFINITY
+                    }
+                },
+                f64::min,
+            )
+        } else {
+            f64::INFINITY
+        };
         TimestepCriteria {
             dt_force,
             dt_courant,
             max_mu,
             max_signal_speed,
+            dt_energy,
         }
     }
 }

@@ -36,10 +36,11 @@ pub fn write_summary(
         }
     )?;
     writeln!(out, "t                {}", sim.time())?;
-    // The wall criterion is listed only when it limited a step.
+    // The wall and energy criteria are listed only when they limited a step.
+    let optional = [TimestepLimiter::Wall, TimestepLimiter::Energy];
     let by: Vec<String> = TimestepLimiter::ALL
         .iter()
-        .filter(|l| stats.limiters[l.index()] > 0 || **l != TimestepLimiter::Wall)
+        .filter(|l| stats.limiters[l.index()] > 0 || !optional.contains(l))
         .map(|l| format!("{} {}", l.name(), stats.limiters[l.index()]))
         .collect();
     writeln!(
