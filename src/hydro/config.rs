@@ -47,6 +47,20 @@ pub enum EnergyEquation {
     Asymmetric,
 }
 
+/// The signal speed v_u of the artificial conductivity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ConductivitySignal {
+    /// v_u = (|p_i − p_j|/ρ̄_ij)^½ (Price 2008): heat flows where the
+    /// pressure jumps.
+    #[default]
+    Pressure,
+    /// v_u = |v_ij · r̂_ij| (Wadsley et al. 2008; Price et al. 2018): heat
+    /// flows only where the particles move relative to each other, not at
+    /// a contact at rest nor in a smooth flow at rest.
+    Velocity,
+}
+
 /// Everything numerical about a run (the physics is γ plus the boundaries).
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
@@ -67,6 +81,13 @@ pub struct SchemeConfig {
     pub energy: EnergyEquation,
     /// α_u of Price's (2008) artificial conductivity (0, the default: none).
     pub conductivity: f64,
+    /// The conductivity's signal speed (default `pressure`, Price 2008's).
+    pub conductivity_signal: ConductivitySignal,
+    /// C_u of the energy limiter of the time step: Δt ≤ C_u E_i/(−dE_i/dt)
+    /// over the gas that cools, so that no particle loses more than that
+    /// share of its internal energy in the step's first stage (0, the
+    /// default: off).
+    pub energy_limiter: f64,
 }
 
 impl Default for SchemeConfig {
@@ -81,6 +102,8 @@ impl Default for SchemeConfig {
             courant: 0.3,
             energy: EnergyEquation::Symmetric,
             conductivity: 0.0,
+            conductivity_signal: ConductivitySignal::Pressure,
+            energy_limiter: 0.0,
         }
     }
 }
@@ -133,6 +156,19 @@ impl SchemeConfig {
                 format!("must be finite and >= 0, got {a}"),
             ));
         }
+        if self.conductivity_signal != ConductivitySignal::Pressure && a == 0.0 {
+            return Err(Error::arg(
+                "conductivity_signal",
+                "needs a conductivity (conductivity > 0)",
+            ));
+        }
+        let c = self.energy_limiter;
+        if !(c.is_finite() && (0.0..1.0).contains(&c)) {
+            return Err(Error::arg(
+                "energy_limiter",
+                format!("must be in [0, 1) (0: off), got {c}"),
+            ));
+        }
         let v = &self.viscosity;
         for (name, val) in [("viscosity.alpha", v.alpha), ("viscosity.beta", v.beta)] {
             if !(val.is_finite() && val >= 0.0) {
@@ -148,17 +184,75 @@ impl SchemeConfig {
                 format!("must be a positive number, got {}", v.epsilon),
             ));
         }
+        if v.switch == ViscositySwitch::None {
+            if v.balsara {
+                return Err(Error::arg(
+                    "viscosity.balsara",
+                    "needs a viscosity switch (switch = \"morris_monaghan\")",
+                ));
+            }
+        } else {
+            if !pos(v.alpha) {
+                return Err(Error::arg(
+                    "viscosity.alpha",
+                    format!(
+                        "must be positive with a switch (it is α_max), got {}",
+                        v.alpha
+                    ),
+                ));
+            }
+            if !(v.alpha_min.is_finite() && v.alpha_min >= 0.0 && v.alpha_min <= v.alpha) {
+                return Err(Error::arg(
+                    "viscosity.alpha_min",
+                    format!("must be in [0, alpha = {}], got {}", v.alpha, v.alpha_min),
+                ));
+            }
+            if !pos(v.sigma) {
+                return Err(Error::arg(
+                    "viscosity.sigma",
+                    format!("must be a positive number, got {}", v.sigma),
+                ));
+            }
+        }
         Ok(())
     }
 }
 
-/// Monaghan artificial viscosity parameters (eqs. 11–12).
+/// How the viscosity's α varies per particle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ViscositySwitch {
+    /// The seed's constant α and β everywhere.
+    #[default]
+    None,
+    /// Morris & Monaghan (1997): α_i in an extra column `alpha`, evolved by
+    /// dα_i/dt = −(α_i − α_min)/τ_i + S_i (α_max − α_i) with
+    /// τ_i = h_i/(σ c_i) and S_i = max(−∇·v_i, 0) (times the Balsara factor
+    /// with `balsara = true`); α_max is `alpha`. A pair uses
+    /// α_ij = ½(α_i + α_j) and β_ij = β α_ij/α_max. α starts at α_max.
+    MorrisMonaghan,
+}
+
+/// Monaghan artificial viscosity parameters (eqs. 11–12), and the optional
+/// switch that lowers α away from shocks.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Viscosity {
+    /// α (with a switch: α_max, the value in shocks).
     pub alpha: f64,
+    /// β (with a switch: β at α = α_max, scaled with α).
     pub beta: f64,
     pub epsilon: f64,
+    /// The switch (default `none`: α and β constant, the seed's).
+    pub switch: ViscositySwitch,
+    /// With a switch: the floor α relaxes to away from compression (default 0.1).
+    pub alpha_min: f64,
+    /// With a switch: σ of the decay time τ = h/(σ c) (default 0.1).
+    pub sigma: f64,
+    /// With a switch: multiply the source by Balsara's (1995) shear limiter
+    /// f_i = |∇·v|/(|∇·v| + |∇×v| + 10⁻⁴ c_i/h_i), so that shear does not
+    /// raise α (default false).
+    pub balsara: bool,
 }
 
 impl Default for Viscosity {
@@ -167,6 +261,10 @@ impl Default for Viscosity {
             alpha: 1.0,
             beta: 2.0,
             epsilon: 0.1,
+            switch: ViscositySwitch::None,
+            alpha_min: 0.1,
+            sigma: 0.1,
+            balsara: false,
         }
     }
 }

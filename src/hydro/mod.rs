@@ -13,7 +13,10 @@
 pub mod config;
 pub mod seed;
 
-pub use config::{DensityMethod, EnergyEquation, SchemeConfig, SmoothingRule, Viscosity};
+pub use config::{
+    ConductivitySignal, DensityMethod, EnergyEquation, SchemeConfig, SmoothingRule, Viscosity,
+    ViscositySwitch,
+};
 
 use crate::kernel::KernelKind;
 use crate::math::Vector;
@@ -76,6 +79,10 @@ pub struct TimestepCriteria {
     pub max_mu: f64,
     /// The largest signal speed of eq. 24.
     pub max_signal_speed: f64,
+    /// The energy limiter's min C_u E_i/(−dE_i/dt) over the gas that cools
+    /// (`SchemeConfig::energy_limiter`; not scaled by the Courant factor);
+    /// infinite when it is off.
+    pub dt_energy: f64,
 }
 
 /// What a pass reads of the engine's state for one stage.
@@ -142,6 +149,12 @@ pub trait Scheme<const D: usize>: Send {
         roles: Option<&[NeighbourRole<D>]>,
         out: &mut [Rates<D>],
     );
+    /// Once per step, when Δt is chosen from the rates at the start of the
+    /// step (the lists and `particles` are those of that state): update the
+    /// scheme's own per-particle state (an evolved viscosity α) over Δt. The
+    /// step's second force pass sees the updated values; a failed step puts
+    /// back the columns with the rest of the state.
+    fn after_timestep(&mut self, _n: &Neighbourhood<D>, _particles: &mut Particles<D>, _dt: f64) {}
     /// The time-step criteria from the rates of the last force pass.
     fn timestep(
         &self,
