@@ -1,8 +1,11 @@
-//! Snapshots as CSV, one row a gas particle.
+//! Snapshots as CSV, one row a gas particle; and gas particles read back
+//! from such a file as initial conditions ([`read_particles`]).
 
 use crate::diagnostics::Snapshot;
+use crate::eos::IdealGas;
 use crate::math::AXIS_NAMES;
-use std::io::Write;
+use crate::{Error, Result};
+use std::io::{BufRead, Write};
 
 /// Write gas particles as CSV with the header `id,x[,y[,z]],vx[,vy[,vz]],rho,p,e,m,h`
 /// (e: specific internal energy), then the scheme's output columns by name. Numbers are written in full precision
@@ -53,6 +56,212 @@ pub fn write_csv_file(path: &std::path::Path, s: &Snapshot) -> crate::Result<()>
     write_csv(f, s).map_err(|e| crate::Error::Io(format!("{}: {e}", path.display())))
 }
 
+/// Gas particles read from a CSV file, columns flattened as in
+/// [`Snapshot`] (`dimension` values per particle for position and velocity).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ParticleTable {
+    pub dimension: usize,
+    pub position: Vec<f64>,
+    pub velocity: Vec<f64>,
+    pub mass: Vec<f64>,
+    pub density: Vec<f64>,
+    /// Specific internal energy.
+    pub internal_energy: Vec<f64>,
+}
+
+impl ParticleTable {
+    pub fn len(&self) -> usize {
+        self.mass.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.mass.is_empty()
+    }
+}
+
+/// The columns [`read_particles`] knows, by role.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Column {
+    Position(usize),
+    Velocity(usize),
+    Density,
+    Pressure,
+    Energy,
+    Mass,
+    /// `id` and `h`: read and checked as numbers, not used.
+    Ignored,
+}
+
+/// Read gas particles in a `dimension`-D scene from CSV with the columns
+/// [`write_csv`] writes, `id,x[,y[,z]],vx[,vy[,vz]],rho,p,e,m,h`, in any
+/// order, or a subset:
+///
+/// - required: the positions (one column per axis), `m` and `rho`;
+/// - `e`, or else `p` (then e = p / ((γ − 1) ρ) with the gas `gas`); when
+///   both are given `e` is used and `p` only checked as a number;
+/// - optional: each velocity component (default 0); `id` and `h`, which
+///   are ignored (the particles get new ids in row order, and the scheme
+///   its own h);
+/// - any other column is refused, and so is an axis beyond the dimension.
+///
+/// Every value must be a finite number, `m`, `rho`, `e` and `p` positive.
+/// Blank lines are skipped. A bad value is refused with its row (counted
+/// from 1 after the header), its line in the file and its column, as
+/// argument `file`: `row 17 (line 18), column rho: not a number: "abc"`.
+pub fn read_particles<R: BufRead>(
+    input: R,
+    dimension: usize,
+    gas: &IdealGas,
+) -> Result<ParticleTable> {
+    let bad = |reason: String| Error::arg("file", reason);
+    let mut lines = input.lines().enumerate();
+    let header = loop {
+        match lines.next() {
+            None => return Err(bad("empty: no header line".into())),
+            Some((_, line)) => {
+                let line = line.map_err(|e| Error::Io(e.to_string()))?;
+                if !line.trim().is_empty() {
+                    break line;
+                }
+            }
+        }
+    };
+    let names: Vec<String> = header.split(',').map(|c| c.trim().to_string()).collect();
+    let known = || {
+        let mut k: Vec<String> = vec!["id".into()];
+        k.extend(AXIS_NAMES[..dimension].iter().map(|a| a.to_string()));
+        k.extend(AXIS_NAMES[..dimension].iter().map(|a| format!("v{a}")));
+        k.extend(["rho", "p", "e", "m", "h"].map(String::from));
+        k.join(", ")
+    };
+    let mut columns = Vec::with_capacity(names.len());
+    for (c, name) in names.iter().enumerate() {
+        let axis = |n: &str| AXIS_NAMES.iter().position(|a| *a == n);
+        let column = match name.as_str() {
+            "id" | "h" => Column::Ignored,
+            "rho" => Column::Density,
+            "p" => Column::Pressure,
+            "e" => Column::Energy,
+            "m" => Column::Mass,
+            n => match (axis(n), n.strip_prefix('v').and_then(axis)) {
+                (Some(a), _) if a < dimension => Column::Position(a),
+                (_, Some(a)) if a < dimension => Column::Velocity(a),
+                (Some(_), _) | (_, Some(_)) => {
+                    return Err(bad(format!(
+                        "header: column {name}: not an axis of a {dimension}D scene"
+                    )))
+                }
+                _ => {
+                    return Err(bad(format!(
+                        "header: unknown column {name:?} (known: {})",
+                        known()
+                    )))
+                }
+            },
+        };
+        if column != Column::Ignored && columns.contains(&column) {
+            return Err(bad(format!("header: column {name} given twice")));
+        }
+        if name == "id" && names[..c].iter().any(|n| n == "id") {
+            return Err(bad("header: column id given twice".into()));
+        }
+        columns.push(column);
+    }
+    let has = |c: Column| columns.contains(&c);
+    for a in 0..dimension {
+        if !has(Column::Position(a)) {
+            return Err(bad(format!("header: missing column {}", AXIS_NAMES[a])));
+        }
+    }
+    for (c, name) in [(Column::Mass, "m"), (Column::Density, "rho")] {
+        if !has(c) {
+            return Err(bad(format!("header: missing column {name}")));
+        }
+    }
+    if !has(Column::Energy) && !has(Column::Pressure) {
+        return Err(bad("header: missing column e (or p)".into()));
+    }
+    let mut t = ParticleTable {
+        dimension,
+        ..Default::default()
+    };
+    let mut row = 0;
+    for (index, line) in lines {
+        let line = line.map_err(|e| Error::Io(e.to_string()))?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        row += 1;
+        let at = format!("row {row} (line {})", index + 1);
+        let values: Vec<&str> = line.split(',').collect();
+        if values.len() != names.len() {
+            return Err(bad(format!(
+                "{at}: {} values, the header has {} columns",
+                values.len(),
+                names.len()
+            )));
+        }
+        let mut x = vec![0.0; dimension];
+        let mut v = vec![0.0; dimension];
+        let (mut m, mut rho, mut p, mut e) = (0.0, 0.0, None, None);
+        for ((text, name), column) in values.iter().zip(&names).zip(&columns) {
+            let value: f64 = text
+                .trim()
+                .parse()
+                .map_err(|_| bad(format!("{at}, column {name}: not a number: {text:?}")))?;
+            if !value.is_finite() {
+                return Err(bad(format!("{at}, column {name}: not finite: {text:?}")));
+            }
+            let positive = |value: f64| {
+                if value > 0.0 {
+                    Ok(value)
+                } else {
+                    Err(bad(format!(
+                        "{at}, column {name}: must be positive, got {value}"
+                    )))
+                }
+            };
+            match *column {
+                Column::Position(a) => x[a] = value,
+                Column::Velocity(a) => v[a] = value,
+                Column::Density => rho = positive(value)?,
+                Column::Pressure => p = Some(positive(value)?),
+                Column::Energy => e = Some(positive(value)?),
+                Column::Mass => m = positive(value)?,
+                Column::Ignored => {}
+            }
+        }
+        let e = match (e, p) {
+            (Some(e), _) => e,
+            (None, Some(p)) => gas.internal_energy(rho, p),
+            (None, None) => unreachable!("the header has e or p"),
+        };
+        t.position.extend(x);
+        t.velocity.extend(v);
+        t.mass.push(m);
+        t.density.push(rho);
+        t.internal_energy.push(e);
+    }
+    Ok(t)
+}
+
+/// [`read_particles`] from a file; a bad value's reason starts with the
+/// file's path, an unreadable file is [`Error::Io`].
+pub fn read_particles_file(
+    path: &std::path::Path,
+    dimension: usize,
+    gas: &IdealGas,
+) -> Result<ParticleTable> {
+    let f = std::fs::File::open(path).map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
+    read_particles(std::io::BufReader::new(f), dimension, gas).map_err(|e| match e {
+        Error::InvalidArgument { name, reason } => Error::InvalidArgument {
+            name,
+            reason: format!("{}: {reason}", path.display()),
+        },
+        Error::Io(reason) => Error::Io(format!("{}: {reason}", path.display())),
+        e => e,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -79,5 +288,129 @@ mod tests {
             String::from_utf8(out).unwrap(),
             "id,x,y,vx,vy,rho,p,e,m,h,alpha\n3,0.1,-0.25,1,0,0.3333333333333333,2,3,0.5,0.01,0.75\n"
         );
+    }
+
+    fn read(text: &str, dimension: usize) -> Result<ParticleTable> {
+        read_particles(text.as_bytes(), dimension, &IdealGas::new(1.4).unwrap())
+    }
+
+    /// The reason of a refused file.
+    fn refused(text: &str, dimension: usize) -> String {
+        match read(text, dimension) {
+            Err(Error::InvalidArgument { name, reason }) => {
+                assert_eq!(name, "file");
+                reason
+            }
+            other => panic!("expected a refusal, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_written_snapshot_reads_back_exactly() {
+        let s = Snapshot {
+            dimension: 2,
+            time: 0.5,
+            id: vec![0, 1],
+            position: vec![0.1, -0.25, 1.0 / 3.0, 0.7],
+            velocity: vec![1.0, 0.0, -2e-17, 5.5],
+            density: vec![1.0 / 3.0, 2.0],
+            pressure: vec![2.0, 1.0],
+            internal_energy: vec![3.0, 0.1],
+            mass: vec![0.5, 0.25],
+            smoothing_length: vec![0.01, 0.02],
+            ..Default::default()
+        };
+        let mut out = Vec::new();
+        write_csv(&mut out, &s).unwrap();
+        let t = read(std::str::from_utf8(&out).unwrap(), 2).unwrap();
+        assert_eq!(t.len(), 2);
+        assert_eq!(
+            (
+                &t.position,
+                &t.velocity,
+                &t.mass,
+                &t.density,
+                &t.internal_energy
+            ),
+            (
+                &s.position,
+                &s.velocity,
+                &s.mass,
+                &s.density,
+                &s.internal_energy
+            )
+        );
+    }
+
+    #[test]
+    fn a_subset_of_columns_in_any_order_with_e_from_p() {
+        let t = read("m,rho,p,x\n0.5,2.0,0.8,0.25\n\n0.5,1.0,0.4,0.75\n", 1).unwrap();
+        assert_eq!(t.position, vec![0.25, 0.75]);
+        assert_eq!(t.velocity, vec![0.0, 0.0]);
+        assert!(
+            (t.internal_energy[0] - 1.0).abs() < 1e-15,
+            "0.8 / (0.4 × 2)"
+        );
+        assert!((t.internal_energy[1] - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn bad_files_are_refused_with_the_row_and_the_column() {
+        let header = "id,x,y,vx,vy,rho,p,e,m,h\n";
+        let good = "0,0.1,0.2,0,0,1,1,2.5,0.01,0.02\n";
+        for (text, dimension, words) in [
+            (
+                format!("{header}{good}0,0.1,abc,0,0,1,1,2.5,0.01,0.02\n"),
+                2,
+                "row 2 (line 3), column y: not a number: \"abc\"",
+            ),
+            (
+                format!("{header}{good}{good}0,0.1,0.2,0,0,-1,1,2.5,0.01,0.02\n"),
+                2,
+                "row 3 (line 4), column rho: must be positive, got -1",
+            ),
+            (
+                format!("{header}0,0.1,0.2,0,0,1,1,2.5,0.01\n"),
+                2,
+                "row 1 (line 2): 9 values, the header has 10 columns",
+            ),
+            (
+                format!("{header}0,0.1,0.2,0,0,1,1,inf,0.01,0.02\n"),
+                2,
+                "row 1 (line 2), column e: not finite",
+            ),
+            (
+                format!("{header}0,0.1,0.2,0,0,1,1,0,0.01,0.02\n"),
+                2,
+                "column e: must be positive",
+            ),
+            (
+                format!("{header}{good}"),
+                1,
+                "header: column y: not an axis of a 1D scene",
+            ),
+            (format!("{header}{good}"), 3, "header: missing column z"),
+            ("x,y,rho,e\n".to_string(), 2, "header: missing column m"),
+            ("x,y,m,e\n".to_string(), 2, "header: missing column rho"),
+            (
+                "x,y,m,rho\n".to_string(),
+                2,
+                "header: missing column e (or p)",
+            ),
+            (
+                "x,y,m,rho,e,alpha\n".to_string(),
+                2,
+                "header: unknown column \"alpha\" (known: id, x, y, vx, vy, rho, p, e, m, h)",
+            ),
+            (
+                "x,y,m,rho,e,x\n".to_string(),
+                2,
+                "header: column x given twice",
+            ),
+            (String::new(), 2, "empty: no header line"),
+        ] {
+            let reason = refused(&text, dimension);
+            assert!(reason.contains(words), "{reason:?} lacks {words:?}");
+        }
     }
 }

@@ -1,5 +1,5 @@
-//! Writing runs to files: snapshots as CSV ([`csv`]).
+//! Files: snapshots as CSV, and gas particles read back from them ([`csv`]).
 
 pub mod csv;
 
-pub use csv::{write_csv, write_csv_file};
+pub use csv::{read_particles, read_particles_file, write_csv, write_csv_file, ParticleTable};
