@@ -331,3 +331,118 @@ fn the_example_scenes_have_the_particles_their_comments_give() {
         "as the comment says"
     );
 }
+
+/// A fresh folder under the test's temporary directory.
+fn folder(name: &str) -> std::path::PathBuf {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The Gresho scene's box and boundaries with the gas from `initial`.
+fn from_file_scene(initial: &str) -> String {
+    let head = &GRESHO[..GRESHO.find("[[region]]").unwrap()];
+    format!("{head}[initial]\nfile = \"{initial}\"\n")
+}
+
+#[test]
+fn a_snapshot_read_back_as_initial_conditions_is_the_same_gas() {
+    let dir = folder("round_trip");
+    let scene = common::scene(GRESHO, Some(400));
+    let (_, s0) = prepared(&scene);
+    sphgas::io::write_csv_file(&dir.join("ics.csv"), &s0).unwrap();
+    std::fs::write(dir.join("scene.toml"), from_file_scene("ics.csv")).unwrap();
+    let again = Scene::from_file(&dir.join("scene.toml")).unwrap();
+    assert_eq!(again.gas_particle_count(), 400);
+    assert_eq!(again.initial_path().unwrap(), dir.join("ics.csv"));
+    let sim = again.build_sim::<2>().unwrap();
+    let s1 = sim.snapshot();
+    assert_eq!(s1.id, s0.id, "new ids in row order");
+    assert_eq!(s1.position, s0.position);
+    assert_eq!(s1.velocity, s0.velocity);
+    assert_eq!(s1.mass, s0.mass);
+    assert_eq!(s1.density, s0.density);
+    assert_eq!(s1.internal_energy, s0.internal_energy);
+    // Prepared again: the SPH density of the same particles, to the
+    // tolerance of the adaptive h iteration, which starts from another h
+    // (η (m/ρ)^(1/D) with ρ the SPH density instead of the lattice's).
+    let (_, s2) = prepared(&again);
+    let worst = (0..s2.len())
+        .map(|k| (s2.density[k] - s0.density[k]).abs() / s0.density[k])
+        .fold(0.0, f64::max);
+    println!("round trip: prepared density differs by {worst:e} at most");
+    assert!(worst < 2e-6, "{worst}, measured 5.6e-7");
+    let l1 = again.gresho().unwrap();
+    assert!(l1.is_none(), "no problem: the vortex came with the file");
+}
+
+#[test]
+fn bad_initial_files_are_refused_naming_the_row_and_the_column() {
+    let dir = folder("bad_files");
+    let header = "id,x,y,vx,vy,rho,p,e,m,h\n";
+    let good = "0,0.1,0.2,0,0,1,1,2.5,0.01,0.02\n";
+    for (name, body, words) in [
+        (
+            "nan.csv",
+            format!("{header}{good}1,0.1,0.2,0,0,abc,1,2.5,0.01,0.02\n"),
+            "row 2 (line 3), column rho: not a number",
+        ),
+        (
+            "outside.csv",
+            format!("{header}{good}{good}1,0.7,0.2,0,0,1,1,2.5,0.01,0.02\n"),
+            "row 3, column x: 0.7 is outside the domain [-0.5, 0.5]",
+        ),
+        (
+            "unknown.csv",
+            format!("x,y,rho,e,m,T\n{good}"),
+            "unknown column \"T\"",
+        ),
+        ("empty.csv", header.to_string(), "no particles"),
+    ] {
+        std::fs::write(dir.join(name), body).unwrap();
+        let scene = from_file_scene(name);
+        let err = Scene::from_toml_in(&scene, &dir).expect_err(name);
+        match err {
+            Error::Scene { key, reason } => {
+                assert_eq!(key, "initial.file");
+                assert!(reason.contains(name) && reason.contains(words), "{reason}");
+            }
+            e => panic!("{name}: {e}"),
+        }
+    }
+    // A relative path without a scene file is relative to the working
+    // directory; a missing file is named.
+    let (key, reason) = scene_error(&from_file_scene("no_such_file.csv"));
+    assert_eq!(key, "initial.file");
+    assert!(reason.contains("no_such_file.csv"), "{reason}");
+    let (key, _) = scene_error(&from_file_scene("x.csv").replace("file =", "path ="));
+    assert!(key.starts_with("initial"), "{key}");
+    // The file's particles cannot be rescaled.
+    std::fs::write(dir.join("good.csv"), format!("{header}{good}")).unwrap();
+    let mut scene = Scene::from_toml_in(&from_file_scene("good.csv"), &dir).unwrap();
+    assert_eq!(scene.gas_particle_count(), 1);
+    assert!(scene.set_particle_count(100).is_err());
+}
+
+#[test]
+fn initial_particles_run_a_few_steps_conserving_mass_and_energy() {
+    let dir = folder("run_from_file");
+    let scene = common::scene(GRESHO, Some(400));
+    let (_, s0) = prepared(&scene);
+    sphgas::io::write_csv_file(&dir.join("ics.csv"), &s0).unwrap();
+    let again = Scene::from_toml_in(&from_file_scene("ics.csv"), &dir).unwrap();
+    let (mut sim, _) = prepared(&again);
+    let (mass, energy) = drift(&mut sim, 20);
+    let l1 = scene
+        .gresho()
+        .unwrap()
+        .unwrap()
+        .l1_rotation_speed(&sim.snapshot());
+    println!(
+        "from file: mass {mass:e}, energy {energy:e}, L1(v_phi) {l1:e} at t = {}",
+        sim.time()
+    );
+    assert_eq!(mass, 0.0);
+    assert!(energy < 1e-7, "{energy}, measured 1.9e-8");
+}

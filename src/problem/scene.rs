@@ -87,6 +87,26 @@
 //! velocity = [0.0, 0.0]          # all the gas carried at this velocity
 //! ```
 //!
+//! Gas particles may also come from a CSV file with the columns of our
+//! snapshots (`id,x[,y[,z]],vx[,vy[,vz]],rho,p,e,m,h`), beside or instead of
+//! regions; they are added after the regions' gas, with new ids in row
+//! order, and a `[problem]` acts on them too:
+//!
+//! ```toml
+//! [initial]
+//! file = "ics.csv"               # relative to the scene file's folder (Scene::from_file),
+//!                                # else to the working directory (Scene::from_toml)
+//! ```
+//!
+//! Positions, `m` and `rho` are required; `e`, or else `p` (e from the gas
+//! law); each velocity component defaults to 0; `id` and `h` are read and
+//! ignored; other columns are refused. A bad value is refused with its row
+//! and column under the key `initial.file`
+//! (`ics.csv: row 17 (line 18), column rho: not a number: "abc"`), and so
+//! is a particle outside the domain. The rules are those of
+//! [`crate::io::read_particles`]. `--particles` cannot rescale such a
+//! scene.
+//!
 //! The Kelvin–Helmholtz and square set-ups take the densities from the
 //! regions: with equal-mass particles a density ratio is a ratio of lattice
 //! spacings (ρ ∝ spacing^−D), so each region gets its own spacing, and all
@@ -106,6 +126,7 @@ use crate::domain::Domain;
 use crate::eos::IdealGas;
 use crate::exact::{GreshoVortex, RiemannProblem, ShearLayer, State};
 use crate::hydro::SchemeConfig;
+use crate::io::{self, ParticleTable};
 use crate::math::{point_or_origin, Vector, AXIS_NAMES};
 use crate::potential::{
     plummer, CentralPull, PointMass, Potential, PotentialComponent, QuasiIsothermalHalo,
@@ -147,6 +168,22 @@ pub struct Scene {
     /// A named set-up applied to the regions' gas (keys in [`ProblemSpec`]).
     #[serde(default)]
     pub problem: Option<ProblemSpec>,
+    /// Gas particles read from a CSV file (keys in [`InitialSpec`]).
+    #[serde(default)]
+    pub initial: Option<InitialSpec>,
+    /// The folder a relative `initial.file` is resolved against: the scene
+    /// file's folder for [`Scene::from_file`], else the working directory.
+    #[serde(skip)]
+    pub base_dir: Option<std::path::PathBuf>,
+}
+
+/// `[initial]`: gas particles from a CSV file with the columns of our
+/// snapshots (the rules of [`crate::io::read_particles`]).
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSpec {
+    /// The CSV file; a relative path is relative to the scene file's folder.
+    pub file: std::path::PathBuf,
 }
 
 /// A named set-up applied to the gas of the regions once it is laid out.
@@ -335,23 +372,38 @@ impl Lattice {
 impl Scene {
     /// Parse and validate a scene.
     pub fn from_toml(text: &str) -> Result<Scene> {
-        let scene: Scene = toml::from_str(text).map_err(|e| {
+        let scene = Scene::parse(text)?;
+        scene.validate()?;
+        Ok(scene)
+    }
+
+    /// Parse a scene, unvalidated; a TOML error names the key.
+    fn parse(text: &str) -> Result<Scene> {
+        toml::from_str(text).map_err(|e| {
             let message = e.message().to_string();
             let key = toml_error_key(text, e.span(), &message);
             let at = e.span().map_or(0, |s| s.start.min(text.len()));
             let line = text[..at].matches('\n').count() + 1;
             let column = at - text[..at].rfind('\n').map_or(0, |p| p + 1) + 1;
             Error::scene(key, format!("{message} (line {line}, column {column})"))
-        })?;
-        scene.validate()?;
-        Ok(scene)
+        })
     }
 
-    /// Read and parse a scene file.
+    /// Read and parse a scene file (a relative `initial.file` is resolved
+    /// against its folder).
     pub fn from_file(path: &std::path::Path) -> Result<Scene> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
-        Scene::from_toml(&text)
+        let dir = path.parent().unwrap_or(std::path::Path::new(""));
+        Scene::from_toml_in(&text, dir)
+    }
+
+    /// Parse and validate a scene whose relative `initial.file` is in `dir`.
+    pub fn from_toml_in(text: &str, dir: &std::path::Path) -> Result<Scene> {
+        let mut scene = Scene::parse(text)?;
+        scene.base_dir = Some(dir.to_path_buf());
+        scene.validate()?;
+        Ok(scene)
     }
 
     pub fn validate(&self) -> Result<()> {
@@ -411,11 +463,14 @@ impl Scene {
         self.boundaries::<3>()?
             .validate()
             .map_err(|e| e.prefixed("boundary").in_scene())?;
-        if self.regions.is_empty() && self.disk.is_none() {
+        if self.regions.is_empty() && self.disk.is_none() && self.initial.is_none() {
             return Err(Error::scene(
                 "region",
-                "no gas: give at least one [[region]] or a [disk]",
+                "no gas: give at least one [[region]], a [disk] or an [initial] file",
             ));
+        }
+        if self.initial.is_some() {
+            self.initial_particles()?;
         }
         self.potential::<3>()?;
         if let Some(spec) = &self.disk {
@@ -589,10 +644,66 @@ impl Scene {
         Ok(lattice)
     }
 
+    /// The path of `initial.file`, resolved against [`Scene::base_dir`].
+    pub fn initial_path(&self) -> Option<std::path::PathBuf> {
+        let spec = self.initial.as_ref()?;
+        Some(match &self.base_dir {
+            Some(dir) if spec.file.is_relative() => dir.join(&spec.file),
+            _ => spec.file.clone(),
+        })
+    }
+
+    /// The particles of `initial.file` (none without one), read and checked:
+    /// every bad value named by row and column, every particle inside the
+    /// domain (errors under the key `initial.file`). The file is read at
+    /// every call.
+    pub fn initial_particles(&self) -> Result<Option<ParticleTable>> {
+        let Some(path) = self.initial_path() else {
+            return Ok(None);
+        };
+        let d = self.dimension;
+        let table = io::read_particles_file(&path, d, &self.gas()?).map_err(|e| match e {
+            Error::InvalidArgument { reason, .. } | Error::Io(reason) => {
+                Error::scene("initial.file", reason)
+            }
+            e => e,
+        })?;
+        if table.is_empty() {
+            return Err(Error::scene(
+                "initial.file",
+                format!("{}: no particles", path.display()),
+            ));
+        }
+        for k in 0..table.len() {
+            for a in 0..d {
+                let (lo, hi) = (self.domain.lo[a], self.domain.hi[a]);
+                let x = table.position[k * d + a];
+                let tol = 1e-12 * (hi - lo);
+                if x < lo - tol || x > hi + tol {
+                    return Err(Error::scene(
+                        "initial.file",
+                        format!(
+                            "{}: row {}, column {}: {x} is outside the domain [{lo}, {hi}]",
+                            path.display(),
+                            k + 1,
+                            AXIS_NAMES[a]
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(Some(table))
+    }
+
     /// Number of gas particles the scene creates (for a disk, the number
     /// it asks for: its rings give within a ring of that).
     pub fn gas_particle_count(&self) -> usize {
-        let disk = self.disk.as_ref().map_or(0, |d| d.particles as usize);
+        let disk = self.disk.as_ref().map_or(0, |d| d.particles as usize)
+            + self
+                .initial_particles()
+                .ok()
+                .flatten()
+                .map_or(0, |t| t.len());
         self.regions
             .iter()
             .enumerate()
@@ -606,6 +717,12 @@ impl Scene {
     pub fn set_particle_count(&mut self, n: usize) -> Result<()> {
         if n == 0 {
             return Err(Error::arg("particles", "must be at least 1"));
+        }
+        if self.initial.is_some() {
+            return Err(Error::arg(
+                "particles",
+                "the particles of initial.file cannot be rescaled",
+            ));
         }
         let current = self.gas_particle_count() as f64;
         let factor = (current / n as f64).powf(1.0 / self.dimension as f64);
@@ -743,6 +860,18 @@ impl Scene {
                     mass,
                     density: r.density,
                     internal_energy: e,
+                });
+            }
+        }
+        if let Some(table) = self.initial_particles()? {
+            for k in 0..table.len() {
+                let column = |c: &[f64]| Vector::<D>::from_fn(|a, _| c[k * D + a]);
+                gas.push(Seed {
+                    position: column(&table.position),
+                    velocity: column(&table.velocity),
+                    mass: table.mass[k],
+                    density: table.density[k],
+                    internal_energy: table.internal_energy[k],
                 });
             }
         }
