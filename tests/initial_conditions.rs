@@ -446,3 +446,81 @@ fn initial_particles_run_a_few_steps_conserving_mass_and_energy() {
     assert_eq!(mass, 0.0);
     assert!(energy < 1e-7, "{energy}, measured 1.9e-8");
 }
+
+/// The measures over longer runs, for docs/validation.md; too slow for
+/// every CI run (about 5 minutes, most of it the shear layers):
+/// `cargo test --release --test initial_conditions -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn the_gresho_vortex_after_one_time_unit() {
+    let scene = common::scene(GRESHO, Some(2500));
+    let reference = scene.gresho().unwrap().unwrap();
+    let (mut sim, _) = prepared(&scene);
+    let e0 = sim.totals().energy();
+    let mut l1 = Vec::new();
+    for t in [0.25, 0.5, 1.0] {
+        sim.advance_to(t).unwrap();
+        l1.push(reference.l1_rotation_speed(&sim.snapshot()));
+    }
+    let energy = (sim.totals().energy() - e0).abs() / e0;
+    println!("gresho 2500: L1(v_phi) at t = 0.25, 0.5, 1: {l1:.4?}, energy {energy:.2e}");
+    for (got, measured) in l1.iter().zip([0.0867, 0.1579, 0.2854]) {
+        assert!(
+            (got - measured).abs() < 0.005,
+            "{got} (measured {measured})"
+        );
+    }
+    assert!(energy < 5e-7, "{energy}, measured 1.45e-7");
+}
+
+/// The example's shear layers (29 402 particles): the seeded mode first
+/// decays (to 0.59 of A at t = 0.3), then grows at about 2.1 per unit time
+/// over t in [0.5, 1] (the sharp interface: 5.92).
+#[test]
+#[ignore]
+fn the_shear_layers_grow_at_the_example_resolution() {
+    let scene = Scene::from_toml(KH).unwrap();
+    let kh = scene.kelvin_helmholtz().unwrap().unwrap();
+    let (mut sim, _) = prepared(&scene);
+    let e0 = sim.totals().energy();
+    let times: Vec<f64> = (0..=10).map(|k| 0.1 * k as f64).collect();
+    let mut amplitudes = Vec::new();
+    for &t in &times {
+        if t > 0.0 {
+            sim.advance_to(t).unwrap();
+        }
+        amplitudes.push(kh.mode_amplitude(&sim.snapshot()));
+    }
+    let rate = growth_rate(&times[5..], &amplitudes[5..]).unwrap();
+    let energy = (sim.totals().energy() - e0).abs() / e0;
+    println!("kh example: amplitudes {amplitudes:.4?}, growth rate on [0.5, 1] {rate:.3}, energy {energy:.2e}");
+    assert!((amplitudes[3] - 0.00595).abs() < 3e-4, "measured 0.00595");
+    assert!((amplitudes[10] - 0.0273).abs() < 1.5e-3, "measured 0.0273");
+    assert!((rate - 2.06).abs() < 0.2, "{rate}, measured 2.06");
+    assert!(energy < 1e-6, "{energy}, measured 3.6e-7");
+}
+
+/// The square at rest, 1 792 particles, to t = 1.
+#[test]
+#[ignore]
+fn the_square_at_rest_to_t_1() {
+    let text = SQUARE
+        .replace("spacing = 0.00390625", "spacing = 0.015625")
+        .replace("spacing = 0.0078125", "spacing = 0.03125");
+    let scene = Scene::from_toml(&text).unwrap();
+    let square = scene.square().unwrap().unwrap();
+    let (mut sim, s0) = prepared(&scene);
+    sim.advance_to(1.0).unwrap();
+    let s = sim.snapshot();
+    let (scatter, inside, area) = (
+        Square::pressure_scatter(&s),
+        square.inside_fraction(&s0, &s),
+        square.dense_area(&s),
+    );
+    println!(
+        "square 1792, t = 1: p scatter {scatter:.4}, inside {inside:.4}, dense area {area:.4}"
+    );
+    assert!((scatter - 0.1187).abs() < 0.005, "measured 0.1187");
+    assert!((inside - 0.8828).abs() < 0.01, "measured 0.8828");
+    assert!((area - 1.037).abs() < 0.005, "measured 1.0370");
+}

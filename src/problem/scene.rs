@@ -50,8 +50,8 @@
 //! sound_speed = 0.1
 //! ```
 //!
-//! A `[problem]` table applies a named set-up to the regions' gas once it is
-//! laid out (keys in [`ProblemSpec`]):
+//! A `[problem]` table applies a named set-up to the gas (the regions', and
+//! an `[initial]` file's) once it is laid out (keys in [`ProblemSpec`]):
 //!
 //! ```toml
 //! [problem]
@@ -165,7 +165,8 @@ pub struct Scene {
     /// Fixed external potentials, summed (none: no body force at all).
     #[serde(rename = "potential", default)]
     pub potentials: Vec<PotentialSpec>,
-    /// A named set-up applied to the regions' gas (keys in [`ProblemSpec`]).
+    /// A named set-up applied to the gas of the regions and of the
+    /// initial file (keys in [`ProblemSpec`]).
     #[serde(default)]
     pub problem: Option<ProblemSpec>,
     /// Gas particles read from a CSV file (keys in [`InitialSpec`]).
@@ -186,7 +187,8 @@ pub struct InitialSpec {
     pub file: std::path::PathBuf,
 }
 
-/// A named set-up applied to the gas of the regions once it is laid out.
+/// A named set-up applied to the gas of the regions (and of `initial.file`)
+/// once it is laid out.
 /// `centre` is optional (default the origin).
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
