@@ -524,3 +524,28 @@ fn the_square_at_rest_to_t_1() {
     assert!((inside - 0.8828).abs() < 0.01, "measured 0.8828");
     assert!((area - 1.037).abs() < 0.005, "measured 1.0370");
 }
+
+#[test]
+fn the_gresho_vortex_in_3d_is_a_column_along_z() {
+    let mut text = String::from(
+        "dimension = 3\nt_end = 0.1\n[domain]\nlo = [-0.5, -0.5, 0.0]\nhi = [0.5, 0.5, 0.2]\n\
+         [gas]\ngamma = 1.6666666666666667\n",
+    );
+    for a in ["x", "y", "z"] {
+        text += &format!("[boundary.{a}]\nlow = \"periodic\"\nhigh = \"periodic\"\n");
+    }
+    text +=
+        "[[region]]\nlo = [-0.5, -0.5, 0.0]\nhi = [0.5, 0.5, 0.2]\nspacing = 0.05\ndensity = 1.0\n\
+             pressure = 1.0\n[problem]\nkind = \"gresho\"\ncentre = [0.0, 0.0, 0.1]\n";
+    let scene = Scene::from_toml(&text).unwrap();
+    let reference = scene.gresho().unwrap().unwrap();
+    let (_, s) = prepared(&scene);
+    assert_eq!(s.len(), 20 * 20 * 4);
+    assert!(reference.l1_rotation_speed(&s) < 1e-15);
+    assert!((0..s.len()).all(|k| s.v(k, 2) == 0.0));
+    let eos = scene.gas().unwrap();
+    for k in 0..s.len() {
+        let p = reference.vortex.pressure(s.radius(k, reference.centre));
+        assert!((s.internal_energy[k] - eos.internal_energy(1.0, p)).abs() < 1e-14);
+    }
+}
