@@ -331,3 +331,221 @@ fn the_example_scenes_have_the_particles_their_comments_give() {
         "as the comment says"
     );
 }
+
+/// A fresh folder under the test's temporary directory.
+fn folder(name: &str) -> std::path::PathBuf {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The Gresho scene's box and boundaries with the gas from `initial`.
+fn from_file_scene(initial: &str) -> String {
+    let head = &GRESHO[..GRESHO.find("[[region]]").unwrap()];
+    format!("{head}[initial]\nfile = \"{initial}\"\n")
+}
+
+#[test]
+fn a_snapshot_read_back_as_initial_conditions_is_the_same_gas() {
+    let dir = folder("round_trip");
+    let scene = common::scene(GRESHO, Some(400));
+    let (_, s0) = prepared(&scene);
+    sphgas::io::write_csv_file(&dir.join("ics.csv"), &s0).unwrap();
+    std::fs::write(dir.join("scene.toml"), from_file_scene("ics.csv")).unwrap();
+    let again = Scene::from_file(&dir.join("scene.toml")).unwrap();
+    assert_eq!(again.gas_particle_count(), 400);
+    assert_eq!(again.initial_path().unwrap(), dir.join("ics.csv"));
+    let sim = again.build_sim::<2>().unwrap();
+    let s1 = sim.snapshot();
+    assert_eq!(s1.id, s0.id, "new ids in row order");
+    assert_eq!(s1.position, s0.position);
+    assert_eq!(s1.velocity, s0.velocity);
+    assert_eq!(s1.mass, s0.mass);
+    assert_eq!(s1.density, s0.density);
+    assert_eq!(s1.internal_energy, s0.internal_energy);
+    // Prepared again: the SPH density of the same particles, to the
+    // tolerance of the adaptive h iteration, which starts from another h
+    // (η (m/ρ)^(1/D) with ρ the SPH density instead of the lattice's).
+    let (_, s2) = prepared(&again);
+    let worst = (0..s2.len())
+        .map(|k| (s2.density[k] - s0.density[k]).abs() / s0.density[k])
+        .fold(0.0, f64::max);
+    println!("round trip: prepared density differs by {worst:e} at most");
+    assert!(worst < 2e-6, "{worst}, measured 5.6e-7");
+    let l1 = again.gresho().unwrap();
+    assert!(l1.is_none(), "no problem: the vortex came with the file");
+}
+
+#[test]
+fn bad_initial_files_are_refused_naming_the_row_and_the_column() {
+    let dir = folder("bad_files");
+    let header = "id,x,y,vx,vy,rho,p,e,m,h\n";
+    let good = "0,0.1,0.2,0,0,1,1,2.5,0.01,0.02\n";
+    for (name, body, words) in [
+        (
+            "nan.csv",
+            format!("{header}{good}1,0.1,0.2,0,0,abc,1,2.5,0.01,0.02\n"),
+            "row 2 (line 3), column rho: not a number",
+        ),
+        (
+            "outside.csv",
+            format!("{header}{good}{good}1,0.7,0.2,0,0,1,1,2.5,0.01,0.02\n"),
+            "row 3, column x: 0.7 is outside the domain [-0.5, 0.5]",
+        ),
+        (
+            "unknown.csv",
+            format!("x,y,rho,e,m,T\n{good}"),
+            "unknown column \"T\"",
+        ),
+        ("empty.csv", header.to_string(), "no particles"),
+    ] {
+        std::fs::write(dir.join(name), body).unwrap();
+        let scene = from_file_scene(name);
+        let err = Scene::from_toml_in(&scene, &dir).expect_err(name);
+        match err {
+            Error::Scene { key, reason } => {
+                assert_eq!(key, "initial.file");
+                assert!(reason.contains(name) && reason.contains(words), "{reason}");
+            }
+            e => panic!("{name}: {e}"),
+        }
+    }
+    // A relative path without a scene file is relative to the working
+    // directory; a missing file is named.
+    let (key, reason) = scene_error(&from_file_scene("no_such_file.csv"));
+    assert_eq!(key, "initial.file");
+    assert!(reason.contains("no_such_file.csv"), "{reason}");
+    let (key, _) = scene_error(&from_file_scene("x.csv").replace("file =", "path ="));
+    assert!(key.starts_with("initial"), "{key}");
+    // The file's particles cannot be rescaled.
+    std::fs::write(dir.join("good.csv"), format!("{header}{good}")).unwrap();
+    let mut scene = Scene::from_toml_in(&from_file_scene("good.csv"), &dir).unwrap();
+    assert_eq!(scene.gas_particle_count(), 1);
+    assert!(scene.set_particle_count(100).is_err());
+}
+
+#[test]
+fn initial_particles_run_a_few_steps_conserving_mass_and_energy() {
+    let dir = folder("run_from_file");
+    let scene = common::scene(GRESHO, Some(400));
+    let (_, s0) = prepared(&scene);
+    sphgas::io::write_csv_file(&dir.join("ics.csv"), &s0).unwrap();
+    let again = Scene::from_toml_in(&from_file_scene("ics.csv"), &dir).unwrap();
+    let (mut sim, _) = prepared(&again);
+    let (mass, energy) = drift(&mut sim, 20);
+    let l1 = scene
+        .gresho()
+        .unwrap()
+        .unwrap()
+        .l1_rotation_speed(&sim.snapshot());
+    println!(
+        "from file: mass {mass:e}, energy {energy:e}, L1(v_phi) {l1:e} at t = {}",
+        sim.time()
+    );
+    assert_eq!(mass, 0.0);
+    assert!(energy < 1e-7, "{energy}, measured 1.9e-8");
+}
+
+/// The measures over longer runs, for docs/validation.md; too slow for
+/// every CI run (about 5 minutes, most of it the shear layers):
+/// `cargo test --release --test initial_conditions -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn the_gresho_vortex_after_one_time_unit() {
+    let scene = common::scene(GRESHO, Some(2500));
+    let reference = scene.gresho().unwrap().unwrap();
+    let (mut sim, _) = prepared(&scene);
+    let e0 = sim.totals().energy();
+    let mut l1 = Vec::new();
+    for t in [0.25, 0.5, 1.0] {
+        sim.advance_to(t).unwrap();
+        l1.push(reference.l1_rotation_speed(&sim.snapshot()));
+    }
+    let energy = (sim.totals().energy() - e0).abs() / e0;
+    println!("gresho 2500: L1(v_phi) at t = 0.25, 0.5, 1: {l1:.4?}, energy {energy:.2e}");
+    for (got, measured) in l1.iter().zip([0.0867, 0.1579, 0.2854]) {
+        assert!(
+            (got - measured).abs() < 0.005,
+            "{got} (measured {measured})"
+        );
+    }
+    assert!(energy < 5e-7, "{energy}, measured 1.45e-7");
+}
+
+/// The example's shear layers (29 402 particles): the seeded mode first
+/// decays (to 0.59 of A at t = 0.3), then grows at about 2.1 per unit time
+/// over t in [0.5, 1] (the sharp interface: 5.92).
+#[test]
+#[ignore]
+fn the_shear_layers_grow_at_the_example_resolution() {
+    let scene = Scene::from_toml(KH).unwrap();
+    let kh = scene.kelvin_helmholtz().unwrap().unwrap();
+    let (mut sim, _) = prepared(&scene);
+    let e0 = sim.totals().energy();
+    let times: Vec<f64> = (0..=10).map(|k| 0.1 * k as f64).collect();
+    let mut amplitudes = Vec::new();
+    for &t in &times {
+        if t > 0.0 {
+            sim.advance_to(t).unwrap();
+        }
+        amplitudes.push(kh.mode_amplitude(&sim.snapshot()));
+    }
+    let rate = growth_rate(&times[5..], &amplitudes[5..]).unwrap();
+    let energy = (sim.totals().energy() - e0).abs() / e0;
+    println!("kh example: amplitudes {amplitudes:.4?}, growth rate on [0.5, 1] {rate:.3}, energy {energy:.2e}");
+    assert!((amplitudes[3] - 0.00595).abs() < 3e-4, "measured 0.00595");
+    assert!((amplitudes[10] - 0.0273).abs() < 1.5e-3, "measured 0.0273");
+    assert!((rate - 2.06).abs() < 0.2, "{rate}, measured 2.06");
+    assert!(energy < 1e-6, "{energy}, measured 3.6e-7");
+}
+
+/// The square at rest, 1 792 particles, to t = 1.
+#[test]
+#[ignore]
+fn the_square_at_rest_to_t_1() {
+    let text = SQUARE
+        .replace("spacing = 0.00390625", "spacing = 0.015625")
+        .replace("spacing = 0.0078125", "spacing = 0.03125");
+    let scene = Scene::from_toml(&text).unwrap();
+    let square = scene.square().unwrap().unwrap();
+    let (mut sim, s0) = prepared(&scene);
+    sim.advance_to(1.0).unwrap();
+    let s = sim.snapshot();
+    let (scatter, inside, area) = (
+        Square::pressure_scatter(&s),
+        square.inside_fraction(&s0, &s),
+        square.dense_area(&s),
+    );
+    println!(
+        "square 1792, t = 1: p scatter {scatter:.4}, inside {inside:.4}, dense area {area:.4}"
+    );
+    assert!((scatter - 0.1187).abs() < 0.005, "measured 0.1187");
+    assert!((inside - 0.8828).abs() < 0.01, "measured 0.8828");
+    assert!((area - 1.037).abs() < 0.005, "measured 1.0370");
+}
+
+#[test]
+fn the_gresho_vortex_in_3d_is_a_column_along_z() {
+    let mut text = String::from(
+        "dimension = 3\nt_end = 0.1\n[domain]\nlo = [-0.5, -0.5, 0.0]\nhi = [0.5, 0.5, 0.2]\n\
+         [gas]\ngamma = 1.6666666666666667\n",
+    );
+    for a in ["x", "y", "z"] {
+        text += &format!("[boundary.{a}]\nlow = \"periodic\"\nhigh = \"periodic\"\n");
+    }
+    text +=
+        "[[region]]\nlo = [-0.5, -0.5, 0.0]\nhi = [0.5, 0.5, 0.2]\nspacing = 0.05\ndensity = 1.0\n\
+             pressure = 1.0\n[problem]\nkind = \"gresho\"\ncentre = [0.0, 0.0, 0.1]\n";
+    let scene = Scene::from_toml(&text).unwrap();
+    let reference = scene.gresho().unwrap().unwrap();
+    let (_, s) = prepared(&scene);
+    assert_eq!(s.len(), 20 * 20 * 4);
+    assert!(reference.l1_rotation_speed(&s) < 1e-15);
+    assert!((0..s.len()).all(|k| s.v(k, 2) == 0.0));
+    let eos = scene.gas().unwrap();
+    for k in 0..s.len() {
+        let p = reference.vortex.pressure(s.radius(k, reference.centre));
+        assert!((s.internal_energy[k] - eos.internal_energy(1.0, p)).abs() < 1e-14);
+    }
+}
