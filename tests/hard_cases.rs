@@ -1,102 +1,207 @@
-//! Hard cases of the stability suite (issue 12), one at a time as the
-//! scheme learns them. Toro's test 3 (ρ 1|1, p 1000|0.01, γ 1.4, t 0.012,
-//! 2 000 particles between Morris walls): the seed's energy equation drives
-//! the cold particle at the contact negative in the first step; Price's
-//! artificial conductivity (`conductivity = α_u`) keeps it positive and
-//! removes the pressure blip at the contact that the own-pressure energy
-//! equation leaves. Thresholds are the measured values with a small margin.
+//! The hard-case suite (`sphgas suite`, src/problem/suite.rs) at its quick
+//! tier with the default scheme: every case runs to t_end; the measures
+//! that meet the suite's criterion must keep meeting it; those that do not
+//! yet (the closing notes of issue 12 say why) are held to the measured
+//! value with a small margin, so that they cannot get worse unnoticed.
+//! Then the remedies one at a time on Toro's test 3, where the seed's
+//! energy equation breaks at the first step.
 
-use sphgas::{Error, Scene, Snapshot};
+use sphgas::problem::suite::{self, Outcome, Tier};
+use sphgas::Error;
 
-const TORO_3: &str = r#"
-name = "Toro 3"
-dimension = 1
-t_end = 0.012
-reference = "riemann"
-l1_window = [0.1, 0.9]
-[domain]
-lo = [0.0]
-hi = [1.0]
-[gas]
-gamma = 1.4
-[scheme]
-SCHEME
-[boundary.x]
-low = "morris_wall"
-high = "morris_wall"
-[[region]]
-lo = [0.0]
-hi = [0.5]
-particles = 1000
-density = 1.0
-pressure = 1000.0
-[[region]]
-lo = [0.5]
-hi = [1.0]
-particles = 1000
-density = 1.0
-pressure = 0.01
-"#;
-
-/// Toro 3 with `scheme` lines: the run's end state, or the error it stopped with.
-fn toro_3(scheme: &str) -> (Scene, Result<Snapshot, Error>) {
-    let scene = Scene::from_toml(&TORO_3.replace("SCHEME", scheme)).unwrap();
-    let mut sim = scene.build().unwrap();
-    let end = sim.advance_to(scene.t_end).map(|_| sim.snapshot());
-    (scene, end)
+/// A quick case with the default scheme (or `scheme` overrides), on one
+/// thread (the result does not depend on it; the tests run side by side).
+fn outcome(name: &str, scheme: Option<&str>) -> Outcome {
+    let o = suite::case(name)
+        .unwrap()
+        .run(Tier::Quick, scheme, Some(1))
+        .unwrap();
+    for m in &o.measures {
+        println!("{name}: {} = {:.5e} ({})", m.name, m.value, m.criterion);
+    }
+    o
 }
 
-/// The largest pressure between the contact and the shock region
-/// (x in [0.6, 0.85] at t = 0.012), over p*.
-fn contact_peak(scene: &Scene, s: &Snapshot) -> f64 {
-    let p_star = scene.riemann().unwrap().unwrap().solution.star_pressure();
-    let peak = (0..s.len())
-        .filter(|&k| (0.6..0.85).contains(&s.x(k, 0)))
-        .map(|k| s.pressure[k])
-        .fold(0.0, f64::max);
-    peak / p_star
+fn value(o: &Outcome, name: &str) -> f64 {
+    o.measures
+        .iter()
+        .find(|m| m.name == name)
+        .unwrap_or_else(|| panic!("{}: no measure {name:?}", o.case))
+        .value
+}
+
+/// The case ran to t_end and these measures meet the suite's criteria.
+#[track_caller]
+fn assert_passes(o: &Outcome, names: &[&str]) {
+    assert!(o.error.is_none(), "{}: {:?}", o.case, o.error);
+    assert_eq!(o.time, o.t_end, "{}", o.case);
+    for name in names {
+        let m = o.measures.iter().find(|m| m.name == *name).unwrap();
+        assert!(m.passed(), "{}: {name} = {} ({})", o.case, m.value, m.criterion);
+    }
+}
+
+/// A measure that does not meet the suite's criterion yet stays in [lo, hi].
+#[track_caller]
+fn assert_between(o: &Outcome, name: &str, lo: f64, hi: f64) {
+    let v = value(o, name);
+    assert!((lo..=hi).contains(&v), "{}: {name} = {v}, want [{lo}, {hi}]", o.case);
 }
 
 #[test]
+fn toro_1() {
+    // measured: L1(ρ) 0.001899
+    let o = outcome("toro_1", None);
+    assert_passes(&o, &["L1(ρ)"]);
+    assert!(value(&o, "L1(ρ)") < 0.00195);
+}
+
+#[test]
+fn toro_2() {
+    // measured: L1(ρ) 0.001225, centre ρ 0.02251 (ρ* 0.02185), min e 0.2058
+    let o = outcome("toro_2", None);
+    assert_passes(&o, &["L1(ρ)", "centre ρ", "min e"]);
+    assert!(value(&o, "L1(ρ)") < 0.00128);
+}
+
+#[test]
+fn toro_3() {
+    // measured: L1(ρ) 0.01969, contact peak 1.804 p*
+    let o = outcome("toro_3", None);
+    assert_passes(&o, &[]);
+    assert_between(&o, "L1(ρ)", 0.0, 0.0203);
+    assert_between(&o, "max p / p* at the contact", 1.0, 1.85);
+}
+
+#[test]
+fn leblanc() {
+    // measured: shock x 8.150 (7.975), e overshoot 1.150 e*
+    let o = outcome("leblanc", None);
+    assert_passes(&o, &["max e / e* (right)"]);
+    assert_between(&o, "shock x", 7.975, 8.17);
+}
+
+#[test]
+fn woodward_colella() {
+    // measured: ρ_max 7.22 at x 0.7653 (published ≈ 6 at ≈ 0.78)
+    let o = outcome("woodward_colella", None);
+    assert_passes(&o, &["x of ρ_max"]);
+    assert_between(&o, "ρ_max", 6.0, 7.4);
+}
+
+#[test]
+fn noh_1d() {
+    // measured: plateau 4.000, shock r 0.2013, wall-heating dip 0.5645
+    let o = outcome("noh_1d", None);
+    assert_passes(&o, &["plateau ρ", "shock r"]);
+    assert_between(&o, "min ρ / exact inside r_s/2", 0.54, 1.0);
+}
+
+#[test]
+fn noh_2d() {
+    // measured: plateau 14.63 (16), shock r 0.2116, dip 0.3463
+    let o = outcome("noh_2d", None);
+    assert_passes(&o, &["shock r"]);
+    assert_between(&o, "plateau ρ", 14.5, 16.8);
+}
+
+#[test]
+fn noh_3d() {
+    // measured at 30³: plateau 24.3 (64) — far from resolved; no shock
+    // found at the level of the exact jump.
+    let o = outcome("noh_3d", None);
+    assert_passes(&o, &[]);
+    assert_between(&o, "plateau ρ", 23.5, 67.2);
+}
+
+#[test]
+fn sedov_2d() {
+    // measured: shock r 0.3709 (0.3649), |ΔE|/E 2.215e-4, Δt ratio 0.5448
+    let o = outcome("sedov_2d", None);
+    assert_passes(&o, &["shock r", "late min Δt / max Δt"]);
+    assert_between(&o, "|ΔE| / E", 0.0, 2.4e-4);
+}
+
+#[test]
+fn sedov_3d() {
+    // measured at 20³: shock r 0.3813 (0.3475), |ΔE|/E 2.769e-4
+    let o = outcome("sedov_3d", None);
+    assert_passes(&o, &["late min Δt / max Δt"]);
+    assert_between(&o, "shock r", 0.3475, 0.385);
+    assert_between(&o, "|ΔE| / E", 0.0, 2.9e-4);
+}
+
+#[test]
+fn kelvin_helmholtz() {
+    // measured: the mode grows 2.183× (default), 1.178× (the seed's
+    // scheme) by t = 1.5 at 7 556 particles
+    let o = outcome("kelvin_helmholtz", None);
+    assert_passes(&o, &[]);
+    assert_between(&o, "max mode amplitude / seed", 2.0, f64::INFINITY);
+    let seed = outcome("kelvin_helmholtz_seed", None);
+    assert_passes(&seed, &[]);
+    assert!(value(&o, "max mode amplitude / seed") > value(&seed, "max mode amplitude / seed"));
+}
+
+#[test]
+fn gresho() {
+    // measured: L1(v_φ) 0.2229, 0.1966, 0.1710 at 32², 45², 64²
+    let o = outcome("gresho", None);
+    assert_passes(&o, &["order N = 1024 → 2025", "order N = 2025 → 4096"]);
+    assert_between(&o, "L1(v_φ) at N = 4096", 0.0, 0.176);
+}
+
+#[test]
+fn square() {
+    // measured: pressure scatter 0.1118, 0.8984 of the square inside
+    let o = outcome("square", None);
+    assert_passes(&o, &[]);
+    assert_between(&o, "pressure scatter σ_p / p", 0.0, 0.115);
+    assert_between(&o, "square's particles still inside it", 0.88, 1.0);
+}
+
+#[test]
+fn seed_tube_free() {
+    // measured: 0.988, 0.894, 0.707, 0.454 of the mass in the box
+    let o = outcome("seed_tube_free", None);
+    assert_passes(&o, &[]);
+    for (t, m) in [("0.5", 0.988), ("1", 0.894), ("1.6", 0.707), ("2.2", 0.454)] {
+        let v = value(&o, &format!("mass in box at t = {t}"));
+        assert!((v - m).abs() < 0.003, "t = {t}: {v}");
+    }
+}
+
+/// The seed's energy equation and constant viscosity (the scheme before
+/// issue 12).
+const SEED_ENERGY: &str = "energy = \"symmetric\"\nviscosity.switch = \"none\"";
+
+#[test]
 fn toro_3_breaks_the_seed_energy_equation_at_the_first_step() {
-    match toro_3("").1 {
+    let scene = suite::case("toro_3")
+        .unwrap()
+        .scene(Tier::Quick, Some(SEED_ENERGY))
+        .unwrap();
+    let mut sim = scene.build().unwrap();
+    match sim.advance_to(scene.t_end) {
         Err(Error::Unstable { time, quantity, .. }) => {
             assert_eq!(time, 0.0);
             assert_eq!(quantity, "internal_energy");
         }
-        other => panic!(
-            "expected the named unstable step, got {:?}",
-            other.map(|s| s.len())
-        ),
+        other => panic!("expected the named unstable step, got {other:?}"),
     }
 }
 
 #[test]
-fn toro_3_own_pressure_energy_leaves_a_pressure_blip_at_the_contact() {
-    let (scene, end) = toro_3("energy = \"asymmetric\"");
-    let s = end.unwrap();
-    let peak = contact_peak(&scene, &s);
-    let l1 = scene.riemann().unwrap().unwrap().l1(&s);
-    println!("asymmetric: peak {peak:.3} p*, L1 rho {:.5}", l1.density);
-    // measured: 1.807 p* (833 against 461), L1 rho 0.01795
-    assert!(peak > 1.7, "{peak}");
-}
-
-#[test]
-fn toro_3_runs_with_conductivity_and_has_no_blip() {
+fn conductivity_removes_the_pressure_blip_at_toro_3s_contact() {
     for (scheme, l1_max, peak_max) in [
-        // measured: peak 1.0096 p*, L1 rho 0.04313
-        ("conductivity = 1.0", 0.045, 1.02),
-        // measured: peak 1.0145 p*, L1 rho 0.03554
-        ("energy = \"asymmetric\"\nconductivity = 0.5", 0.037, 1.025),
+        // measured: peak 1.0096 p*, L1 ρ 0.04313
+        ("energy = \"symmetric\"\nviscosity.switch = \"none\"\nconductivity = 1.0", 0.045, 1.02),
+        // measured: peak 1.0145 p*, L1 ρ 0.03554
+        ("viscosity.switch = \"none\"\nconductivity = 0.5", 0.037, 1.025),
     ] {
-        let (scene, end) = toro_3(scheme);
-        let s = end.unwrap_or_else(|e| panic!("{scheme}: {e}"));
-        let peak = contact_peak(&scene, &s);
-        let l1 = scene.riemann().unwrap().unwrap().l1(&s);
-        println!("{scheme:?}: peak {peak:.4} p*, L1 rho {:.5}", l1.density);
-        assert!(peak < peak_max, "{scheme}: {peak}");
-        assert!(l1.density < l1_max, "{scheme}: {l1:?}");
-        assert!(s.internal_energy.iter().all(|&e| e > 0.0));
+        let o = outcome("toro_3", Some(scheme));
+        assert_passes(&o, &["max p / p* at the contact"]);
+        assert!(value(&o, "max p / p* at the contact") < peak_max, "{scheme}");
+        assert!(value(&o, "L1(ρ)") < l1_max, "{scheme}");
     }
 }
