@@ -86,6 +86,7 @@ fn seed_tube(scheme: &str) -> (f64, Snapshot) {
 }
 
 const MM: &str = "viscosity = { switch = \"morris_monaghan\" }";
+const CD: &str = "viscosity = { switch = \"cullen_dehnen\" }";
 const VELOCITY: &str = "conductivity_signal = \"velocity\"";
 
 #[test]
@@ -108,6 +109,10 @@ fn the_new_keys_are_checked_and_named() {
             "scheme.viscosity.alpha",
         ),
         ("viscosity = { balsara = true }", "scheme.viscosity.balsara"),
+        (
+            "viscosity = { switch = \"cullen_dehnen\", sigma = -1.0 }",
+            "scheme.viscosity.sigma",
+        ),
         (
             "viscosity = { switch = \"cullen\" }",
             "unknown variant `cullen`",
@@ -274,4 +279,32 @@ fn the_energy_limiter_cannot_save_the_seed_energy_equation_on_toro_3() {
             other.map(|s| s.len())
         ),
     }
+}
+
+#[test]
+fn cullen_dehnen_runs_the_tubes_and_keeps_alpha_low_in_the_gresho_vortex() {
+    let cd = Viscosity {
+        switch: ViscositySwitch::CullenDehnen,
+        ..Viscosity::default()
+    };
+    let vortex = gresho_mean_alpha(32, cd, 1.0);
+    println!("Gresho mean alpha in r < 0.4, Cullen-Dehnen: {vortex:.4}");
+    // measured: 0.1005, with α_min = 0.1 (Morris–Monaghan: 0.1278)
+    assert!(vortex < 0.105, "{vortex}");
+    // measured: L1 rho 0.00773 (default 0.00744)
+    let (l1, s) = seed_tube(CD);
+    assert!(l1 < 0.0080, "{l1}");
+    let alpha = &s.extra.iter().find(|(n, _)| n == "alpha").unwrap().1;
+    let max = alpha.iter().copied().fold(0.0, f64::max);
+    println!("seed tube, Cullen-Dehnen: max alpha {max:.4}");
+    // measured: 0.509 at t = 0.3 (α_loc scales with the shock's strength)
+    assert!(max > 0.45 && max < 0.6, "{max}");
+    assert!(
+        s.extra.iter().all(|(n, _)| n != "div_v"),
+        "div_v is not written out"
+    );
+    // measured: L1 rho 0.01853, peak 1.424 p*
+    let (l1, peak, _) = toro_3_runs(&format!("conductivity = 0.5\n{VELOCITY}\n{CD}"));
+    assert!(l1 < 0.0195, "{l1}");
+    assert!(peak < 1.47, "{peak}");
 }

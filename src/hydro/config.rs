@@ -188,7 +188,7 @@ impl SchemeConfig {
             if v.balsara {
                 return Err(Error::arg(
                     "viscosity.balsara",
-                    "needs a viscosity switch (switch = \"morris_monaghan\")",
+                    "needs a viscosity switch (switch = \"morris_monaghan\" or \"cullen_dehnen\")",
                 ));
             }
         } else {
@@ -231,6 +231,13 @@ pub enum ViscositySwitch {
     /// with `balsara = true`); α_max is `alpha`. A pair uses
     /// α_ij = ½(α_i + α_j) and β_ij = β α_ij/α_max. α starts at α_max.
     MorrisMonaghan,
+    /// After Cullen & Dehnen (2010), as in Phantom (Price et al. 2018):
+    /// α_loc,i = α_max h_i² A_i/(h_i² A_i + c_i²) from the shock indicator
+    /// A_i = max(−d(∇·v_i)/dt, 0) (times the Balsara factor with
+    /// `balsara = true`; d/dt by the change of ∇·v over the last step, kept
+    /// in a column `div_v`); α_i jumps up to α_loc when it is larger, else
+    /// decays towards it (never below α_min) over τ = h/(σ c). Pairs as above.
+    CullenDehnen,
 }
 
 /// Monaghan artificial viscosity parameters (eqs. 11–12), and the optional

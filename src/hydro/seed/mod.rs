@@ -53,6 +53,8 @@ pub struct Seed<const D: usize> {
     max_mu: Vec<f64>,
     /// The extra columns the options need (α of a viscosity switch).
     columns: Vec<ColumnSpec>,
+    /// The last step's Δt (for the Cullen–Dehnen switch's d(∇·v)/dt).
+    last_dt: f64,
 }
 
 impl<const D: usize> Seed<D> {
@@ -61,6 +63,9 @@ impl<const D: usize> Seed<D> {
         if config.viscosity.switch != ViscositySwitch::None {
             columns.push(switch::column(config.viscosity.alpha));
         }
+        if config.viscosity.switch == ViscositySwitch::CullenDehnen {
+            columns.push(switch::div_column());
+        }
         Seed {
             eta: config.eta_for(D),
             config,
@@ -68,6 +73,7 @@ impl<const D: usize> Seed<D> {
             factors: Vec::new(),
             max_mu: Vec::new(),
             columns,
+            last_dt: 0.0,
         }
     }
 
@@ -79,7 +85,7 @@ impl<const D: usize> Seed<D> {
         g: &Geometry<D>,
         dt: f64,
     ) {
-        switch::advance::<K, D>(exec, &self.config.viscosity, p, pairs, g, dt);
+        switch::advance::<K, D>(exec, &self.config.viscosity, p, pairs, g, dt, self.last_dt);
     }
 
     fn density_with<K: Kernel>(&self, n: &Neighbourhood<D>, p: &mut Particles<D>) -> DensityPass {
@@ -156,6 +162,7 @@ impl<const D: usize> Scheme<D> for Seed<D> {
                 self.switch_with::<WendlandC2>(n.exec, p, n.pairs, n.geometry, dt)
             }
         }
+        self.last_dt = dt;
     }
 
     /// Pairs within support · max(h_i, h_j), with room for h to grow by

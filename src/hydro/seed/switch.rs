@@ -5,7 +5,7 @@
 //! [α_min, α_max] for any Δt) from the velocity gradient at the start of the
 //! step; each particle writes only its own row (gather).
 
-use crate::hydro::Viscosity;
+use crate::hydro::{Viscosity, ViscositySwitch};
 use crate::kernel::Kernel;
 use crate::math::Vector;
 use crate::parallel::Exec;
@@ -14,6 +14,18 @@ use crate::search::{Geometry, PairList};
 
 /// The name of the α column (written into snapshots).
 pub const ALPHA: &str = "alpha";
+
+/// The name of the ∇·v column of the Cullen–Dehnen switch (not written out).
+pub const DIV_V: &str = "div_v";
+
+/// The ∇·v column of the Cullen–Dehnen switch.
+pub fn div_column() -> ColumnSpec {
+    ColumnSpec {
+        name: DIV_V,
+        initial: 0.0,
+        output: false,
+    }
+}
 
 /// The α column of a switch whose α_max is `alpha_max` (its starting value).
 pub fn column(alpha_max: f64) -> ColumnSpec {
@@ -86,7 +98,35 @@ pub fn update(v: &Viscosity, alpha: f64, div: f64, curl: f64, c: f64, h: f64, dt
     new.clamp(v.alpha_min, v.alpha)
 }
 
-/// Update the α of every gas particle over `dt` from the state in `p`.
+/// The Cullen–Dehnen update: α from the shock indicator A = max(−d(∇·v)/dt, 0)
+/// (`ddiv` = d(∇·v)/dt), up at once, down by an implicit decay over `dt`.
+#[allow(clippy::too_many_arguments)]
+pub fn update_cd(
+    v: &Viscosity,
+    alpha: f64,
+    div: f64,
+    ddiv: f64,
+    curl: f64,
+    c: f64,
+    h: f64,
+    dt: f64,
+) -> f64 {
+    let mut a = (-ddiv).max(0.0);
+    if v.balsara {
+        a *= div.abs() / (div.abs() + curl + 1e-4 * c / h);
+    }
+    let h2a = h * h * a;
+    let local = (v.alpha * h2a / (h2a + c * c)).max(v.alpha_min);
+    if local >= alpha {
+        return local.min(v.alpha);
+    }
+    let inv_tau = v.sigma * c / h;
+    (local + (alpha - local) / (1.0 + dt * inv_tau)).clamp(v.alpha_min, v.alpha)
+}
+
+/// Update the α of every gas particle over `dt` from the state in `p`;
+/// `last_dt` is the previous step's Δt (0 at the first step), for the
+/// Cullen–Dehnen switch's d(∇·v)/dt.
 pub fn advance<K: Kernel, const D: usize>(
     exec: Exec,
     v: &Viscosity,
@@ -94,28 +134,41 @@ pub fn advance<K: Kernel, const D: usize>(
     pairs: &PairList,
     geometry: &Geometry<D>,
     dt: f64,
+    last_dt: f64,
 ) {
     let Some(k) = p.extra.iter().position(|c| c.spec.name == ALPHA) else {
         return;
     };
+    let cd = v.switch == ViscositySwitch::CullenDehnen;
+    let kd = p.extra.iter().position(|c| c.spec.name == DIV_V);
     let mut alpha = std::mem::take(&mut p.extra[k].values);
+    let mut div_v = match kd {
+        Some(kd) => std::mem::take(&mut p.extra[kd].values),
+        None => vec![0.0; alpha.len()],
+    };
     let q: &Particles<D> = p;
-    exec.for_each(&mut alpha, |i, a| {
+    exec.for_each2(&mut alpha, &mut div_v, |i, a, div_old| {
         if !q.kind[i].evolves() {
             return; // boundary rows keep α_max
         }
         let (div, curl) = velocity_gradient::<K, D>(i, q, pairs, geometry);
-        *a = update(
-            v,
-            *a,
-            div,
-            curl,
-            q.sound_speed[i],
-            q.smoothing_length[i],
-            dt,
-        );
+        let (c, h) = (q.sound_speed[i], q.smoothing_length[i]);
+        *a = if cd {
+            let ddiv = if last_dt > 0.0 {
+                (div - *div_old) / last_dt
+            } else {
+                0.0
+            };
+            update_cd(v, *a, div, ddiv, curl, c, h, dt)
+        } else {
+            update(v, *a, div, curl, c, h, dt)
+        };
+        *div_old = div;
     });
     p.extra[k].values = alpha;
+    if let Some(kd) = kd {
+        p.extra[kd].values = div_v;
+    }
 }
 
 #[cfg(test)]
