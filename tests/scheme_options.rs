@@ -308,3 +308,29 @@ fn cullen_dehnen_runs_the_tubes_and_keeps_alpha_low_in_the_gresho_vortex() {
     assert!(l1 < 0.0195, "{l1}");
     assert!(peak < 1.47, "{peak}");
 }
+
+#[test]
+fn the_options_are_bit_identical_for_one_and_two_threads() {
+    // Large enough for the parallel path; every option on at once.
+    let text = std::fs::read_to_string("examples/scenes/sod_seed_1d.toml").unwrap();
+    let scheme = format!("conductivity = 0.5\n{VELOCITY}\nenergy_limiter = 0.5\n{CD}");
+    let csv = |threads: usize| {
+        let mut s = Scene::from_toml(&format!("{text}\n[scheme]\n{scheme}\n")).unwrap();
+        s.set_particle_count(8000).unwrap();
+        s.set_t_end(0.02).unwrap();
+        let mut sim = s.build().unwrap();
+        sim.set_threads(threads).unwrap();
+        sim.advance_to(s.t_end).unwrap();
+        let mut out = Vec::new();
+        sphgas::io::write_csv(&mut out, &sim.snapshot()).unwrap();
+        out
+    };
+    let one = csv(1);
+    assert!(std::str::from_utf8(&one)
+        .unwrap()
+        .lines()
+        .next()
+        .unwrap()
+        .ends_with(",alpha"));
+    assert!(one == csv(2), "CSV output differs between 1 and 2 threads");
+}
