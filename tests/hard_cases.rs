@@ -1,17 +1,26 @@
 //! The hard-case suite (`sphgas suite`, src/problem/suite.rs) at its quick
-//! tier with the default scheme: every case runs to t_end; the measures
-//! that meet the suite's criterion must keep meeting it; those that do not
-//! yet (the closing notes of issue 12 say why) are held to the measured
-//! value with a small margin, so that they cannot get worse unnoticed.
-//! Then the remedies one at a time on Toro's test 3, where the seed's
-//! energy equation breaks at the first step.
+//! tier. The library's default scheme is still the seed's energy equation
+//! with a constant viscosity, which stops at the first step of the strong
+//! shocks (the first test says which). The cases run with [`CANDIDATE`],
+//! the best-measured scheme that survives them all (docs/validation.md has
+//! the candidates): every case runs to t_end; the measures that meet the
+//! suite's criterion must keep meeting it; those that do not yet are held
+//! to the measured value with a small margin, so that they cannot get worse
+//! unnoticed. Then the remedies one at a time on Toro's test 3.
 
 use sphgas::problem::suite::{self, Outcome, Tier};
 use sphgas::Error;
 
-/// A quick case with the default scheme (or `scheme` overrides), on one
+/// The own-pressure energy equation with the Morris–Monaghan viscosity
+/// switch and Balsara's limiter: every case runs to its end with it.
+const CANDIDATE: &str = "energy = \"asymmetric\"
+viscosity.switch = \"morris_monaghan\"
+viscosity.balsara = true";
+
+/// A quick case with `scheme` overrides (default [`CANDIDATE`]), on one
 /// thread (the result does not depend on it; the tests run side by side).
 fn outcome(name: &str, scheme: Option<&str>) -> Outcome {
+    let scheme = scheme.or(Some(CANDIDATE));
     let o = suite::case(name)
         .unwrap()
         .run(Tier::Quick, scheme, Some(1))
@@ -46,6 +55,29 @@ fn assert_passes(o: &Outcome, names: &[&str]) {
 fn assert_between(o: &Outcome, name: &str, lo: f64, hi: f64) {
     let v = value(o, name);
     assert!((lo..=hi).contains(&v), "{}: {name} = {v}, want [{lo}, {hi}]", o.case);
+}
+
+#[test]
+fn the_default_scheme_stops_at_the_strong_shocks_and_says_where() {
+    // measured: Toro 3 and Woodward–Colella at t = 0 (the cold particle at
+    // the jump), Sedov at t = 0, LeBlanc at t = 0.1106, the free tube at 1.430.
+    for (name, t_max) in [
+        ("toro_3", 0.0),
+        ("woodward_colella", 0.0),
+        ("sedov_2d", 0.0),
+        ("leblanc", 0.12),
+        ("seed_tube_free", 1.44),
+    ] {
+        let scene = suite::case(name).unwrap().scene(Tier::Quick, None).unwrap();
+        let mut sim = scene.build().unwrap();
+        match sim.advance_to(scene.t_end) {
+            Err(Error::Unstable { time, quantity, .. }) => {
+                assert!(time <= t_max, "{name}: {time}");
+                assert_eq!(quantity, "internal_energy", "{name}");
+            }
+            other => panic!("{name}: expected the named unstable step, got {other:?}"),
+        }
+    }
 }
 
 #[test]
@@ -197,7 +229,7 @@ fn conductivity_removes_the_pressure_blip_at_toro_3s_contact() {
         // measured: peak 1.0096 p*, L1 ρ 0.04313
         ("energy = \"symmetric\"\nviscosity.switch = \"none\"\nconductivity = 1.0", 0.045, 1.02),
         // measured: peak 1.0145 p*, L1 ρ 0.03554
-        ("viscosity.switch = \"none\"\nconductivity = 0.5", 0.037, 1.025),
+        ("energy = \"asymmetric\"\nconductivity = 0.5", 0.037, 1.025),
     ] {
         let o = outcome("toro_3", Some(scheme));
         assert_passes(&o, &["max p / p* at the contact"]);
