@@ -46,7 +46,13 @@ fn assert_passes(o: &Outcome, names: &[&str]) {
     assert_eq!(o.time, o.t_end, "{}", o.case);
     for name in names {
         let m = o.measures.iter().find(|m| m.name == *name).unwrap();
-        assert!(m.passed(), "{}: {name} = {} ({})", o.case, m.value, m.criterion);
+        assert!(
+            m.passed(),
+            "{}: {name} = {} ({})",
+            o.case,
+            m.value,
+            m.criterion
+        );
     }
 }
 
@@ -54,7 +60,11 @@ fn assert_passes(o: &Outcome, names: &[&str]) {
 #[track_caller]
 fn assert_between(o: &Outcome, name: &str, lo: f64, hi: f64) {
     let v = value(o, name);
-    assert!((lo..=hi).contains(&v), "{}: {name} = {v}, want [{lo}, {hi}]", o.case);
+    assert!(
+        (lo..=hi).contains(&v),
+        "{}: {name} = {v}, want [{lo}, {hi}]",
+        o.case
+    );
 }
 
 #[test]
@@ -227,13 +237,20 @@ fn toro_3_breaks_the_seed_energy_equation_at_the_first_step() {
 fn conductivity_removes_the_pressure_blip_at_toro_3s_contact() {
     for (scheme, l1_max, peak_max) in [
         // measured: peak 1.0096 p*, L1 ρ 0.04313
-        ("energy = \"symmetric\"\nviscosity.switch = \"none\"\nconductivity = 1.0", 0.045, 1.02),
+        (
+            "energy = \"symmetric\"\nviscosity.switch = \"none\"\nconductivity = 1.0",
+            0.045,
+            1.02,
+        ),
         // measured: peak 1.0145 p*, L1 ρ 0.03554
         ("energy = \"asymmetric\"\nconductivity = 0.5", 0.037, 1.025),
     ] {
         let o = outcome("toro_3", Some(scheme));
         assert_passes(&o, &["max p / p* at the contact"]);
-        assert!(value(&o, "max p / p* at the contact") < peak_max, "{scheme}");
+        assert!(
+            value(&o, "max p / p* at the contact") < peak_max,
+            "{scheme}"
+        );
         assert!(value(&o, "L1(ρ)") < l1_max, "{scheme}");
     }
 }

@@ -235,6 +235,17 @@ fn table(outcomes: &[Outcome], context: &Context, markdown: bool) -> String {
     out
 }
 
+/// The checkout's git revision, if the report is written from one.
+fn revision() -> String {
+    std::process::Command::new("git")
+        .args(["rev-parse", "--short=12", "HEAD"])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .unwrap_or_else(|| "unknown".into())
+}
+
 fn write_report(dir: &Path, outcomes: &[Outcome], context: &Context) -> Result<(), Failure> {
     let io = |e: std::io::Error, p: &Path| Failure {
         message: format!("{}: {e}", p.display()),
@@ -262,7 +273,7 @@ fn write_report(dir: &Path, outcomes: &[Outcome], context: &Context) -> Result<(
          `src/problem/suite.rs`. Wall times are one run on the machine \
          that wrote this file.\n",
         dir.display(),
-        option_env!("SPHGAS_REVISION").unwrap_or("unknown")
+        revision()
     );
     md.push_str(&table(outcomes, context, true));
     for o in outcomes {
