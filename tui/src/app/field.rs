@@ -64,13 +64,13 @@ impl Field {
         }
     }
     /// The value in an exact state (1D Riemann, or radial: its velocity is
-    /// v_r); v_φ has none.
+    /// v_r of a blast or v_φ of a vortex).
     pub fn of_exact(self, s: &State, gamma: f64) -> Option<f64> {
         Some(match self {
             Field::Density => s.density,
             Field::Pressure => s.pressure,
-            Field::VelocityX | Field::RadialVelocity { .. } => s.velocity,
-            Field::Rotation { .. } => return None,
+            // A radial state's velocity: v_r of a blast, v_φ of a vortex.
+            Field::VelocityX | Field::RadialVelocity { .. } | Field::Rotation { .. } => s.velocity,
             Field::Energy => specific_internal_energy(s, gamma),
         })
     }

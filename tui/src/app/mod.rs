@@ -13,7 +13,7 @@ use crate::metrics::disk::{DiskReference, DiskTotals};
 use crate::metrics::riemann;
 use field::Field;
 use keys::Action;
-use sphgas::problem::RadialReference;
+use sphgas::problem::{GreshoReference, RadialReference};
 use sphgas::RiemannReference;
 use sphgas::{L1Errors, Scene, Totals};
 use stats::{drift, rates, Sample, RATE_WINDOW};
@@ -35,6 +35,9 @@ pub struct SceneInfo {
     /// A blast's or an implosion's exact solution: the Profile view is then
     /// against r, with the solution over it.
     pub radial: Option<RadialReference>,
+    /// A Gresho vortex: the Profile view is then against R, with the
+    /// vortex's static profile over it.
+    pub vortex: Option<GreshoReference>,
 }
 
 impl SceneInfo {
@@ -48,6 +51,7 @@ impl SceneInfo {
             hi: scene.domain.hi.clone(),
             disk: DiskReference::of(scene),
             radial: scene.radial_reference().ok().flatten(),
+            vortex: scene.gresho().ok().flatten(),
         }
     }
 
@@ -68,6 +72,15 @@ impl SceneInfo {
                 Field::Rotation { centre: d.centre },
                 Field::Energy,
             ],
+            None if self.vortex.is_some() => {
+                let centre = self.vortex.as_ref().map_or([0.0; 2], |v| v.centre);
+                [
+                    Field::Density,
+                    Field::Pressure,
+                    Field::Rotation { centre },
+                    Field::Energy,
+                ]
+            }
             None => match &self.radial {
                 Some(r) => [
                     Field::Density,

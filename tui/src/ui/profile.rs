@@ -10,6 +10,8 @@
 //!
 //! A blast's or an implosion's profile (`[problem]` sedov or noh) is against
 //! r about its centre, with the exact solution over it; its velocity is v_r.
+//! A Gresho vortex's is against R about its axis, with its static profile;
+//! its velocity is v_φ.
 
 use super::{min_max, sig, Theme};
 use crate::app::field::Field;
@@ -22,8 +24,9 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Paragraph};
 use ratatui::Frame;
 use sphgas::exact::RiemannSolution;
+use sphgas::exact::State;
 use sphgas::problem::blast::distance;
-use sphgas::problem::RadialReference;
+use sphgas::problem::{GreshoReference, RadialReference};
 use sphgas::{L1Errors, Snapshot};
 
 /// Mean, min and max of a field in bins along x.
@@ -206,10 +209,11 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let field = app.field;
     let disk = app.scene.disk.as_ref();
     let radial = app.scene.radial.as_ref().filter(|_| disk.is_none());
-    let against = match (disk, radial) {
-        (Some(_), _) => "R",
-        (None, Some(_)) => "r",
-        (None, None) => "x",
+    let vortex = app.scene.vortex.as_ref().filter(|_| disk.is_none());
+    let against = match (disk, radial, vortex) {
+        (Some(_), _, _) | (None, None, Some(_)) => "R",
+        (None, Some(_), _) => "r",
+        (None, None, None) => "x",
     };
     let mut block = Block::bordered().title(Span::styled(
         format!(" Profile: {}({against}) ", app.scene.symbol(field)),
@@ -242,10 +246,12 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let inner = block.inner(area);
     // Braille cells are 2 dots wide.
     let columns = (inner.width as usize * 2).clamp(8, 800);
-    let plot = match (disk, radial) {
-        (Some(d), _) => radial_plot(s, field, d, columns, theme),
-        (None, Some(r)) => blast_plot(s, field, r, app.scene.gamma, columns, theme),
-        (None, None) => x_plot(s, app, columns, inner.height, theme),
+    let gamma = app.scene.gamma;
+    let plot = match (disk, radial, vortex) {
+        (Some(d), _, _) => radial_plot(s, field, d, columns, theme),
+        (None, Some(r), _) => blast_plot(s, field, r, gamma, columns, theme),
+        (None, None, Some(v)) => vortex_plot(s, field, v, gamma, columns, theme),
+        (None, None, None) => x_plot(s, app, columns, inner.height, theme),
     };
     let ys = plot.layers.iter().flat_map(|l| l.data.iter().map(|p| p.1));
     let [y0, y1] = y_bounds(ys);
@@ -347,8 +353,7 @@ fn x_plot(s: &Snapshot, app: &App, columns: usize, height: u16, theme: &Theme) -
 }
 
 /// The field against r about a blast's or an implosion's centre: particles,
-/// the shell mean, and the exact solution out to 1.5 times the shock radius
-/// (at least the farthest particle within the box's half width).
+/// the shell mean, and the exact solution out to 1.5 times the shock radius.
 fn blast_plot(
     s: &Snapshot,
     field: Field,
@@ -358,16 +363,66 @@ fn blast_plot(
     theme: &Theme,
 ) -> Plot {
     let centre = &reference.centre;
-    let r_of = |s: &Snapshot, k: usize| distance(s, k, centre);
     let outer = (1.5 * reference.shock_radius(s.time)).max(1e-12);
+    radial_against_exact(
+        s,
+        field,
+        |s, k| distance(s, k, centre),
+        outer,
+        |r| field.of_exact(&reference.sample(r, s.time), gamma),
+        (columns, "r"),
+        theme,
+    )
+}
+
+/// The field against R about a Gresho vortex's axis, with the vortex's
+/// static profile (v_φ, p, and the ρ and e they give) out to 0.5.
+fn vortex_plot(
+    s: &Snapshot,
+    field: Field,
+    vortex: &GreshoReference,
+    gamma: f64,
+    columns: usize,
+    theme: &Theme,
+) -> Plot {
+    let v = &vortex.vortex;
+    radial_against_exact(
+        s,
+        field,
+        |s, k| s.radius(k, vortex.centre),
+        0.5,
+        |r| {
+            let state = State {
+                density: v.density,
+                velocity: v.velocity(r),
+                pressure: v.pressure(r),
+            };
+            field.of_exact(&state, gamma)
+        },
+        (columns, "R"),
+        theme,
+    )
+}
+
+/// Particles within `outer` of the centre against their radius `r_of`, the
+/// mean in [`ANNULI`] shells, and `exact(r)` as a line.
+fn radial_against_exact(
+    s: &Snapshot,
+    field: Field,
+    r_of: impl Fn(&Snapshot, usize) -> f64,
+    outer: f64,
+    exact: impl Fn(f64) -> Option<f64>,
+    (columns, axis): (usize, &'static str),
+    theme: &Theme,
+) -> Plot {
     let particles: Vec<(f64, f64)> = (0..s.len())
         .map(|k| (r_of(s, k), field.of(s, k)))
         .filter(|p| p.0 <= outer)
         .collect();
-    let mean = bin_by(s, field, r_of, 0.0, outer, ANNULI);
+    let mean = bin_by(s, field, &r_of, 0.0, outer, ANNULI);
     let exact: Vec<(f64, f64)> = samples(0.0, outer, columns)
         .skip(1)
-        .filter_map(|r| Some((r, field.of_exact(&reference.sample(r, s.time), gamma)?)))
+        .filter_map(|r| Some((r, exact(r)?)))
         .collect();
     let mut layers = vec![
         Layer {
@@ -395,7 +450,7 @@ fn blast_plot(
         layers,
         legend,
         x: [0.0, outer],
-        x_name: Some("r"),
+        x_name: Some(axis),
     }
 }
 

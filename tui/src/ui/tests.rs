@@ -578,3 +578,36 @@ fn a_blast_is_drawn_against_r_with_its_exact_solution() {
         app.update(Action::NextField);
     }
 }
+
+#[test]
+fn a_gresho_vortex_is_drawn_against_r_with_its_static_profile() {
+    let mut scene = sphgas::problem::suite::case("gresho")
+        .unwrap()
+        .scene(sphgas::problem::suite::Tier::Quick, None)
+        .unwrap();
+    scene.set_particle_count(900).unwrap();
+    let mut sim = crate::scene::build_sim(&scene, 1).unwrap();
+    for _ in 0..5 {
+        sim.step_until(scene.t_end).unwrap();
+    }
+    let mut app = App::new(SceneInfo::of(&scene), None, true);
+    app.receive(Outbox {
+        frame: Some(crate::app::tests::sim_frame(
+            sim.as_ref(),
+            crate::metrics::RunStats::default(),
+            crate::engine::messages::EngineState::Running,
+        )),
+        ..Default::default()
+    });
+    assert!(app.scene.vortex.is_some() && app.scene.radial.is_none());
+    let symbols: Vec<&str> = app.scene.fields().iter().map(|f| f.symbol()).collect();
+    assert_eq!(symbols, ["ρ", "p", "v_φ", "e"]);
+    for symbol in symbols {
+        let screen = text(&render(&app, 100, 30));
+        assert_has(
+            &screen,
+            &[&format!("Profile: {symbol}(R)"), "· particles", "— exact"],
+        );
+        app.update(Action::NextField);
+    }
+}
