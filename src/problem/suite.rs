@@ -891,14 +891,7 @@ fn judge_gresho(runs: &[CaseRun]) -> Result<Judgement> {
                 (0..s.len())
                     .map(|k| {
                         let c = vortex.centre;
-                        let (dx, dy) = (s.x(k, 0) - c[0], s.x(k, 1) - c[1]);
-                        let r = dx.hypot(dy);
-                        let v_phi = if r > 0.0 {
-                            (dx * s.v(k, 1) - dy * s.v(k, 0)) / r
-                        } else {
-                            0.0
-                        };
-                        [r, v_phi]
+                        [s.radius(k, c), s.rotation_speed(k, c)]
                     })
                     .filter(|p| p[0] <= 0.5)
                     .collect(),

@@ -85,7 +85,16 @@ impl<const D: usize> Seed<D> {
         g: &Geometry<D>,
         dt: f64,
     ) {
-        switch::advance::<K, D>(exec, &self.config.viscosity, p, pairs, g, dt, self.last_dt);
+        switch::advance::<K, D>(
+            exec,
+            &self.config.viscosity,
+            p,
+            &self.factors,
+            pairs,
+            g,
+            dt,
+            self.last_dt,
+        );
     }
 
     fn density_with<K: Kernel>(&self, n: &Neighbourhood<D>, p: &mut Particles<D>) -> DensityPass {

@@ -5,6 +5,7 @@
 //! [α_min, α_max] for any Δt) from the velocity gradient at the start of the
 //! step; each particle writes only its own row (gather).
 
+use super::PairFactor;
 use crate::hydro::{Viscosity, ViscositySwitch};
 use crate::kernel::Kernel;
 use crate::math::Vector;
@@ -37,42 +38,39 @@ pub fn column(alpha_max: f64) -> ColumnSpec {
 }
 
 /// ∇·v_i and |∇×v_i| from Σ_j m_j (v_j − v_i) ⊗ ∇_i W_ij / ρ_i, with the
-/// pair-mean kernel gradient of the force pass.
+/// pair-mean kernel gradient of the force pass, read from that pass's
+/// packed rows (`factors`, the state at the start of the step).
 pub fn velocity_gradient<K: Kernel, const D: usize>(
     i: usize,
-    p: &Particles<D>,
+    factors: &[PairFactor<D>],
     pairs: &PairList,
     geometry: &Geometry<D>,
 ) -> (f64, f64) {
-    let sigma = K::sigma(D);
-    let (xi, vi, hi) = (p.position[i], p.velocity[i], p.smoothing_length[i]);
-    let inv_hi = 1.0 / hi;
-    let gni = sigma * inv_hi.powi(D as i32 + 1);
+    let me = &factors[i];
+    let (xi, vi, inv_hi, gni) = (me.position, me.velocity, me.inv_h, me.grad_norm);
     let mut m = [[0.0f64; D]; D];
     for &j in pairs.of(i) {
-        let j = j as usize;
-        let dx: Vector<D> = geometry.separation(&xi, &p.position[j]);
+        let fj = &factors[j as usize];
+        let dx: Vector<D> = geometry.separation(&xi, &fj.position);
         let r2 = dx.norm_squared();
         if r2 == 0.0 {
             continue;
         }
         let r = r2.sqrt();
-        let inv_hj = 1.0 / p.smoothing_length[j];
-        let gnj = sigma * inv_hj.powi(D as i32 + 1);
         // ∇_i W = dx · g, with the mean of ∇W(h_i) and ∇W(h_j).
-        let g = 0.5 * (gni * K::df(r * inv_hi, D) + gnj * K::df(r * inv_hj, D)) / r;
+        let g = 0.5 * (gni * K::df(r * inv_hi, D) + fj.grad_norm * K::df(r * fj.inv_h, D)) / r;
         if g == 0.0 {
             continue;
         }
-        let w = p.mass[j] * g;
-        let vji = p.velocity[j] - vi;
+        let w = fj.mass * g;
+        let vji = fj.velocity - vi;
         for (a, row) in m.iter_mut().enumerate() {
             for (b, e) in row.iter_mut().enumerate() {
                 *e += w * vji[a] * dx[b];
             }
         }
     }
-    let inv_rho = 1.0 / p.density[i];
+    let inv_rho = 1.0 / me.density;
     let div: f64 = (0..D).map(|a| m[a][a]).sum::<f64>() * inv_rho;
     let mut curl2 = 0.0;
     for a in 0..D {
@@ -124,13 +122,15 @@ pub fn update_cd(
     (local + (alpha - local) / (1.0 + dt * inv_tau)).clamp(v.alpha_min, v.alpha)
 }
 
-/// Update the α of every gas particle over `dt` from the state in `p`;
-/// `last_dt` is the previous step's Δt (0 at the first step), for the
-/// Cullen–Dehnen switch's d(∇·v)/dt.
+/// Update the α of every gas particle over `dt` from the state in `p`
+/// (whose force pass left `factors`); `last_dt` is the previous step's Δt
+/// (0 at the first step), for the Cullen–Dehnen switch's d(∇·v)/dt.
+#[allow(clippy::too_many_arguments)]
 pub fn advance<K: Kernel, const D: usize>(
     exec: Exec,
     v: &Viscosity,
     p: &mut Particles<D>,
+    factors: &[PairFactor<D>],
     pairs: &PairList,
     geometry: &Geometry<D>,
     dt: f64,
@@ -142,16 +142,15 @@ pub fn advance<K: Kernel, const D: usize>(
     let cd = v.switch == ViscositySwitch::CullenDehnen;
     let kd = p.extra.iter().position(|c| c.spec.name == DIV_V);
     let mut alpha = std::mem::take(&mut p.extra[k].values);
-    let mut div_v = match kd {
-        Some(kd) => std::mem::take(&mut p.extra[kd].values),
-        None => vec![0.0; alpha.len()],
-    };
+    let mut div_v = kd.map(|kd| std::mem::take(&mut p.extra[kd].values));
     let q: &Particles<D> = p;
-    exec.for_each2(&mut alpha, &mut div_v, |i, a, div_old| {
+    // α_i from its old value and ∇·v, ∇×v; `div_old` is the last step's ∇·v
+    // (Cullen–Dehnen only), replaced by this step's.
+    let new_alpha = |i: usize, a: &mut f64, div_old: &mut f64| {
         if !q.kind[i].evolves() {
             return; // boundary rows keep α_max
         }
-        let (div, curl) = velocity_gradient::<K, D>(i, q, pairs, geometry);
+        let (div, curl) = velocity_gradient::<K, D>(i, factors, pairs, geometry);
         let (c, h) = (q.sound_speed[i], q.smoothing_length[i]);
         *a = if cd {
             let ddiv = if last_dt > 0.0 {
@@ -164,9 +163,14 @@ pub fn advance<K: Kernel, const D: usize>(
             update(v, *a, div, curl, c, h, dt)
         };
         *div_old = div;
-    });
+    };
+    match &mut div_v {
+        Some(div_v) => exec.for_each2(&mut alpha, div_v, new_alpha),
+        // Morris–Monaghan keeps no ∇·v: no column, no scratch.
+        None => exec.for_each(&mut alpha, |i, a| new_alpha(i, a, &mut 0.0)),
+    }
     p.extra[k].values = alpha;
-    if let Some(kd) = kd {
+    if let (Some(kd), Some(div_v)) = (kd, div_v) {
         p.extra[kd].values = div_v;
     }
 }

@@ -2,6 +2,7 @@
 //! snapshot and in an exact (1D Riemann or radial) state.
 
 use sphgas::exact::{specific_internal_energy, State};
+use sphgas::problem::blast::distance;
 use sphgas::Snapshot;
 
 /// The quantity drawn against x or R (and in the map).
@@ -53,12 +54,14 @@ impl Field {
             Field::Rotation { centre } => s.rotation_speed(k, centre),
             Field::Energy => s.internal_energy[k],
             Field::RadialVelocity { centre } => {
-                let d: Vec<f64> = (0..s.dimension).map(|a| s.x(k, a) - centre[a]).collect();
-                let r = d.iter().map(|x| x * x).sum::<f64>().sqrt();
+                let r = distance(s, k, &centre);
                 if r == 0.0 {
                     0.0
                 } else {
-                    (0..s.dimension).map(|a| s.v(k, a) * d[a]).sum::<f64>() / r
+                    (0..s.dimension)
+                        .map(|a| s.v(k, a) * (s.x(k, a) - centre[a]))
+                        .sum::<f64>()
+                        / r
                 }
             }
         }
