@@ -1,8 +1,8 @@
 //! The seed's shock tube with free ends: the gas expands into vacuum on both
 //! sides. With the seed's energy equation (eq. 8, symmetric) the coldest
 //! particle at the contact is driven through E = 0 at t ≈ 1.43 by its
-//! neighbours' pressure; with `energy = "asymmetric"` (p_i/ρ_i² only) the run
-//! is stable, the edges move no faster than the exact escape speed, gas
+//! neighbours' pressure; with the default `energy = "asymmetric"` (p_i/ρ_i²
+//! only) the run is stable, the edges move no faster than the exact escape speed, gas
 //! leaves the box progressively and every particle is accounted for.
 
 use sphgas::{Error, Scene, Sim};
@@ -49,9 +49,9 @@ pressure = 0.1
 
 #[test]
 fn seed_energy_equation_drives_the_contact_particle_negative() {
-    // Documents the limitation that `energy = "asymmetric"` removes (the
-    // default stays the seed's eq. 8, which is stable with walls).
-    let mut sim = free_tube(None);
+    // Documents the limitation that the default `energy = "asymmetric"`
+    // removes (the seed's eq. 8 is stable with walls).
+    let mut sim = free_tube(Some("symmetric"));
     match sim.advance_to(2.2).unwrap_err() {
         Error::Unstable {
             time,
@@ -70,7 +70,7 @@ fn seed_energy_equation_drives_the_contact_particle_negative() {
 
 #[test]
 fn free_ended_tube_expands_into_vacuum() {
-    let mut sim = free_tube(Some("asymmetric"));
+    let mut sim = free_tube(None);
     sim.prepare().unwrap();
     let c_left = (GAMMA * 1.0 / 1.0f64).sqrt();
     let c_right = (GAMMA * 0.1 / 1.0f64).sqrt();

@@ -1,13 +1,15 @@
 //! The scheme options beyond the seed (issue 12, §1), each off by default:
 //! the Morris & Monaghan viscosity switch with Balsara's limiter, the
 //! velocity signal of the artificial conductivity, the energy limiter of
-//! the time step. Each is measured on Toro's test 3 (2 000 particles, see
-//! tests/hard_cases.rs), on the seed tube (N = 1000, where the default gives
-//! L1ρ 0.00744) and, for Balsara, on a Gresho vortex. Thresholds are the
-//! measured values with a small margin.
+//! the time step. Each is measured on top of the seed's energy equation
+//! (eq. 8, `energy = "symmetric"`; the options were measured against it
+//! before the default became the own-pressure form, tests/hard_cases.rs):
+//! on Toro's test 3 (2 000 particles), on the seed tube (N = 1000, where
+//! eq. 8 gives L1ρ 0.00744) and, for Balsara, on a Gresho vortex.
+//! Thresholds are the measured values with a small margin.
 
 use sphgas::{
-    Boundaries, BoundaryKind, Domain, Error, IdealGas, Scene, SchemeConfig, Sim, Snapshot, Vector,
+    Boundaries, BoundaryKind, Domain, EnergyEquation, Error, IdealGas, Scene, SchemeConfig, Sim, Snapshot, Vector,
     Viscosity, ViscositySwitch,
 };
 
@@ -41,9 +43,14 @@ density = 1.0
 pressure = 0.01
 "#;
 
-/// Toro 3 with `scheme` lines: the run's end state, or the error it stopped with.
+/// The seed's energy equation, under every option measured here.
+const SEED_ENERGY: &str = "energy = \"symmetric\"";
+
+/// Toro 3 with [`SEED_ENERGY`] and `scheme` lines: the run's end state, or
+/// the error it stopped with.
 fn toro_3(scheme: &str) -> (Scene, Result<Snapshot, Error>) {
-    let scene = Scene::from_toml(&TORO_3.replace("SCHEME", scheme)).unwrap();
+    let lines = format!("{SEED_ENERGY}\n{scheme}");
+    let scene = Scene::from_toml(&TORO_3.replace("SCHEME", &lines)).unwrap();
     let mut sim = scene.build().unwrap();
     let end = sim.advance_to(scene.t_end).map(|_| sim.snapshot());
     (scene, end)
@@ -71,12 +78,12 @@ fn toro_3_runs(scheme: &str) -> (f64, f64, Snapshot) {
     (l1, peak, s)
 }
 
-/// The seed tube (examples/scenes/sod_seed_1d.toml, N = 1000) with `scheme`
-/// lines: L1ρ over [−0.4, 0.4] and the end state.
+/// The seed tube (examples/scenes/sod_seed_1d.toml, N = 1000) with
+/// [`SEED_ENERGY`] and `scheme` lines: L1ρ over [−0.4, 0.4] and the end state.
 fn seed_tube(scheme: &str) -> (f64, Snapshot) {
     let text = std::fs::read_to_string("examples/scenes/sod_seed_1d.toml").unwrap();
     assert!(!text.contains("[scheme]"));
-    let scene = Scene::from_toml(&format!("{text}\n[scheme]\n{scheme}\n")).unwrap();
+    let scene = Scene::from_toml(&format!("{text}\n[scheme]\n{SEED_ENERGY}\n{scheme}\n")).unwrap();
     let mut sim = scene.build().unwrap();
     sim.advance_to(scene.t_end).unwrap();
     let s = sim.snapshot();
@@ -148,6 +155,7 @@ fn gresho_mean_alpha(n: usize, viscosity: Viscosity, t: f64) -> f64 {
     let gamma = 5.0 / 3.0;
     let scheme = SchemeConfig {
         viscosity,
+        energy: EnergyEquation::Symmetric,
         ..SchemeConfig::default()
     };
     let mut sim = Sim::<2>::new(IdealGas::new(gamma).unwrap(), domain, b, scheme).unwrap();

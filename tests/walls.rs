@@ -327,7 +327,7 @@ fn morris_walls_2d_strip_at_half_the_spacing() {
 #[test]
 fn morris_walls_1d_hold_with_the_seed_scheme() {
     let text = format!(
-        "{MORRIS_1D}\n[scheme]\ndensity = \"continuity\"\nsmoothing = \"fixed\"\neta = 2.0\n"
+        "{MORRIS_1D}\n[scheme]\ndensity = \"continuity\"\nsmoothing = \"fixed\"\neta = 2.0\nenergy = \"symmetric\"\n"
     );
     let run = run_walls::<1>(&text, 0.004);
     assert_walls_hold(&run, 1e-3);

@@ -1,7 +1,8 @@
 //! Numerical configuration of a simulation: kernel, density method,
 //! smoothing-length rule, energy equation, viscosity, time step. The defaults
-//! are the most accurate configuration measured on the seed's shock tube
-//! (docs/validation.md).
+//! were chosen from the hard-case suite and the seed's tests together
+//! (docs/validation.md, "The hard-case suite and the choice of a default
+//! scheme"); [`SchemeConfig::seed`] is the seed paper's scheme as written.
 
 use crate::kernel::KernelKind;
 use crate::{Error, Result};
@@ -35,15 +36,16 @@ pub enum EnergyEquation {
     /// The seed's eq. 8: dE_i/dt = ½ Σ_j m_j (p_i/ρ_i² + p_j/ρ_j² + Π_ij) v_ij·∇_i W_ij.
     /// The neighbours' pressure enters, so dE_i/dt need not vanish as E_i → 0:
     /// a cold particle among expanding hotter ones can be driven through zero
-    /// (the free-ended seed tube, particle 500 at the contact, t ≈ 1.43).
-    #[default]
+    /// (the free-ended seed tube, particle 500 at the contact, t ≈ 1.43;
+    /// Toro 3 and Woodward–Colella at t = 0).
     Symmetric,
     /// dE_i/dt = Σ_j m_j (p_i/ρ_i² + ½ Π_ij) v_ij·∇_i W_ij: the pressure
     /// work of particle i's own pressure (the form that goes with summation
     /// density), plus the same viscous heating. The pair sums still conserve
     /// total energy exactly (the momentum equation is unchanged), and dE_i/dt → 0 as
     /// p_i → 0 apart from viscous heating (≥ 0), so E stays positive in
-    /// expansion. A safeguard beyond the seed: not the default.
+    /// expansion. The default: the hard cases run to their end with it.
+    #[default]
     Asymmetric,
 }
 
@@ -77,7 +79,8 @@ pub struct SchemeConfig {
     pub viscosity: Viscosity,
     /// Courant number K of eq. 22.
     pub courant: f64,
-    /// Form of the energy equation (default: the seed's eq. 8).
+    /// Form of the energy equation (default: the own-pressure form; the
+    /// seed's eq. 8 is `symmetric`).
     pub energy: EnergyEquation,
     /// α_u of Price's (2008) artificial conductivity (0, the default: none).
     pub conductivity: f64,
@@ -100,7 +103,7 @@ impl Default for SchemeConfig {
             smoothing_length: None,
             viscosity: Viscosity::default(),
             courant: 0.3,
-            energy: EnergyEquation::Symmetric,
+            energy: EnergyEquation::Asymmetric,
             conductivity: 0.0,
             conductivity_signal: ConductivitySignal::Pressure,
             energy_limiter: 0.0,
@@ -109,6 +112,19 @@ impl Default for SchemeConfig {
 }
 
 impl SchemeConfig {
+    /// The seed paper's scheme as written: continuity density (7), h fixed
+    /// at η (m/ρ)^(1/D) with η = 2, the symmetric energy equation (8) and
+    /// the constant α = 1, β = 2 of eqs. 11–12 (the default viscosity).
+    pub fn seed() -> Self {
+        SchemeConfig {
+            density: DensityMethod::Continuity,
+            smoothing: SmoothingRule::Fixed,
+            eta: Some(2.0),
+            energy: EnergyEquation::Symmetric,
+            ..SchemeConfig::default()
+        }
+    }
+
     /// η for dimension `dim`: the configured one, else the default
     /// (2.0 in 1D, 1.3 in 2D, 1.2 in 3D — docs/validation.md has the measurements).
     pub fn eta_for(&self, dim: usize) -> f64 {
@@ -222,7 +238,7 @@ impl SchemeConfig {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ViscositySwitch {
-    /// The seed's constant α and β everywhere.
+    /// The seed's constant α and β everywhere (the default).
     #[default]
     None,
     /// Morris & Monaghan (1997): α_i in an extra column `alpha`, evolved by
@@ -275,3 +291,5 @@ impl Default for Viscosity {
         }
     }
 }
+
+

@@ -987,10 +987,10 @@ mod tests {
         let scene = case
             .scene(
                 Tier::Quick,
-                Some("energy = \"asymmetric\"\nviscosity.alpha = 0.5"),
+                Some("energy = \"symmetric\"\nviscosity.alpha = 0.5"),
             )
             .unwrap();
-        assert_eq!(scene.scheme.energy, crate::EnergyEquation::Asymmetric);
+        assert_eq!(scene.scheme.energy, crate::EnergyEquation::Symmetric);
         assert_eq!(scene.scheme.viscosity.alpha, 0.5);
         assert_eq!(scene.scheme.viscosity.beta, 2.0);
         let e = case.scene(Tier::Quick, Some("colour = 1")).unwrap_err();

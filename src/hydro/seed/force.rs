@@ -233,7 +233,14 @@ pub fn rates<
             acc -= dx * mpg;
             de += if own_pressure {
                 // Σ m_j (p_i/ρ_i² + ½Π_ij) v_ij·∇_i W (EnergyEquation::Asymmetric).
-                mj * (pti + 0.5 * visc) * g * vr
+                let own = mj * (pti + 0.5 * visc) * g * vr;
+                if BOUNDARY && share != 0.5 {
+                    // Against a particle of prescribed state the gas takes
+                    // the whole work, its partner's half too (share 1).
+                    own + (2.0 * share - 1.0) * mj * (fj.pressure_term + 0.5 * visc) * g * vr
+                } else {
+                    own
+                }
             } else {
                 share * mpg * vr
             };
