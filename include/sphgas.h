@@ -477,12 +477,15 @@ const char *sphgas_status_string(SphgasStatus status);
  *
  * Defaults: γ = 1.4, free boundaries on every side, the library's default
  * scheme (cubic spline, summation density, adaptive h with the dimension's
- * default η, viscosity α = 1, β = 2, ε = 0.1, Courant number 0.3), all
- * cores. The domain has no default: set it with sphgas_set_domain() before
+ * default η, the own-pressure energy equation, viscosity α = 1, β = 2,
+ * ε = 0.1, Courant number 0.3), all cores. The seed paper's scheme as
+ * written comes from a scene (sphgas_create_from_scene(), keys as in
+ * examples/scenes/sod_seed_1d_paper.toml). The domain has no default: set it with sphgas_set_domain() before
  * the first step. Configure, add particles, then step: the first step (or
  * sphgas_prepare()) builds the simulation and freezes the configuration.
  */
-SphgasStatus sphgas_create(uint32_t dimension, struct SphgasSim **out);
+SphgasStatus sphgas_create(uint32_t dimension,
+                           struct SphgasSim **out);
 
 /**
  * Create a simulation from the text of a scene file (TOML, NUL-terminated

@@ -12,7 +12,8 @@ fn seed_tube_1d_conserves_mass_and_energy() {
         assert!(dm < 1e-14, "mass drift {dm:e}");
         let de = relative_energy_drift(&o);
         println!("energy drift {de:e} ({} steps)", o.steps);
-        // The issue asks for < 1e-3; measured 8.2e-7 (default) and 5.6e-7 (seed scheme).
+        // The issue asks for < 1e-3; measured 8.3e-7 (default; 8.2e-7 with
+        // the symmetric energy equation) and 5.7e-7 (seed scheme).
         assert!(de < 2e-6, "energy drift {de:e}");
     }
 }

@@ -10,6 +10,7 @@ use sphgas::{Error, QuasiIsothermalHalo, Scene, SphericalMass};
 
 const SOD_1D: &str = include_str!("../examples/scenes/sod_seed_1d.toml");
 const SOD_2D: &str = include_str!("../examples/scenes/sod_seed_2d.toml");
+const SOD_1D_PAPER: &str = include_str!("../examples/scenes/sod_seed_1d_paper.toml");
 
 /// `text` with the first occurrence of `from` at the start of a line (so never
 /// in the header comment) replaced by `to`; `from` must occur.
@@ -1326,4 +1327,15 @@ fn bad_problem_keys_are_named() {
         let (got, reason) = scene_error(&blast_scene(problem));
         assert!(got.contains(key), "{problem:?}: key {got:?} ({reason})");
     }
+}
+
+/// The seed paper's scene names the seed's scheme in full, so that a change
+/// of the library's default does not change what it computes.
+#[test]
+fn the_paper_scene_runs_the_seed_scheme() {
+    let scene = Scene::from_toml(SOD_1D_PAPER).unwrap();
+    assert_eq!(scene.scheme, sphgas::SchemeConfig::seed());
+    let default = Scene::from_toml(SOD_1D).unwrap();
+    assert_eq!(default.scheme, sphgas::SchemeConfig::default());
+    assert_eq!(default.scheme.energy, sphgas::EnergyEquation::Asymmetric);
 }

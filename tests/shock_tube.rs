@@ -20,21 +20,25 @@ fn l1_1d(text: &str, n: usize) -> sphgas::L1Errors {
     e
 }
 
-/// Default scheme (summation density, adaptive h with η = 2), N = 200.
+/// Default scheme (summation density, adaptive h with η = 2, the
+/// own-pressure energy equation), N = 200.
 #[test]
 fn seed_tube_1d_n200() {
     let e = l1_1d(SOD_1D, 200);
-    // measured: rho 0.03667, p 0.01735, v 0.00993
+    // measured: rho 0.03749, p 0.01730, v 0.00990 (with the seed's
+    // symmetric energy equation, the default before issue 12: 0.03667,
+    // 0.01735, 0.00993)
     assert!(e.density < 0.0375, "{e:?}");
     assert!(e.pressure < 0.0180, "{e:?}");
     assert!(e.velocity < 0.0103, "{e:?}");
 }
 
-/// N = 1 000: the issue asks for L1(ρ) ≤ 0.009; the default scheme gets 0.0074.
+/// N = 1 000: the issue asks for L1(ρ) ≤ 0.009; the default scheme gets 0.0076.
 #[test]
 fn seed_tube_1d_n1000() {
     let e = l1_1d(SOD_1D, 1000);
-    // measured: rho 0.00744, p 0.00346, v 0.00190
+    // measured: rho 0.00764, p 0.00343, v 0.00189 (symmetric energy
+    // equation: 0.00744, 0.00346, 0.00190)
     assert!(e.density < 0.0077, "{e:?}");
     assert!(e.density <= 0.009);
     assert!(e.pressure < 0.0036, "{e:?}");
@@ -78,7 +82,8 @@ fn seed_tube_2d_matches_1d_at_the_same_spacing() {
         "2D: L1 rho {:.5} p {:.5} v {:.5}, energy drift {drift:.2e}; 1D at the same spacing: rho {:.5}",
         e2.density, e2.pressure, e2.velocity, e1.density
     );
-    // measured (η = 1.3): 2D rho 0.01487, p 0.00893, v 0.00494; 1D (N = 548) rho 0.01360
+    // measured (η = 1.3): 2D rho 0.01499, p 0.00886, v 0.00491; 1D (N = 548)
+    // rho 0.01393 (symmetric energy equation: 0.01487, 0.00893, 0.00494; 0.01360)
     assert!(e2.density < 0.0153, "{e2:?}");
     assert!(e2.pressure < 0.0093, "{e2:?}");
     assert!(e2.velocity < 0.0052, "{e2:?}");
