@@ -80,6 +80,19 @@ module sphgas
     integer(c_int32_t), parameter :: SPHGAS_DENSITY_SUMMATION = 0
     integer(c_int32_t), parameter :: SPHGAS_DENSITY_CONTINUITY = 1
 
+    ! SphgasEnergyEquation.
+    integer(c_int32_t), parameter :: SPHGAS_ENERGY_ASYMMETRIC = 0
+    integer(c_int32_t), parameter :: SPHGAS_ENERGY_SYMMETRIC = 1
+
+    ! SphgasViscositySwitch.
+    integer(c_int32_t), parameter :: SPHGAS_VISCOSITY_SWITCH_NONE = 0
+    integer(c_int32_t), parameter :: SPHGAS_VISCOSITY_SWITCH_MORRIS_MONAGHAN = 1
+    integer(c_int32_t), parameter :: SPHGAS_VISCOSITY_SWITCH_CULLEN_DEHNEN = 2
+
+    ! SphgasConductivitySignal.
+    integer(c_int32_t), parameter :: SPHGAS_CONDUCTIVITY_PRESSURE = 0
+    integer(c_int32_t), parameter :: SPHGAS_CONDUCTIVITY_VELOCITY = 1
+
     ! SphgasBoundaryParams: every 0 is a default (see sphgas.h).
     type, bind(C) :: sphgas_boundary_params
         real(c_double) :: inflow_density = 0
@@ -234,6 +247,38 @@ module sphgas
             type(c_ptr), value :: sim
             integer(c_int32_t), value :: method
             integer(c_int32_t) :: sphgas_set_density_method
+        end function
+
+        function sphgas_set_energy_equation(sim, form) bind(C, name="sphgas_set_energy_equation")
+            import :: c_ptr, c_int32_t
+            type(c_ptr), value :: sim
+            integer(c_int32_t), value :: form
+            integer(c_int32_t) :: sphgas_set_energy_equation
+        end function
+
+        ! balsara: 0 or 1.
+        function sphgas_set_viscosity_switch(sim, switch, alpha_min, sigma, balsara) &
+                bind(C, name="sphgas_set_viscosity_switch")
+            import :: c_ptr, c_int32_t, c_double
+            type(c_ptr), value :: sim
+            integer(c_int32_t), value :: switch
+            real(c_double), value :: alpha_min, sigma
+            integer(c_int32_t), value :: balsara
+            integer(c_int32_t) :: sphgas_set_viscosity_switch
+        end function
+
+        function sphgas_set_conductivity(sim, alpha_u, signal) bind(C, name="sphgas_set_conductivity")
+            import :: c_ptr, c_int32_t, c_double
+            type(c_ptr), value :: sim
+            real(c_double), value :: alpha_u
+            integer(c_int32_t), value :: signal
+            integer(c_int32_t) :: sphgas_set_conductivity
+        end function
+
+        function sphgas_set_seed_scheme(sim) bind(C, name="sphgas_set_seed_scheme")
+            import :: c_ptr, c_int32_t
+            type(c_ptr), value :: sim
+            integer(c_int32_t) :: sphgas_set_seed_scheme
         end function
 
         ! params: c_null_ptr (keep the axis's parameters) or c_loc of a

@@ -90,6 +90,21 @@ typedef int32_t SphgasStatus;
 typedef uint32_t SphgasDensityMethod;
 
 /**
+ * Form of the energy equation (sphgas_set_energy_equation()).
+ */
+typedef uint32_t SphgasEnergyEquation;
+
+/**
+ * How the viscosity's α varies per particle (sphgas_set_viscosity_switch()).
+ */
+typedef uint32_t SphgasViscositySwitch;
+
+/**
+ * The signal speed of the artificial conductivity (sphgas_set_conductivity()).
+ */
+typedef uint32_t SphgasConductivitySignal;
+
+/**
  * Which side of an axis: ::SPHGAS_SIDE_LOW or ::SPHGAS_SIDE_HIGH.
  */
 typedef uint32_t SphgasSide;
@@ -443,6 +458,42 @@ typedef struct SphgasTotals {
  */
 #define SPHGAS_DENSITY_CONTINUITY 1
 
+/**
+ * dE_i/dt from particle i's own pressure, Σ_j m_j (p_i/ρ_i² + ½Π_ij)
+ * v_ij·∇W (the default): E stays positive in expansion.
+ */
+#define SPHGAS_ENERGY_ASYMMETRIC 0
+
+/**
+ * The seed paper's eq. 8, ½ Σ_j m_j (p_i/ρ_i² + p_j/ρ_j² + Π_ij) v_ij·∇W.
+ */
+#define SPHGAS_ENERGY_SYMMETRIC 1
+
+/**
+ * Constant α and β (the default, the seed's).
+ */
+#define SPHGAS_VISCOSITY_SWITCH_NONE 0
+
+/**
+ * Morris & Monaghan (1997): α rises in compression, decays over h/(σ c).
+ */
+#define SPHGAS_VISCOSITY_SWITCH_MORRIS_MONAGHAN 1
+
+/**
+ * After Cullen & Dehnen (2010): α from the rate of change of ∇·v.
+ */
+#define SPHGAS_VISCOSITY_SWITCH_CULLEN_DEHNEN 2
+
+/**
+ * v_u = (|p_i − p_j|/ρ̄_ij)^½ (Price 2008).
+ */
+#define SPHGAS_CONDUCTIVITY_PRESSURE 0
+
+/**
+ * v_u = |v_ij·r̂_ij| (Wadsley et al. 2008).
+ */
+#define SPHGAS_CONDUCTIVITY_VELOCITY 1
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -559,6 +610,49 @@ SphgasStatus sphgas_set_adaptive_smoothing(struct SphgasSim *sim, double eta);
  * ::SPHGAS_DENSITY_CONTINUITY. Configuration: before the first step only.
  */
 SphgasStatus sphgas_set_density_method(struct SphgasSim *sim, SphgasDensityMethod method);
+
+/**
+ * Choose the energy equation: ::SPHGAS_ENERGY_ASYMMETRIC (default; the
+ * strong shocks need it) or ::SPHGAS_ENERGY_SYMMETRIC (the seed's eq. 8).
+ * Configuration: before the first step only.
+ */
+SphgasStatus sphgas_set_energy_equation(struct SphgasSim *sim, SphgasEnergyEquation form);
+
+/**
+ * Choose the viscosity switch: ::SPHGAS_VISCOSITY_SWITCH_NONE (default:
+ * the α and β of sphgas_set_viscosity() everywhere),
+ * ::SPHGAS_VISCOSITY_SWITCH_MORRIS_MONAGHAN or
+ * ::SPHGAS_VISCOSITY_SWITCH_CULLEN_DEHNEN. With a switch each particle has
+ * its own α between `alpha_min` (0 ≤ alpha_min ≤ α; usual 0.1) and the α
+ * of sphgas_set_viscosity() (then α_max, > 0), relaxing over h/(σ c) with
+ * `sigma` > 0 (usual 0.1); `balsara` 1 multiplies the source by Balsara's
+ * shear limiter, 0 does not (1 needs a switch). Recommended for shear
+ * flows: MORRIS_MONAGHAN, 0.1, 0.1, 1. Configuration: before the first step.
+ */
+SphgasStatus sphgas_set_viscosity_switch(struct SphgasSim *sim,
+                                         SphgasViscositySwitch switch_,
+                                         double alpha_min,
+                                         double sigma,
+                                         uint32_t balsara);
+
+/**
+ * Set Price's (2008) artificial conductivity: α_u ≥ 0 (0, the default: off)
+ * and its signal speed, ::SPHGAS_CONDUCTIVITY_PRESSURE or
+ * ::SPHGAS_CONDUCTIVITY_VELOCITY (the velocity signal needs α_u > 0).
+ * Configuration: before the first step only.
+ */
+SphgasStatus sphgas_set_conductivity(struct SphgasSim *sim,
+                                     double alpha_u,
+                                     SphgasConductivitySignal signal);
+
+/**
+ * Replace every scheme setting by the seed paper's scheme as written:
+ * continuity density, h fixed at 2 (m/ρ)^(1/D) from the initial state,
+ * the symmetric energy equation (eq. 8), α = 1, β = 2, ε = 0.1, Courant
+ * number 0.3 (what examples/scenes/sod_seed_1d_paper.toml runs). Settings
+ * made after this call apply on top. Configuration: before the first step.
+ */
+SphgasStatus sphgas_set_seed_scheme(struct SphgasSim *sim);
 
 /**
  * Set the boundary on one side of `axis` (0 = x, 1 = y, 2 = z; below the

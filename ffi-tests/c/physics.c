@@ -85,7 +85,7 @@ static int same_state(const SphgasSim *a, const SphgasSim *b) {
 /* The seed's 1D shock tube (examples/scenes/sod_seed_1d.toml) built by
  * calls, from the scene text, and from the scene file: step by step all
  * three report the same steps, and after 40 they hold bit-identical fields. */
-int ctest_sod_calls_versus_scene(const char *scene_path) {
+int ctest_sod_calls_versus_scene(const char *scene_path, int seed_scheme) {
     const double gamma = 1.6666666666666667;
     double lo[1] = {-0.5}, hi[1] = {0.5};
     SphgasSim *calls, *text_sim, *file_sim;
@@ -97,6 +97,9 @@ int ctest_sod_calls_versus_scene(const char *scene_path) {
     CHECK_OK(sphgas_create(1, &calls));
     CHECK_OK(sphgas_set_domain(calls, lo, hi));
     CHECK_OK(sphgas_set_gamma(calls, gamma));
+    if (seed_scheme) {
+        CHECK_OK(sphgas_set_seed_scheme(calls));
+    }
     CHECK_OK(sphgas_set_boundary(calls, 0, SPHGAS_SIDE_LOW, SPHGAS_BOUNDARY_MORRIS_WALL, NULL));
     CHECK_OK(sphgas_set_boundary(calls, 0, SPHGAS_SIDE_HIGH, SPHGAS_BOUNDARY_MORRIS_WALL, NULL));
     CHECK_OK(add_region_1d(calls, -0.5, 0.0, 500, 1.0, 1.0, gamma));

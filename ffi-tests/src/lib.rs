@@ -22,7 +22,7 @@ extern "C" {
     pub fn ctest_buffer_sizes() -> c_int;
     pub fn ctest_not_ready_and_inconsistent_configuration() -> c_int;
     pub fn ctest_advance_to() -> c_int;
-    pub fn ctest_sod_calls_versus_scene(scene_path: *const c_char) -> c_int;
+    pub fn ctest_sod_calls_versus_scene(scene_path: *const c_char, seed_scheme: c_int) -> c_int;
     pub fn ctest_scene_errors() -> c_int;
     pub fn ctest_scene_then_configure(scene_path: *const c_char) -> c_int;
     pub fn ctest_views_and_ids() -> c_int;

@@ -34,15 +34,29 @@ c_tests!(
     cpptest_header,
 );
 
-fn sod_scene_path() -> CString {
-    let path = root().join("examples/scenes/sod_seed_1d.toml");
+fn scene_path(name: &str) -> CString {
+    let path = root().join("examples/scenes").join(name);
     CString::new(path.to_str().unwrap()).unwrap()
+}
+
+fn sod_scene_path() -> CString {
+    scene_path("sod_seed_1d.toml")
 }
 
 #[test]
 fn ctest_sod_calls_versus_scene() {
     // SAFETY: a NUL-terminated path.
-    let line = unsafe { sphgas_ffi_tests::ctest_sod_calls_versus_scene(sod_scene_path().as_ptr()) };
+    let line =
+        unsafe { sphgas_ffi_tests::ctest_sod_calls_versus_scene(sod_scene_path().as_ptr(), 0) };
+    assert_eq!(line, 0, "C check failed at line {line} (see stderr)");
+}
+
+/// sphgas_set_seed_scheme() runs what the seed paper's scene runs, bit for bit.
+#[test]
+fn ctest_seed_scheme_calls_versus_the_paper_scene() {
+    let path = scene_path("sod_seed_1d_paper.toml");
+    // SAFETY: a NUL-terminated path.
+    let line = unsafe { sphgas_ffi_tests::ctest_sod_calls_versus_scene(path.as_ptr(), 1) };
     assert_eq!(line, 0, "C check failed at line {line} (see stderr)");
 }
 

@@ -273,6 +273,68 @@ pub unsafe extern "C" fn sphgas_set_density_method(
     )
 }
 
+/// Choose the energy equation: ::SPHGAS_ENERGY_ASYMMETRIC (default; the
+/// strong shocks need it) or ::SPHGAS_ENERGY_SYMMETRIC (the seed's eq. 8).
+/// Configuration: before the first step only.
+#[no_mangle]
+pub unsafe extern "C" fn sphgas_set_energy_equation(
+    sim: *mut SphgasSim,
+    form: SphgasEnergyEquation,
+) -> SphgasStatus {
+    with_sim_mut(
+        sim,
+        |s| dispatch!(&mut s.inner, i => i.set_energy_equation(form)),
+    )
+}
+
+/// Choose the viscosity switch: ::SPHGAS_VISCOSITY_SWITCH_NONE (default:
+/// the α and β of sphgas_set_viscosity() everywhere),
+/// ::SPHGAS_VISCOSITY_SWITCH_MORRIS_MONAGHAN or
+/// ::SPHGAS_VISCOSITY_SWITCH_CULLEN_DEHNEN. With a switch each particle has
+/// its own α between `alpha_min` (0 ≤ alpha_min ≤ α; usual 0.1) and the α
+/// of sphgas_set_viscosity() (then α_max, > 0), relaxing over h/(σ c) with
+/// `sigma` > 0 (usual 0.1); `balsara` 1 multiplies the source by Balsara's
+/// shear limiter, 0 does not (1 needs a switch). Recommended for shear
+/// flows: MORRIS_MONAGHAN, 0.1, 0.1, 1. Configuration: before the first step.
+#[no_mangle]
+pub unsafe extern "C" fn sphgas_set_viscosity_switch(
+    sim: *mut SphgasSim,
+    switch: SphgasViscositySwitch,
+    alpha_min: f64,
+    sigma: f64,
+    balsara: u32,
+) -> SphgasStatus {
+    with_sim_mut(sim, |s| {
+        dispatch!(&mut s.inner, i => i.set_viscosity_switch(switch, alpha_min, sigma, balsara))
+    })
+}
+
+/// Set Price's (2008) artificial conductivity: α_u ≥ 0 (0, the default: off)
+/// and its signal speed, ::SPHGAS_CONDUCTIVITY_PRESSURE or
+/// ::SPHGAS_CONDUCTIVITY_VELOCITY (the velocity signal needs α_u > 0).
+/// Configuration: before the first step only.
+#[no_mangle]
+pub unsafe extern "C" fn sphgas_set_conductivity(
+    sim: *mut SphgasSim,
+    alpha_u: f64,
+    signal: SphgasConductivitySignal,
+) -> SphgasStatus {
+    with_sim_mut(
+        sim,
+        |s| dispatch!(&mut s.inner, i => i.set_conductivity(alpha_u, signal)),
+    )
+}
+
+/// Replace every scheme setting by the seed paper's scheme as written:
+/// continuity density, h fixed at 2 (m/ρ)^(1/D) from the initial state,
+/// the symmetric energy equation (eq. 8), α = 1, β = 2, ε = 0.1, Courant
+/// number 0.3 (what examples/scenes/sod_seed_1d_paper.toml runs). Settings
+/// made after this call apply on top. Configuration: before the first step.
+#[no_mangle]
+pub unsafe extern "C" fn sphgas_set_seed_scheme(sim: *mut SphgasSim) -> SphgasStatus {
+    with_sim_mut(sim, |s| dispatch!(&mut s.inner, i => i.set_seed_scheme()))
+}
+
 /// Set the boundary on one side of `axis` (0 = x, 1 = y, 2 = z; below the
 /// dimension). `params` may be NULL: the axis's inflow state and repulsion
 /// stay as they are (at first: none, and derived from the gas). Non-NULL

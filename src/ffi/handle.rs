@@ -14,7 +14,10 @@ use super::types::*;
 use crate::boundary::{Boundaries, BoundaryKind, InflowState, Repulsion};
 use crate::domain::{Domain, Side};
 use crate::eos::IdealGas;
-use crate::hydro::{DensityMethod, SchemeConfig, SmoothingRule};
+use crate::hydro::{
+    ConductivitySignal, DensityMethod, EnergyEquation, SchemeConfig, SmoothingRule,
+    ViscositySwitch,
+};
 use crate::math::{Vector, AXIS_NAMES};
 use crate::potential::{
     CentralPull, ExternalAcceleration, Potential, PotentialComponent, QuasiIsothermalHalo,
@@ -338,6 +341,61 @@ impl<const D: usize> Inner<D> {
             m => return Err(Failure::arg(format!("unknown density method {m}"))),
         };
         self.scheme_change("density method", |s| s.density = method)
+    }
+
+    pub(crate) fn set_energy_equation(&mut self, form: SphgasEnergyEquation) -> FfiResult<()> {
+        let form = match form {
+            SPHGAS_ENERGY_ASYMMETRIC => EnergyEquation::Asymmetric,
+            SPHGAS_ENERGY_SYMMETRIC => EnergyEquation::Symmetric,
+            f => return Err(Failure::arg(format!("unknown energy equation {f}"))),
+        };
+        self.scheme_change("energy equation", |s| s.energy = form)
+    }
+
+    pub(crate) fn set_viscosity_switch(
+        &mut self,
+        switch: SphgasViscositySwitch,
+        alpha_min: f64,
+        sigma: f64,
+        balsara: u32,
+    ) -> FfiResult<()> {
+        let switch = match switch {
+            SPHGAS_VISCOSITY_SWITCH_NONE => ViscositySwitch::None,
+            SPHGAS_VISCOSITY_SWITCH_MORRIS_MONAGHAN => ViscositySwitch::MorrisMonaghan,
+            SPHGAS_VISCOSITY_SWITCH_CULLEN_DEHNEN => ViscositySwitch::CullenDehnen,
+            w => return Err(Failure::arg(format!("unknown viscosity switch {w}"))),
+        };
+        let balsara = match balsara {
+            0 => false,
+            1 => true,
+            b => return Err(Failure::arg(format!("balsara must be 0 or 1, got {b}"))),
+        };
+        self.scheme_change("viscosity switch", |s| {
+            s.viscosity.switch = switch;
+            s.viscosity.alpha_min = alpha_min;
+            s.viscosity.sigma = sigma;
+            s.viscosity.balsara = balsara;
+        })
+    }
+
+    pub(crate) fn set_conductivity(
+        &mut self,
+        alpha_u: f64,
+        signal: SphgasConductivitySignal,
+    ) -> FfiResult<()> {
+        let signal = match signal {
+            SPHGAS_CONDUCTIVITY_PRESSURE => ConductivitySignal::Pressure,
+            SPHGAS_CONDUCTIVITY_VELOCITY => ConductivitySignal::Velocity,
+            v => return Err(Failure::arg(format!("unknown conductivity signal {v}"))),
+        };
+        self.scheme_change("conductivity", |s| {
+            s.conductivity = alpha_u;
+            s.conductivity_signal = signal;
+        })
+    }
+
+    pub(crate) fn set_seed_scheme(&mut self) -> FfiResult<()> {
+        self.scheme_change("scheme", |s| *s = SchemeConfig::seed())
     }
 
     pub(crate) fn set_boundary(

@@ -111,6 +111,30 @@ pub const SPHGAS_DENSITY_SUMMATION: SphgasDensityMethod = 0;
 /// ρ integrated with the continuity equation (the seed paper's choice).
 pub const SPHGAS_DENSITY_CONTINUITY: SphgasDensityMethod = 1;
 
+/// Form of the energy equation (sphgas_set_energy_equation()).
+pub type SphgasEnergyEquation = u32;
+/// dE_i/dt from particle i's own pressure, Σ_j m_j (p_i/ρ_i² + ½Π_ij)
+/// v_ij·∇W (the default): E stays positive in expansion.
+pub const SPHGAS_ENERGY_ASYMMETRIC: SphgasEnergyEquation = 0;
+/// The seed paper's eq. 8, ½ Σ_j m_j (p_i/ρ_i² + p_j/ρ_j² + Π_ij) v_ij·∇W.
+pub const SPHGAS_ENERGY_SYMMETRIC: SphgasEnergyEquation = 1;
+
+/// How the viscosity's α varies per particle (sphgas_set_viscosity_switch()).
+pub type SphgasViscositySwitch = u32;
+/// Constant α and β (the default, the seed's).
+pub const SPHGAS_VISCOSITY_SWITCH_NONE: SphgasViscositySwitch = 0;
+/// Morris & Monaghan (1997): α rises in compression, decays over h/(σ c).
+pub const SPHGAS_VISCOSITY_SWITCH_MORRIS_MONAGHAN: SphgasViscositySwitch = 1;
+/// After Cullen & Dehnen (2010): α from the rate of change of ∇·v.
+pub const SPHGAS_VISCOSITY_SWITCH_CULLEN_DEHNEN: SphgasViscositySwitch = 2;
+
+/// The signal speed of the artificial conductivity (sphgas_set_conductivity()).
+pub type SphgasConductivitySignal = u32;
+/// v_u = (|p_i − p_j|/ρ̄_ij)^½ (Price 2008).
+pub const SPHGAS_CONDUCTIVITY_PRESSURE: SphgasConductivitySignal = 0;
+/// v_u = |v_ij·r̂_ij| (Wadsley et al. 2008).
+pub const SPHGAS_CONDUCTIVITY_VELOCITY: SphgasConductivitySignal = 1;
+
 /// Parameters of a boundary side for sphgas_set_boundary(). They belong to
 /// the axis (both sides share them). A zero-initialised struct means "no
 /// inflow state, derived repulsion": every 0 is a default.
