@@ -113,6 +113,51 @@ impl Kernel for WendlandC2 {
     }
 }
 
+/// Wendland C4 (Wendland 1995; Dehnen & Aly 2012) with support 2h:
+/// 1D f = (1 − q/2)⁵(1 + 5q/2 + 2q²), 2D/3D f = (1 − q/2)⁶(1 + 3q + 35q²/12).
+/// Smoother than C2 and stable against pairing at many neighbours: it wants
+/// a larger η than the cubic spline.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct WendlandC4;
+
+impl Kernel for WendlandC4 {
+    const NAME: &'static str = "wendland_c4";
+    const SUPPORT: f64 = 2.0;
+
+    #[inline(always)]
+    fn sigma(dim: usize) -> f64 {
+        match dim {
+            1 => 3.0 / 4.0,
+            2 => 9.0 / (4.0 * std::f64::consts::PI),
+            _ => 495.0 / (256.0 * std::f64::consts::PI),
+        }
+    }
+
+    #[inline(always)]
+    fn f(q: f64, dim: usize) -> f64 {
+        let t = (1.0 - 0.5 * q).max(0.0);
+        let t2 = t * t;
+        if dim == 1 {
+            t2 * t2 * t * (1.0 + 2.5 * q + 2.0 * q * q)
+        } else {
+            t2 * t2 * t2 * (1.0 + 3.0 * q + 35.0 / 12.0 * q * q)
+        }
+    }
+
+    #[inline(always)]
+    fn df(q: f64, dim: usize) -> f64 {
+        let t = (1.0 - 0.5 * q).max(0.0);
+        let t2 = t * t;
+        if dim == 1 {
+            // d/dq [t⁵(1 + 5q/2 + 2q²)] = −(7/2) q (1 + 2q) t⁴
+            -3.5 * q * (1.0 + 2.0 * q) * t2 * t2
+        } else {
+            // d/dq [t⁶(1 + 3q + 35q²/12)] = −(14/3) q (1 + 5q/2) t⁵
+            -14.0 / 3.0 * q * (1.0 + 2.5 * q) * t2 * t2 * t
+        }
+    }
+}
+
 /// The kernels a scene can name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -120,15 +165,36 @@ pub enum KernelKind {
     #[default]
     CubicSpline,
     WendlandC2,
+    WendlandC4,
 }
+
+/// Run `$body` with the type `$k` bound to the kernel that `$kind` names,
+/// so that the engine is monomorphised over it:
+/// `with_kernel!(config.kernel, K => density_with::<K>(…))`.
+macro_rules! with_kernel {
+    ($kind:expr, $k:ident => $body:expr) => {
+        match $kind {
+            $crate::kernel::KernelKind::CubicSpline => {
+                type $k = $crate::kernel::CubicSpline;
+                $body
+            }
+            $crate::kernel::KernelKind::WendlandC2 => {
+                type $k = $crate::kernel::WendlandC2;
+                $body
+            }
+            $crate::kernel::KernelKind::WendlandC4 => {
+                type $k = $crate::kernel::WendlandC4;
+                $body
+            }
+        }
+    };
+}
+pub(crate) use with_kernel;
 
 impl KernelKind {
     /// The kernel's support in units of h.
     pub fn support(self) -> f64 {
-        match self {
-            KernelKind::CubicSpline => CubicSpline::SUPPORT,
-            KernelKind::WendlandC2 => WendlandC2::SUPPORT,
-        }
+        with_kernel!(self, K => K::SUPPORT)
     }
 }
 
@@ -180,6 +246,11 @@ mod tests {
         check::<WendlandC2>();
     }
 
+    #[test]
+    fn wendland_c4_is_normalised_with_zero_mean_gradient() {
+        check::<WendlandC4>();
+    }
+
     /// Radial quadrature is far more precise than the Cartesian grid: 1e-10.
     #[test]
     fn radial_normalisation_is_exact() {
@@ -201,6 +272,7 @@ mod tests {
         for dim in 1..=3 {
             assert!((radial::<CubicSpline>(dim) - 1.0).abs() < 1e-9);
             assert!((radial::<WendlandC2>(dim) - 1.0).abs() < 1e-9);
+            assert!((radial::<WendlandC4>(dim) - 1.0).abs() < 1e-9);
         }
     }
 
@@ -224,5 +296,6 @@ mod tests {
         }
         check::<CubicSpline>();
         check::<WendlandC2>();
+        check::<WendlandC4>();
     }
 }

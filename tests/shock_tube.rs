@@ -45,6 +45,22 @@ fn seed_tube_1d_n1000() {
     assert!(e.velocity < 0.0020, "{e:?}");
 }
 
+/// The same tube with the Wendland C4 kernel (`kernel = "wendland_c4"`, η 2):
+/// more accurate than the default cubic spline in every field.
+#[test]
+fn seed_tube_1d_n1000_wendland_c4() {
+    let text = SOD_1D.replace(
+        "[boundary.x]",
+        "[scheme]\nkernel = \"wendland_c4\"\n\n[boundary.x]",
+    );
+    let e = l1_1d(&text, 1000);
+    // measured: rho 0.00694, p 0.00297, v 0.00185 (cubic spline 0.00764,
+    // 0.00343, 0.00189; Wendland C2 0.01021, 0.00416, 0.00238)
+    assert!(e.density < 0.0072, "{e:?}");
+    assert!(e.pressure < 0.0031, "{e:?}");
+    assert!(e.velocity < 0.0019, "{e:?}");
+}
+
 /// The seed's N = 30 000 (1D, long: about 54 000 steps).
 #[test]
 fn seed_tube_1d_n30000() {

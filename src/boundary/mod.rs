@@ -28,7 +28,7 @@ pub use walls::Reflections;
 use crate::domain::{Domain, Side};
 use crate::eos::IdealGas;
 use crate::hydro::{NeighbourRole, Rates, Scheme};
-use crate::kernel::{CubicSpline, KernelKind, WendlandC2};
+use crate::kernel::{with_kernel, KernelKind};
 use crate::math::{Vector, AXIS_NAMES};
 use crate::parallel::Exec;
 use crate::particles::{Kind, NewParticle, Particles};
@@ -371,14 +371,7 @@ impl<const D: usize> BoundarySet<D> {
             return false;
         }
         let g = &self.flow.gas;
-        match kernel {
-            KernelKind::CubicSpline => {
-                morris::take_gas_state::<CubicSpline, D>(particles, gas, pairs, geometry, g)
-            }
-            KernelKind::WendlandC2 => {
-                morris::take_gas_state::<WendlandC2, D>(particles, gas, pairs, geometry, g)
-            }
-        }
+        with_kernel!(kernel, K => morris::take_gas_state::<K, D>(particles, gas, pairs, geometry, g));
         true
     }
 

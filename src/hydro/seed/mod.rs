@@ -14,7 +14,7 @@ use super::{
     DensityPass, Neighbourhood, Rates, Scheme, SchemeConfig, SmoothingRule, TimestepCriteria,
 };
 use crate::hydro::NeighbourRole;
-use crate::kernel::{CubicSpline, Kernel, KernelKind, WendlandC2};
+use crate::kernel::{with_kernel, Kernel};
 use crate::parallel::Exec;
 use crate::particles::{ColumnSpec, Particles};
 use crate::search::{Geometry, PairList};
@@ -163,14 +163,7 @@ impl<const D: usize> Scheme<D> for Seed<D> {
         if self.columns.is_empty() {
             return;
         }
-        match self.config.kernel {
-            KernelKind::CubicSpline => {
-                self.switch_with::<CubicSpline>(n.exec, p, n.pairs, n.geometry, dt)
-            }
-            KernelKind::WendlandC2 => {
-                self.switch_with::<WendlandC2>(n.exec, p, n.pairs, n.geometry, dt)
-            }
-        }
+        with_kernel!(self.config.kernel, K => self.switch_with::<K>(n.exec, p, n.pairs, n.geometry, dt));
         self.last_dt = dt;
     }
 
@@ -207,10 +200,7 @@ impl<const D: usize> Scheme<D> for Seed<D> {
     }
 
     fn density(&self, n: &Neighbourhood<D>, p: &mut Particles<D>) -> DensityPass {
-        match self.config.kernel {
-            KernelKind::CubicSpline => self.density_with::<CubicSpline>(n, p),
-            KernelKind::WendlandC2 => self.density_with::<WendlandC2>(n, p),
-        }
+        with_kernel!(self.config.kernel, K => self.density_with::<K>(n, p))
     }
 
     fn forces(
@@ -220,10 +210,7 @@ impl<const D: usize> Scheme<D> for Seed<D> {
         roles: Option<&[NeighbourRole<D>]>,
         out: &mut [Rates<D>],
     ) {
-        match self.config.kernel {
-            KernelKind::CubicSpline => self.forces_with::<CubicSpline>(n, p, roles, out),
-            KernelKind::WendlandC2 => self.forces_with::<WendlandC2>(n, p, roles, out),
-        }
+        with_kernel!(self.config.kernel, K => self.forces_with::<K>(n, p, roles, out))
     }
 
     /// Δt1 = (h/|a|)^½ over the gas (eq. 23; boundary rows do not move) and
