@@ -44,7 +44,9 @@ pub enum EnergyEquation {
     /// density), plus the same viscous heating. The pair sums still conserve
     /// total energy exactly (the momentum equation is unchanged), and dE_i/dt → 0 as
     /// p_i → 0 apart from viscous heating (≥ 0), so E stays positive in
-    /// expansion. The default: the hard cases run to their end with it.
+    /// expansion. Against a particle of prescribed state (a wall) the gas
+    /// takes the pair's whole work, as in eq. 8, so energy stays conserved.
+    /// The default: the hard cases run to their end with it.
     #[default]
     Asymmetric,
 }
