@@ -60,4 +60,4 @@ pub use potential::{
     QuasiIsothermalHalo, SphericalMass, Uniform,
 };
 pub use problem::{DiskReference, L1Errors, RiemannReference, Scene};
-pub use sim::{Sim, Simulation, StepInfo, TimestepLimiter};
+pub use sim::{Sim, Simulation, StepInfo, TimestepLimiter, Timings};

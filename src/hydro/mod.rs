@@ -65,6 +65,11 @@ pub struct DensityPass {
     /// Some particle's smoothing length wanted to grow beyond what the pair
     /// lists hold: the engine rebuilds them from the h reached and repeats.
     pub needs_wider_lists: bool,
+    /// Newton iterations on h summed over the particles of the pass (one
+    /// per particle with fixed h).
+    pub iterations: u64,
+    /// Particles whose density the pass computed.
+    pub particles: u64,
 }
 
 /// A scheme's time-step criteria from the rates at the start of a step,

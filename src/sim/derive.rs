@@ -4,7 +4,8 @@
 //! pressure and sound speed (eq. 10), the boundaries after density. Also the
 //! reordering of rows by cell for cache locality.
 
-use super::Sim;
+use super::{Sim, Stage};
+use std::time::Instant;
 use crate::boundary::Boundaries;
 use crate::eos::IdealGas;
 use crate::hydro::Neighbourhood;
@@ -39,7 +40,12 @@ impl<const D: usize> Sim<D> {
                 pairs: &self.pairs,
                 geometry: &self.geometry,
             };
+            let clock = Instant::now();
             let pass = self.scheme.density(&n, &mut self.particles);
+            self.timings.add(Stage::Density, clock);
+            self.timings.density_passes += 1;
+            self.timings.newton_iterations += pass.iterations;
+            self.timings.density_particles += pass.particles;
             rounds += 1;
             if !pass.needs_wider_lists || rounds >= MAX_ROUNDS {
                 break;
@@ -50,7 +56,10 @@ impl<const D: usize> Sim<D> {
             self.check_state(exec, true)?;
         }
         let eos = self.eos;
+        let clock = Instant::now();
         equation_of_state(exec, &eos, &mut self.particles, 0);
+        self.timings.add(Stage::Density, clock);
+        let clock = Instant::now();
         let changed = self.boundaries.after_density(
             &mut self.particles,
             self.gas,
@@ -61,6 +70,7 @@ impl<const D: usize> Sim<D> {
         if changed {
             equation_of_state(exec, &eos, &mut self.particles, self.gas);
         }
+        self.timings.add(Stage::Boundaries, clock);
         Ok(())
     }
 
@@ -72,6 +82,7 @@ impl<const D: usize> Sim<D> {
 
     /// The cell list and, from it, the pair lists within `reach`·max(h_i, h_j).
     fn rebuild_lists(&mut self, reach: f64) -> Result<()> {
+        let clock = Instant::now();
         rebuild(
             &mut self.cells,
             &self.particles,
@@ -81,10 +92,14 @@ impl<const D: usize> Sim<D> {
             reach,
             &mut self.cell_scratch,
         )?;
+        self.timings.add(Stage::Cells, clock);
+        let clock = Instant::now();
         let exec = Exec::new(&self.pool, self.particles.len());
         let p = &self.particles;
         self.pairs
             .build(exec, &self.cells, &p.position, &p.smoothing_length, reach);
+        self.timings.add(Stage::Pairs, clock);
+        self.timings.pair_builds += 1;
         Ok(())
     }
 

@@ -2,7 +2,8 @@
 //! derived state → rates again → average (RK2) → boundaries act → derived
 //! state. A step that fails puts back the state it started from.
 
-use super::{Sim, StepInfo, TimestepLimiter};
+use super::{Sim, Stage, StepInfo, TimestepLimiter};
+use std::time::Instant;
 use crate::hydro::{Neighbourhood, Rates};
 use crate::math::Vector;
 use crate::parallel::Exec;
@@ -19,6 +20,14 @@ impl<const D: usize> Sim<D> {
 
     /// One step, shortened if needed so as not to pass `t_limit`.
     pub fn step_until(&mut self, t_limit: f64) -> Result<StepInfo> {
+        let clock = Instant::now();
+        let result = self.step_rk2(t_limit);
+        self.timings.total += clock.elapsed().as_secs_f64();
+        result
+    }
+
+    /// The RK2 step of eqs. 13–21 (see [`Sim::step_until`]).
+    fn step_rk2(&mut self, t_limit: f64) -> Result<StepInfo> {
         self.prepare()?;
         if t_limit.is_nan() || t_limit <= self.time {
             return Err(Error::arg(
@@ -65,9 +74,11 @@ impl<const D: usize> Sim<D> {
             return Err(e);
         }
         self.advance_stage(dt, true);
+        let clock = Instant::now();
         let (reflected, events) =
             self.boundaries
                 .after_step(&mut self.particles, &mut self.gas, &mut self.next_id);
+        self.timings.add(Stage::Boundaries, clock);
         self.boundaries.wrap(&mut self.particles.position);
         if self.gas == 0 {
             self.restore();
@@ -127,8 +138,12 @@ impl<const D: usize> Sim<D> {
         let roles = self
             .boundaries
             .roles(&self.particles, self.gas, &mut self.roles);
+        let clock = Instant::now();
         self.scheme
             .forces(&n, &self.particles, roles, &mut self.rates);
+        self.timings.add(Stage::Rates, clock);
+        self.timings.force_evaluations += 1;
+        let clock = Instant::now();
         let exec = Exec::new(&self.pool, self.gas);
         self.boundaries.add_forces(
             exec,
@@ -136,6 +151,7 @@ impl<const D: usize> Sim<D> {
             &self.cells,
             &mut self.rates[..self.gas],
         );
+        self.timings.add(Stage::Boundaries, clock);
         let Some(external) = self.external.as_mut() else {
             return Ok(());
         };

@@ -15,8 +15,10 @@ mod derive;
 mod integrate;
 mod setup;
 pub mod timestep;
+mod timings;
 
 pub use timestep::TimestepLimiter;
+pub use timings::{Stage, Timings};
 
 use crate::boundary::{Boundaries, BoundarySet, Reflections};
 use crate::diagnostics::{Snapshot, Totals};
@@ -92,6 +94,8 @@ pub struct Sim<const D: usize> {
     /// Body force on the gas and its output buffer (kept: no allocation per step).
     external: Option<Box<dyn ExternalAcceleration<D>>>,
     external_out: Vec<Vector<D>>,
+    /// Where the time has gone since the simulation was built.
+    timings: Timings,
 }
 
 impl<const D: usize> Sim<D> {
@@ -135,6 +139,11 @@ impl<const D: usize> Sim<D> {
     /// Particles created and removed by the boundaries since the start.
     pub fn created_removed(&self) -> (u64, u64) {
         (self.created, self.removed)
+    }
+
+    /// Wall seconds per stage and work counts since the simulation was built.
+    pub fn timings(&self) -> Timings {
+        self.timings
     }
 
     /// Gas particles' data, in id order, with the scheme's output columns.
@@ -185,6 +194,8 @@ pub trait Simulation: Send {
     fn snapshot(&self) -> Snapshot;
     fn totals(&self) -> Totals;
     fn set_threads(&mut self, threads: usize) -> Result<()>;
+    /// See [`Sim::timings`].
+    fn timings(&self) -> Timings;
 }
 
 impl<const D: usize> Simulation for Sim<D> {
@@ -220,5 +231,8 @@ impl<const D: usize> Simulation for Sim<D> {
     }
     fn set_threads(&mut self, threads: usize) -> Result<()> {
         Sim::set_threads(self, threads)
+    }
+    fn timings(&self) -> Timings {
+        Sim::timings(self)
     }
 }

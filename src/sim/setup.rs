@@ -2,7 +2,7 @@
 //! (validated here, once), the gas particles, and `prepare` — boundary
 //! particles created and the initial state derived before the first step.
 
-use super::Sim;
+use super::{Sim, Timings};
 use crate::boundary::{Boundaries, BoundarySet, Reflections};
 use crate::domain::Domain;
 use crate::eos::IdealGas;
@@ -54,6 +54,7 @@ impl<const D: usize> Sim<D> {
             reflections: Reflections::default(),
             external: None,
             external_out: Vec::new(),
+            timings: Timings::default(),
         })
     }
 

@@ -8,6 +8,7 @@ use crate::kernel::Kernel;
 use crate::parallel::Exec;
 use crate::particles::Particles;
 use crate::search::{Geometry, PairList};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// Summation density ρ_i = Σ_j m_j W(r_ij, h_i) with fixed h (particles of
 /// constant state keep theirs).
@@ -16,7 +17,7 @@ pub fn summation_density<K: Kernel, const D: usize>(
     p: &mut Particles<D>,
     pairs: &PairList,
     geometry: &Geometry<D>,
-) {
+) -> DensityPass {
     let (position, mass, hs, kind) = (&p.position, &p.mass, &p.smoothing_length, &p.kind);
     let sigma = K::sigma(D);
     exec.for_each(&mut p.density, |i, rho| {
@@ -33,6 +34,12 @@ pub fn summation_density<K: Kernel, const D: usize>(
         }
         *rho = sum * sigma * inv_h.powi(D as i32);
     });
+    let evolving = kind.iter().filter(|k| k.evolves()).count() as u64;
+    DensityPass {
+        needs_wider_lists: false,
+        iterations: evolving,
+        particles: evolving,
+    }
 }
 
 /// Summation density with the smoothing length solved consistently,
@@ -54,7 +61,8 @@ pub fn adaptive_density<K: Kernel, const D: usize>(
     let sigma = K::sigma(D);
     let dim = D as f64;
     let (position, mass, kind) = (&p.position, &p.mass, &p.kind);
-    let capped_flag = std::sync::atomic::AtomicBool::new(false);
+    let capped_flag = AtomicBool::new(false);
+    let (iterations_total, particles) = (AtomicU64::new(0), AtomicU64::new(0));
     exec.for_each2(&mut p.density, &mut p.smoothing_length, |i, rho, h_out| {
         if !kind[i].evolves() {
             return; // constant state
@@ -106,10 +114,15 @@ pub fn adaptive_density<K: Kernel, const D: usize>(
             h = h_new;
         }
         if capped {
-            capped_flag.store(true, std::sync::atomic::Ordering::Relaxed);
+            capped_flag.store(true, Ordering::Relaxed);
         }
+        // Integer sums: the totals do not depend on the order.
+        iterations_total.fetch_add(iterations as u64, Ordering::Relaxed);
+        particles.fetch_add(1, Ordering::Relaxed);
     });
     DensityPass {
         needs_wider_lists: capped_flag.into_inner(),
+        iterations: iterations_total.into_inner(),
+        particles: particles.into_inner(),
     }
 }

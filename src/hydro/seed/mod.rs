@@ -102,8 +102,7 @@ impl<const D: usize> Seed<D> {
             return DensityPass::default();
         }
         if !self.adapts_smoothing() {
-            density::summation_density::<K, D>(n.exec, p, n.pairs, n.geometry);
-            return DensityPass::default();
+            return density::summation_density::<K, D>(n.exec, p, n.pairs, n.geometry);
         }
         density::adaptive_density::<K, D>(n.exec, p, n.pairs, n.geometry, self.eta, GROWTH)
     }

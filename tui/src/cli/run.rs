@@ -1,7 +1,7 @@
 //! `sphgas run`: headless run with a progress bar, CSV snapshots and the
 //! summary (also what `sphgas watch` does without a terminal).
 
-use super::summary::write_summary;
+use super::summary::{write_summary, write_timings};
 use super::RunOptions;
 use crate::failure::Failure;
 use crate::metrics::disk::DiskReference;
@@ -19,6 +19,11 @@ pub struct RunArgs {
     pub scene: PathBuf,
     #[command(flatten)]
     pub options: RunOptions,
+    /// Print where the time went: seconds per stage of the step (cell
+    /// list, pair lists, density and h, rates, boundaries, other) and the
+    /// work counted (force evaluations, Newton iterations on h).
+    #[arg(long)]
+    pub timings: bool,
 }
 
 /// Create the output directory if it is missing.
@@ -30,11 +35,19 @@ fn create_output_dir(dir: &Path) -> Result<(), Failure> {
 }
 
 pub fn run(args: &RunArgs) -> Result<(), Failure> {
-    run_source(&SceneSource::File(args.scene.clone()), &args.options)
+    run_source(
+        &SceneSource::File(args.scene.clone()),
+        &args.options,
+        args.timings,
+    )
 }
 
 /// Run a scene headless to its t_end.
-pub fn run_source(source: &SceneSource, options: &RunOptions) -> Result<(), Failure> {
+pub fn run_source(
+    source: &SceneSource,
+    options: &RunOptions,
+    timings: bool,
+) -> Result<(), Failure> {
     let scene = source.load(options.particles, options.t_end)?;
     let exact = riemann::exact_solution(&scene)?;
     let mut sim = build_sim(&scene, options.threads)?;
@@ -96,8 +109,9 @@ pub fn run_source(source: &SceneSource, options: &RunOptions) -> Result<(), Fail
     bar.finish_and_clear();
     write("final.csv".into(), sim.as_ref())?;
 
+    let out = &mut std::io::stdout().lock();
     write_summary(
-        &mut std::io::stdout().lock(),
+        out,
         &scene,
         sim.as_ref(),
         options.threads,
@@ -105,6 +119,13 @@ pub fn run_source(source: &SceneSource, options: &RunOptions) -> Result<(), Fail
         output.as_deref(),
         exact.as_ref(),
     )
+    .and_then(|()| {
+        if timings {
+            write_timings(out, &sim.timings(), sim.steps())
+        } else {
+            Ok(())
+        }
+    })
     .map_err(|e| Failure {
         message: format!("stdout: {e}"),
         bad_input: false,

@@ -3,7 +3,7 @@
 use crate::metrics::disk::DiskReference;
 use crate::metrics::{riemann, RunStats};
 use sphgas::RiemannReference;
-use sphgas::{Scene, Simulation, TimestepLimiter};
+use sphgas::{Scene, Simulation, TimestepLimiter, Timings};
 use std::io::Write;
 use std::path::Path;
 
@@ -93,4 +93,25 @@ pub fn write_summary(
         )?;
     }
     Ok(())
+}
+
+/// Where the time went (`run --timings`, `bench`): seconds and share of
+/// each stage of the step, then the work counted per step.
+pub fn write_timings(out: &mut dyn Write, t: &Timings, steps: u64) -> std::io::Result<()> {
+    let total = t.total.max(f64::MIN_POSITIVE);
+    let stages: Vec<String> = t
+        .stages()
+        .iter()
+        .map(|(name, s)| format!("{name} {s:.3} s ({:.0} %)", 100.0 * s / total))
+        .collect();
+    writeln!(out, "timings          {}", stages.join("  "))?;
+    let per_step = |n: u64| n as f64 / steps.max(1) as f64;
+    writeln!(
+        out,
+        "work             {:.2} force evaluations, {:.2} pair-list builds, {:.2} density passes per step; {:.2} Newton iterations on h per particle per pass",
+        per_step(t.force_evaluations),
+        per_step(t.pair_builds),
+        per_step(t.density_passes),
+        t.newton_per_particle()
+    )
 }
