@@ -84,6 +84,10 @@ module sphgas
     integer(c_int32_t), parameter :: SPHGAS_ENERGY_ASYMMETRIC = 0
     integer(c_int32_t), parameter :: SPHGAS_ENERGY_SYMMETRIC = 1
 
+    ! SphgasIntegrator.
+    integer(c_int32_t), parameter :: SPHGAS_INTEGRATOR_RK2 = 0
+    integer(c_int32_t), parameter :: SPHGAS_INTEGRATOR_KDK = 1
+
     ! SphgasViscositySwitch.
     integer(c_int32_t), parameter :: SPHGAS_VISCOSITY_SWITCH_NONE = 0
     integer(c_int32_t), parameter :: SPHGAS_VISCOSITY_SWITCH_MORRIS_MONAGHAN = 1
@@ -254,6 +258,13 @@ module sphgas
             type(c_ptr), value :: sim
             integer(c_int32_t), value :: form
             integer(c_int32_t) :: sphgas_set_energy_equation
+        end function
+
+        function sphgas_set_integrator(sim, integrator) bind(C, name="sphgas_set_integrator")
+            import :: c_ptr, c_int32_t
+            type(c_ptr), value :: sim
+            integer(c_int32_t), value :: integrator
+            integer(c_int32_t) :: sphgas_set_integrator
         end function
 
         ! balsara: 0 or 1.

@@ -95,6 +95,11 @@ typedef uint32_t SphgasDensityMethod;
 typedef uint32_t SphgasEnergyEquation;
 
 /**
+ * How a step advances the state (sphgas_set_integrator()).
+ */
+typedef uint32_t SphgasIntegrator;
+
+/**
  * How the viscosity's α varies per particle (sphgas_set_viscosity_switch()).
  */
 typedef uint32_t SphgasViscositySwitch;
@@ -470,6 +475,16 @@ typedef struct SphgasTotals {
 #define SPHGAS_ENERGY_SYMMETRIC 1
 
 /**
+ * The seed's two-stage Runge–Kutta, two force evaluations a step (the default).
+ */
+#define SPHGAS_INTEGRATOR_RK2 0
+
+/**
+ * Kick–drift–kick leapfrog: one force evaluation a step, RK2's accuracy.
+ */
+#define SPHGAS_INTEGRATOR_KDK 1
+
+/**
  * Constant α and β (the default, the seed's).
  */
 #define SPHGAS_VISCOSITY_SWITCH_NONE 0
@@ -617,6 +632,14 @@ SphgasStatus sphgas_set_density_method(struct SphgasSim *sim, SphgasDensityMetho
  * Configuration: before the first step only.
  */
 SphgasStatus sphgas_set_energy_equation(struct SphgasSim *sim, SphgasEnergyEquation form);
+
+/**
+ * Choose the integrator: ::SPHGAS_INTEGRATOR_RK2 (default; the seed's
+ * two-stage Runge–Kutta) or ::SPHGAS_INTEGRATOR_KDK (kick–drift–kick
+ * leapfrog, one force evaluation a step: about twice as fast at the same
+ * Courant number and error). Configuration: before the first step only.
+ */
+SphgasStatus sphgas_set_integrator(struct SphgasSim *sim, SphgasIntegrator integrator);
 
 /**
  * Choose the viscosity switch: ::SPHGAS_VISCOSITY_SWITCH_NONE (default:

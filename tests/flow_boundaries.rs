@@ -168,8 +168,12 @@ fn periodic_case(d: usize, n: usize) {
 }
 
 fn recycle_case(d: usize, n: usize) {
+    recycle_checks(&uniform_flow(d, "recycle", n), d, n);
+}
+
+fn recycle_checks(text: &str, d: usize, n: usize) {
     {
-        let f = run_flow(&uniform_flow(d, "recycle", n));
+        let f = run_flow(text);
         let n0 = n.pow(d as u32);
         println!(
             "{d}D recycle: max |rho - 1| = {:e} (x = {}, t = {}), noise {:e}, created {} removed {}",
@@ -408,4 +412,15 @@ fn inflow_on_the_high_side_outflow_on_the_low_side_1d() {
         "test bug: flow not reversed"
     );
     flow_through_case(&text, 1, 200, 1e-12, 1e-12);
+}
+
+/// The leapfrog through flow boundaries: a step that creates or removes
+/// particles makes the next evaluate its rates afresh, so every particle is
+/// still accounted for and the flow stays as uniform as with RK2.
+#[test]
+fn inflow_outflow_and_recycle_with_the_leapfrog_1d() {
+    let kdk = "[scheme]\nintegrator = \"kdk\"\n";
+    let text = uniform_flow_through(1, "inflow", "outflow", 200) + kdk;
+    flow_through_case(&text, 1, 200, 1e-12, 1e-12);
+    recycle_checks(&(uniform_flow(1, "recycle", 200) + kdk), 1, 200);
 }

@@ -84,6 +84,7 @@ int ctest_null_pointers(void) {
     CHECK_STATUS(sphgas_set_adaptive_smoothing(NULL, 1.2), null);
     CHECK_STATUS(sphgas_set_density_method(NULL, SPHGAS_DENSITY_SUMMATION), null);
     CHECK_STATUS(sphgas_set_energy_equation(NULL, SPHGAS_ENERGY_SYMMETRIC), null);
+    CHECK_STATUS(sphgas_set_integrator(NULL, SPHGAS_INTEGRATOR_KDK), null);
     CHECK_STATUS(sphgas_set_viscosity_switch(NULL, SPHGAS_VISCOSITY_SWITCH_NONE, 0.1, 0.1, 0), null);
     CHECK_STATUS(sphgas_set_conductivity(NULL, 0.0, SPHGAS_CONDUCTIVITY_PRESSURE), null);
     CHECK_STATUS(sphgas_set_seed_scheme(NULL), null);
@@ -157,6 +158,8 @@ int ctest_unknown_enum_values(void) {
     CHECK_MESSAGE("unknown density method 2");
     CHECK_STATUS(sphgas_set_energy_equation(sim, 2), bad);
     CHECK_MESSAGE("unknown energy equation 2");
+    CHECK_STATUS(sphgas_set_integrator(sim, 2), bad);
+    CHECK_MESSAGE("unknown integrator 2");
     CHECK_STATUS(sphgas_set_viscosity_switch(sim, 3, 0.1, 0.1, 0), bad);
     CHECK_MESSAGE("unknown viscosity switch 3");
     CHECK_STATUS(sphgas_set_viscosity_switch(sim, SPHGAS_VISCOSITY_SWITCH_MORRIS_MONAGHAN, 0.1, 0.1, 2), bad);
@@ -170,6 +173,7 @@ int ctest_unknown_enum_values(void) {
     CHECK_STATUS(sphgas_set_conductivity(sim, 0.0, SPHGAS_CONDUCTIVITY_VELOCITY), bad);
     CHECK_STATUS(sphgas_set_conductivity(sim, -1.0, SPHGAS_CONDUCTIVITY_PRESSURE), bad);
     CHECK_OK(sphgas_set_energy_equation(sim, SPHGAS_ENERGY_SYMMETRIC));
+    CHECK_OK(sphgas_set_integrator(sim, SPHGAS_INTEGRATOR_KDK));
     CHECK_OK(sphgas_set_viscosity_switch(sim, SPHGAS_VISCOSITY_SWITCH_MORRIS_MONAGHAN, 0.1, 0.1, 1));
     CHECK_OK(sphgas_set_conductivity(sim, 0.5, SPHGAS_CONDUCTIVITY_VELOCITY));
     CHECK_OK(sphgas_set_seed_scheme(sim));

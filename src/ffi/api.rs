@@ -287,6 +287,21 @@ pub unsafe extern "C" fn sphgas_set_energy_equation(
     )
 }
 
+/// Choose the integrator: ::SPHGAS_INTEGRATOR_RK2 (default; the seed's
+/// two-stage Runge–Kutta) or ::SPHGAS_INTEGRATOR_KDK (kick–drift–kick
+/// leapfrog, one force evaluation a step: about twice as fast at the same
+/// Courant number and error). Configuration: before the first step only.
+#[no_mangle]
+pub unsafe extern "C" fn sphgas_set_integrator(
+    sim: *mut SphgasSim,
+    integrator: SphgasIntegrator,
+) -> SphgasStatus {
+    with_sim_mut(
+        sim,
+        |s| dispatch!(&mut s.inner, i => i.set_integrator(integrator)),
+    )
+}
+
 /// Choose the viscosity switch: ::SPHGAS_VISCOSITY_SWITCH_NONE (default:
 /// the α and β of sphgas_set_viscosity() everywhere),
 /// ::SPHGAS_VISCOSITY_SWITCH_MORRIS_MONAGHAN or

@@ -15,7 +15,7 @@ use crate::boundary::{Boundaries, BoundaryKind, InflowState, Repulsion};
 use crate::domain::{Domain, Side};
 use crate::eos::IdealGas;
 use crate::hydro::{
-    ConductivitySignal, DensityMethod, EnergyEquation, SchemeConfig, SmoothingRule,
+    ConductivitySignal, DensityMethod, EnergyEquation, Integrator, SchemeConfig, SmoothingRule,
     ViscositySwitch,
 };
 use crate::math::{Vector, AXIS_NAMES};
@@ -350,6 +350,15 @@ impl<const D: usize> Inner<D> {
             f => return Err(Failure::arg(format!("unknown energy equation {f}"))),
         };
         self.scheme_change("energy equation", |s| s.energy = form)
+    }
+
+    pub(crate) fn set_integrator(&mut self, integrator: SphgasIntegrator) -> FfiResult<()> {
+        let integrator = match integrator {
+            SPHGAS_INTEGRATOR_RK2 => Integrator::Rk2,
+            SPHGAS_INTEGRATOR_KDK => Integrator::Kdk,
+            k => return Err(Failure::arg(format!("unknown integrator {k}"))),
+        };
+        self.scheme_change("integrator", |s| s.integrator = integrator)
     }
 
     pub(crate) fn set_viscosity_switch(

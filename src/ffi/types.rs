@@ -119,6 +119,13 @@ pub const SPHGAS_ENERGY_ASYMMETRIC: SphgasEnergyEquation = 0;
 /// The seed paper's eq. 8, ½ Σ_j m_j (p_i/ρ_i² + p_j/ρ_j² + Π_ij) v_ij·∇W.
 pub const SPHGAS_ENERGY_SYMMETRIC: SphgasEnergyEquation = 1;
 
+/// How a step advances the state (sphgas_set_integrator()).
+pub type SphgasIntegrator = u32;
+/// The seed's two-stage Runge–Kutta, two force evaluations a step (the default).
+pub const SPHGAS_INTEGRATOR_RK2: SphgasIntegrator = 0;
+/// Kick–drift–kick leapfrog: one force evaluation a step, RK2's accuracy.
+pub const SPHGAS_INTEGRATOR_KDK: SphgasIntegrator = 1;
+
 /// How the viscosity's α varies per particle (sphgas_set_viscosity_switch()).
 pub type SphgasViscositySwitch = u32;
 /// Constant α and β (the default, the seed's).

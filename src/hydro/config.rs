@@ -51,6 +51,25 @@ pub enum EnergyEquation {
     Asymmetric,
 }
 
+/// How the state is advanced over a step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// The seed's two-stage Runge–Kutta (eqs. 13–21): rates at the start of
+    /// the step and at the predicted state, averaged; two force
+    /// evaluations a step.
+    #[default]
+    Rk2,
+    /// Kick–drift–kick leapfrog (as GADGET and SWIFT): half a kick with the
+    /// rates a_n, a drift to x_{n+1} = x_n + v_n Δt + a_n Δt²/2, the rates
+    /// a_{n+1} at the new positions (velocity and energy predicted with
+    /// a_n), the second half kick; a_{n+1} serves the next step's first
+    /// half. One force evaluation a step; the same positions as RK2's
+    /// corrector. Where the boundaries create, remove or mirror particles
+    /// in a step, the next step evaluates its rates afresh.
+    Kdk,
+}
+
 /// The signal speed v_u of the artificial conductivity.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -81,6 +100,8 @@ pub struct SchemeConfig {
     pub viscosity: Viscosity,
     /// Courant number K of eq. 22.
     pub courant: f64,
+    /// How a step advances the state (default: the seed's RK2).
+    pub integrator: Integrator,
     /// Form of the energy equation (default: the own-pressure form; the
     /// seed's eq. 8 is `symmetric`).
     pub energy: EnergyEquation,
@@ -105,6 +126,7 @@ impl Default for SchemeConfig {
             smoothing_length: None,
             viscosity: Viscosity::default(),
             courant: 0.3,
+            integrator: Integrator::Rk2,
             energy: EnergyEquation::Asymmetric,
             conductivity: 0.0,
             conductivity_signal: ConductivitySignal::Pressure,
@@ -122,6 +144,7 @@ impl SchemeConfig {
             density: DensityMethod::Continuity,
             smoothing: SmoothingRule::Fixed,
             eta: Some(2.0),
+            integrator: Integrator::Rk2,
             energy: EnergyEquation::Symmetric,
             ..SchemeConfig::default()
         }

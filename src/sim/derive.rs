@@ -5,7 +5,6 @@
 //! reordering of rows by cell for cache locality.
 
 use super::{Sim, Stage};
-use std::time::Instant;
 use crate::boundary::Boundaries;
 use crate::eos::IdealGas;
 use crate::hydro::Neighbourhood;
@@ -14,6 +13,7 @@ use crate::parallel::Exec;
 use crate::particles::Particles;
 use crate::search::CellList;
 use crate::{Error, Result};
+use std::time::Instant;
 
 /// At most this many density passes per evaluation: a particle alone at a
 /// free edge has no consistent h and grows by the scheme's factor per round;
@@ -71,6 +71,21 @@ impl<const D: usize> Sim<D> {
             equation_of_state(exec, &eos, &mut self.particles, self.gas);
         }
         self.timings.add(Stage::Boundaries, clock);
+        Ok(())
+    }
+
+    /// After the leapfrog's closing kick (positions unchanged): the state
+    /// checked, h from ρ where the scheme integrates ρ with adaptive h, and
+    /// the equation of state (eq. 10) for the kicked energy and density.
+    pub(super) fn after_kick(&mut self) -> Result<()> {
+        let sums = self.scheme.sums_density();
+        self.check_state(self.exec(), !sums)?;
+        let exec = Exec::new(&self.pool, self.particles.len());
+        self.scheme.before_search(exec, &mut self.particles);
+        let clock = Instant::now();
+        let eos = self.eos;
+        equation_of_state(exec, &eos, &mut self.particles, 0);
+        self.timings.add(Stage::Density, clock);
         Ok(())
     }
 

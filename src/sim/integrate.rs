@@ -1,16 +1,18 @@
 //! The step (seed eqs. 13–24): rates at state n → Δt → predicted state →
 //! derived state → rates again → average (RK2) → boundaries act → derived
-//! state. A step that fails puts back the state it started from.
+//! state. A step that fails puts back the state it started from. The
+//! leapfrog ([`super::leapfrog`]) shares the pieces.
 
 use super::{Sim, Stage, StepInfo, TimestepLimiter};
-use std::time::Instant;
-use crate::hydro::{Neighbourhood, Rates};
+use crate::boundary::{BoundaryEvents, Reflections};
+use crate::hydro::{Integrator, Neighbourhood, Rates, TimestepCriteria};
 use crate::math::Vector;
 use crate::parallel::Exec;
 use crate::{Error, Result};
+use std::time::Instant;
 
 /// How often (in steps) the particle arrays are reordered by cell.
-const REORDER_EVERY: u64 = 16;
+pub(super) const REORDER_EVERY: u64 = 16;
 
 impl<const D: usize> Sim<D> {
     /// One step of the scheme (eqs. 13–24).
@@ -20,14 +22,49 @@ impl<const D: usize> Sim<D> {
 
     /// One step, shortened if needed so as not to pass `t_limit`.
     pub fn step_until(&mut self, t_limit: f64) -> Result<StepInfo> {
+        // Preparing times itself (it may also be called on its own).
+        self.prepare()?;
         let clock = Instant::now();
-        let result = self.step_rk2(t_limit);
+        let result = match self.scheme.config().integrator {
+            Integrator::Rk2 => self.step_rk2(t_limit),
+            Integrator::Kdk => self.step_kdk(t_limit),
+        };
         self.timings.total += clock.elapsed().as_secs_f64();
         result
     }
 
     /// The RK2 step of eqs. 13–21 (see [`Sim::step_until`]).
     fn step_rk2(&mut self, t_limit: f64) -> Result<StepInfo> {
+        self.begin_step(t_limit)?;
+        if self.steps % REORDER_EVERY == REORDER_EVERY - 1 {
+            self.reorder()?;
+        }
+        self.save();
+        self.evaluate_rates(self.time)?;
+        let (dt, limiter, criteria) = self.choose_timestep(t_limit)?;
+        std::mem::swap(&mut self.k1, &mut self.rates);
+        self.advance_stage(dt, Update::Predict);
+        self.boundaries.wrap(&mut self.particles.position);
+        if let Err(e) = self.derive() {
+            self.restore();
+            return Err(e);
+        }
+        if let Err(e) = self.evaluate_rates(self.time + dt) {
+            self.restore();
+            return Err(e);
+        }
+        self.advance_stage(dt, Update::Correct);
+        let (reflected, events) = self.boundaries_after_step()?;
+        if let Err(e) = self.derive() {
+            self.restore();
+            return Err(e);
+        }
+        Ok(self.end_step(t_limit, dt, limiter, criteria, reflected, events))
+    }
+
+    /// What every step does first: the initial state derived (once) and
+    /// `t_limit` checked; the rate buffers sized to the rows.
+    pub(super) fn begin_step(&mut self, t_limit: f64) -> Result<()> {
         self.prepare()?;
         if t_limit.is_nan() || t_limit <= self.time {
             return Err(Error::arg(
@@ -35,14 +72,19 @@ impl<const D: usize> Sim<D> {
                 format!("{t_limit} is not after t = {}", self.time),
             ));
         }
-        if self.steps % REORDER_EVERY == REORDER_EVERY - 1 {
-            self.reorder()?;
-        }
         let n = self.particles.len();
         self.rates.resize(n, Rates::default());
         self.k1.resize(n, Rates::default());
-        self.save();
-        self.evaluate_rates(self.time)?;
+        Ok(())
+    }
+
+    /// Δt from the rates in `self.rates` (eqs. 22–24), shortened to land
+    /// on `t_limit`; a Δt that is not a positive number stops the run.
+    /// Then the scheme's per-step update (a viscosity switch's α over Δt).
+    pub(super) fn choose_timestep(
+        &mut self,
+        t_limit: f64,
+    ) -> Result<(f64, TimestepLimiter, TimestepCriteria)> {
         let (mut dt, mut limiter, criteria) = self.timestep();
         if self.time + dt >= t_limit {
             dt = t_limit - self.time;
@@ -62,18 +104,13 @@ impl<const D: usize> Sim<D> {
             geometry: &self.geometry,
         };
         self.scheme.after_timestep(&n, &mut self.particles, dt);
-        std::mem::swap(&mut self.k1, &mut self.rates);
-        self.advance_stage(dt, false);
-        self.boundaries.wrap(&mut self.particles.position);
-        if let Err(e) = self.derive() {
-            self.restore();
-            return Err(e);
-        }
-        if let Err(e) = self.evaluate_rates(self.time + dt) {
-            self.restore();
-            return Err(e);
-        }
-        self.advance_stage(dt, true);
+        Ok((dt, limiter, criteria))
+    }
+
+    /// The boundaries act after the step (walls mirror, flows create and
+    /// remove), positions are wrapped; a step that would leave no gas is
+    /// undone.
+    pub(super) fn boundaries_after_step(&mut self) -> Result<(Reflections, BoundaryEvents)> {
         let clock = Instant::now();
         let (reflected, events) =
             self.boundaries
@@ -81,16 +118,25 @@ impl<const D: usize> Sim<D> {
         self.timings.add(Stage::Boundaries, clock);
         self.boundaries.wrap(&mut self.particles.position);
         if self.gas == 0 {
+            let t = self.time;
             self.restore();
             return Err(Error::NotReady(format!(
-                "the step to t = {} would leave no gas particles in the box",
-                self.time + dt
+                "the step from t = {t} would leave no gas particles in the box"
             )));
         }
-        if let Err(e) = self.derive() {
-            self.restore();
-            return Err(e);
-        }
+        Ok((reflected, events))
+    }
+
+    /// The bookkeeping of a completed step and its [`StepInfo`].
+    pub(super) fn end_step(
+        &mut self,
+        t_limit: f64,
+        dt: f64,
+        limiter: TimestepLimiter,
+        criteria: TimestepCriteria,
+        reflected: Reflections,
+        events: BoundaryEvents,
+    ) -> StepInfo {
         self.time = if limiter == TimestepLimiter::Output {
             t_limit
         } else {
@@ -101,7 +147,7 @@ impl<const D: usize> Sim<D> {
         self.reflections.deepest = self.reflections.deepest.max(reflected.deepest);
         self.created += events.created as u64;
         self.removed += events.removed as u64;
-        Ok(StepInfo {
+        StepInfo {
             time: self.time,
             dt,
             step: self.steps,
@@ -113,7 +159,7 @@ impl<const D: usize> Sim<D> {
             max_signal_speed: criteria.max_signal_speed,
             dt_force: criteria.dt_force,
             dt_courant: criteria.dt_courant,
-        })
+        }
     }
 
     /// Step until t = `t_end` exactly (the last step is shortened). Returns the
@@ -129,7 +175,7 @@ impl<const D: usize> Sim<D> {
     /// The rates at the current state (time `time`) into `self.rates`: the
     /// scheme's force pass, the boundaries' forces, the external
     /// acceleration if there is one; refuses a non-finite external acceleration.
-    fn evaluate_rates(&mut self, time: f64) -> Result<()> {
+    pub(super) fn evaluate_rates(&mut self, time: f64) -> Result<()> {
         let n = Neighbourhood {
             exec: Exec::new(&self.pool, self.particles.len()),
             pairs: &self.pairs,
@@ -174,24 +220,24 @@ impl<const D: usize> Sim<D> {
         Ok(())
     }
 
-    fn save(&mut self) {
+    pub(super) fn save(&mut self) {
         self.saved.clone_from(&self.particles);
         self.saved_gas = self.gas;
     }
 
     /// Put back the state saved at the start of the step.
-    fn restore(&mut self) {
+    pub(super) fn restore(&mut self) {
         self.particles.clone_from(&self.saved);
         self.gas = self.saved_gas;
+        self.rates_valid = false;
         // The cell list must describe the restored positions.
         let _ = self.rebuild_cells();
     }
 
-    /// One RK2 stage update from the saved state: predictor (rates k1) or
-    /// corrector (average of k1 and k2, positions with the mean of the start
-    /// and predicted velocities), eqs. 13–21. Density is integrated only when
-    /// the scheme does not sum it.
-    fn advance_stage(&mut self, dt: f64, corrector: bool) {
+    /// One update from the saved state with the rates k1 (of the start of
+    /// the step) and, correcting, k2 (of the predicted state): eqs. 13–21.
+    /// Density is integrated only when the scheme does not sum it.
+    pub(super) fn advance_stage(&mut self, dt: f64, update: Update) {
         let continuity = !self.scheme.sums_density();
         let exec = Exec::new(&self.pool, self.particles.len());
         let p = &mut self.particles;
@@ -199,6 +245,7 @@ impl<const D: usize> Sim<D> {
         let (k1, k2) = (&self.k1, &self.rates);
         let half = 0.5 * dt;
         let kind = &p.kind;
+        let corrector = matches!(update, Update::Correct | Update::Kick);
         exec.for_each2(&mut p.position, &mut p.velocity, |i, x, v| {
             if !kind[i].is_gas() {
                 if kind[i].drifts() {
@@ -207,13 +254,21 @@ impl<const D: usize> Sim<D> {
                 }
                 return;
             }
-            if corrector {
-                *x = s.position[i] + (s.velocity[i] + *v) * half;
-                *v = s.velocity[i] + (k1[i].acceleration + k2[i].acceleration) * half;
+            *x = match update {
+                Update::Predict => s.position[i] + s.velocity[i] * dt,
+                // x_n + v_n Δt + a_n Δt²/2, where RK2's corrector puts it;
+                // the kick computes the same bits again, unwrapped, so the
+                // boundaries see what crossed a side.
+                Update::Drift | Update::Kick => {
+                    s.position[i] + (s.velocity[i] + k1[i].acceleration * half) * dt
+                }
+                Update::Correct => s.position[i] + (s.velocity[i] + *v) * half,
+            };
+            *v = if corrector {
+                s.velocity[i] + (k1[i].acceleration + k2[i].acceleration) * half
             } else {
-                *x = s.position[i] + s.velocity[i] * dt;
-                *v = s.velocity[i] + k1[i].acceleration * dt;
-            }
+                s.velocity[i] + k1[i].acceleration * dt
+            };
         });
         exec.for_each2(&mut p.internal_energy, &mut p.density, |i, e, rho| {
             if !kind[i].evolves() {
@@ -234,12 +289,28 @@ impl<const D: usize> Sim<D> {
     }
 }
 
+/// The updates of a step, from the state saved at its start.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Update {
+    /// RK2's predictor: x_n + v_n Δt, v_n + a_n Δt, E and ρ likewise.
+    Predict,
+    /// RK2's corrector: the mean of the start and predicted velocities
+    /// moves the positions, the mean of the two rates the rest.
+    Correct,
+    /// The leapfrog's drift: positions to x_n + v_n Δt + a_n Δt²/2 (their
+    /// final value), velocity, E and ρ predicted as in `Predict`.
+    Drift,
+    /// The leapfrog's closing kick: velocity, E and ρ as in `Correct`; the
+    /// positions the drift's, bit for bit (before wrapping).
+    Kick,
+}
+
 #[cfg(test)]
 mod tests {
     use crate::boundary::Boundaries;
     use crate::domain::Domain;
     use crate::eos::IdealGas;
-    use crate::hydro::SchemeConfig;
+    use crate::hydro::{Integrator, SchemeConfig};
     use crate::math::Vector;
     use crate::potential::Uniform;
     use crate::sim::{Sim, TimestepLimiter};
@@ -247,10 +318,17 @@ mod tests {
 
     /// One gas particle alone: no pair forces, only what is switched on.
     fn lonely(velocity: f64) -> Sim<1> {
+        lonely_with(velocity, Integrator::Rk2)
+    }
+
+    fn lonely_with(velocity: f64, integrator: Integrator) -> Sim<1> {
         let domain = Domain::new(Vector::<1>::new(-10.0), Vector::<1>::new(10.0)).unwrap();
         let gas = IdealGas::new(1.4).unwrap();
-        let mut sim =
-            Sim::new(gas, domain, Boundaries::default(), SchemeConfig::default()).unwrap();
+        let scheme = SchemeConfig {
+            integrator,
+            ..SchemeConfig::default()
+        };
+        let mut sim = Sim::new(gas, domain, Boundaries::default(), scheme).unwrap();
         sim.add_gas(
             Vector::<1>::new(0.0),
             Vector::<1>::new(velocity),
@@ -278,14 +356,36 @@ mod tests {
     }
 
     #[test]
+    fn the_leapfrog_is_exact_for_a_constant_acceleration_too() {
+        let mut sim = lonely_with(0.5, Integrator::Kdk);
+        sim.set_external_acceleration(Some(Box::new(Uniform(Vector::<1>::new(-2.0)))));
+        for t in [0.01, 0.02, 0.03] {
+            sim.step_until(t).unwrap();
+        }
+        let t = 0.03;
+        let p = sim.particles();
+        assert!((p.position[0][0] - (0.5 * t - t * t)).abs() < 1e-15);
+        assert!((p.velocity[0][0] - (0.5 - 2.0 * t)).abs() < 1e-15);
+        // Rates kept from step to step: one evaluation a step after the first.
+        assert_eq!(sim.timings().force_evaluations, 4);
+    }
+
+    #[test]
     fn a_failed_step_keeps_the_state_it_started_from() {
+        a_failed_step_keeps_the_state_with(Integrator::Rk2);
+        a_failed_step_keeps_the_state_with(Integrator::Kdk);
+    }
+
+    fn a_failed_step_keeps_the_state_with(integrator: Integrator) {
+        // Finite at t = 0, NaN after: the step fails in its second
+        // evaluation, after the state has moved.
         struct Nan;
         impl crate::potential::ExternalAcceleration<1> for Nan {
-            fn accelerations(&mut self, _t: f64, _x: &[Vector<1>], out: &mut [Vector<1>]) {
-                out.fill(Vector::<1>::new(f64::NAN));
+            fn accelerations(&mut self, t: f64, _x: &[Vector<1>], out: &mut [Vector<1>]) {
+                out.fill(Vector::<1>::new(if t > 0.0 { f64::NAN } else { 1.0 }));
             }
         }
-        let mut sim = lonely(0.0);
+        let mut sim = lonely_with(0.5, integrator);
         sim.set_external_acceleration(Some(Box::new(Nan)));
         sim.prepare().unwrap();
         let before = sim.snapshot();
@@ -298,7 +398,7 @@ mod tests {
             }
             other => panic!("expected an unstable step, got {other:?}"),
         }
-        assert_eq!(sim.snapshot(), before);
+        assert_eq!(sim.snapshot(), before, "{integrator:?}");
         assert_eq!(sim.steps(), 0);
     }
 }

@@ -9,10 +9,12 @@
 //!   equation of state (eq. 10), the boundaries after density;
 //! - `integrate`: rates at state n → Δt → predicted state → rates again →
 //!   average (RK2, eqs. 13–21) → boundaries act after the step;
+//! - `leapfrog`: the kick–drift–kick alternative, one force evaluation a step;
 //! - [`timestep`]: Δt of eqs. 22–24 and what limited it.
 
 mod derive;
 mod integrate;
+mod leapfrog;
 mod setup;
 pub mod timestep;
 mod timings;
@@ -96,6 +98,9 @@ pub struct Sim<const D: usize> {
     external_out: Vec<Vector<D>>,
     /// Where the time has gone since the simulation was built.
     timings: Timings,
+    /// `rates` hold the rates of the current rows at the current state (the
+    /// leapfrog keeps them from one step to the next).
+    rates_valid: bool,
 }
 
 impl<const D: usize> Sim<D> {

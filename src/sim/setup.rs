@@ -55,6 +55,7 @@ impl<const D: usize> Sim<D> {
             external: None,
             external_out: Vec::new(),
             timings: Timings::default(),
+            rates_valid: false,
         })
     }
 
@@ -119,6 +120,7 @@ impl<const D: usize> Sim<D> {
         external: Option<Box<dyn ExternalAcceleration<D>>>,
     ) {
         self.external = external;
+        self.rates_valid = false;
     }
 
     /// Create boundary particles, add the scheme's columns, and compute
@@ -133,6 +135,14 @@ impl<const D: usize> Sim<D> {
                 "the simulation has no gas particles".into(),
             ));
         }
+        let clock = std::time::Instant::now();
+        let prepared = self.prepare_now();
+        self.timings.total += clock.elapsed().as_secs_f64();
+        prepared
+    }
+
+    /// The work of [`Sim::prepare`].
+    fn prepare_now(&mut self) -> Result<()> {
         if !self.boundary_ready {
             self.boundaries
                 .create(&mut self.particles, self.scheme.as_ref(), &mut self.next_id)?;
@@ -148,6 +158,7 @@ impl<const D: usize> Sim<D> {
         self.boundaries.wrap(&mut self.particles.position);
         self.derive()?;
         self.reorder()?;
+        self.rates_valid = false;
         self.prepared = true;
         Ok(())
     }

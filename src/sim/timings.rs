@@ -22,7 +22,7 @@ pub enum Stage {
 }
 
 /// Cumulative wall seconds per stage and work counts since the simulation
-/// was built. `total` is the time inside `step`; `other` (see
+/// was built. `total` is the time inside `step` and `prepare`; `other` (see
 /// [`Timings::other`]) is what the stages do not cover: saving the state,
 /// the integrator's updates, the time step, the external potential, reordering.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -32,7 +32,7 @@ pub struct Timings {
     pub density: f64,
     pub rates: f64,
     pub boundaries: f64,
-    /// Wall seconds inside `step` (the stages included).
+    /// Wall seconds inside `step` and `prepare` (the stages included).
     pub total: f64,
     /// Force passes (evaluations of the rates).
     pub force_evaluations: u64,
@@ -106,7 +106,10 @@ mod tests {
         };
         assert!((t.other() - 0.5).abs() < 1e-12);
         let names: Vec<_> = t.stages().iter().map(|s| s.0).collect();
-        assert_eq!(names, ["cells", "pairs", "density", "rates", "boundaries", "other"]);
+        assert_eq!(
+            names,
+            ["cells", "pairs", "density", "rates", "boundaries", "other"]
+        );
         let skew = Timings {
             rates: 2.0,
             total: 1.0,

@@ -1,0 +1,75 @@
+//! The kick–drift–kick leapfrog (`integrator = "kdk"`) on the seed tube:
+//! one force evaluation a step, RK2's accuracy at the same Courant number,
+//! and the same accuracy at twice the step; energy conserved; the same
+//! bytes for one and two threads.
+
+mod common;
+use common::*;
+
+fn leapfrog(courant: f64) -> String {
+    format!("{SOD_1D}\n[scheme]\nintegrator = \"kdk\"\ncourant = {courant}\n")
+}
+
+fn per_step(o: &Outcome, count: u64) -> f64 {
+    count as f64 / o.steps as f64
+}
+
+#[test]
+fn the_leapfrog_matches_rk2_on_the_seed_tube_with_one_force_evaluation_a_step() {
+    let rk2 = run(&scene(SOD_1D, None));
+    let kdk = run(&scene(&leapfrog(0.3), None));
+    let (a, b) = (rk2.l1.unwrap(), kdk.l1.unwrap());
+    let evaluations = per_step(&kdk, kdk.sim.timings().force_evaluations);
+    println!(
+        "RK2 L1 {:.5} {:.5} {:.5} ({} steps, {:.2} evaluations a step); KDK {:.5} {:.5} {:.5} ({} steps, {evaluations:.3})",
+        a.density, a.pressure, a.velocity, rk2.steps,
+        per_step(&rk2, rk2.sim.timings().force_evaluations),
+        b.density, b.pressure, b.velocity, kdk.steps
+    );
+    assert_eq!(rk2.steps, kdk.steps, "the same Δt criteria");
+    assert_eq!(rk2.sim.timings().force_evaluations, 2 * rk2.steps);
+    // Measured: 1.06 (the rows are reordered every 16 steps, and the next
+    // step then evaluates afresh).
+    assert!(evaluations < 1.07, "{evaluations} force evaluations a step");
+    // Measured: KDK 0.00762 0.00343 0.00188 against RK2's 0.00764 0.00343 0.00189.
+    assert!(b.density < 0.00766 && b.pressure < 0.00345 && b.velocity < 0.00190);
+    assert!((b.density - a.density).abs() < 0.02 * a.density);
+    let de = relative_energy_drift(&kdk);
+    println!("KDK energy drift {de:e}");
+    // Measured: 6.0e-7 (RK2: 8.3e-7).
+    assert!(de < 7e-7, "energy drift {de:e}");
+}
+
+#[test]
+fn the_leapfrog_keeps_its_accuracy_at_twice_the_courant_number() {
+    let kdk = run(&scene(&leapfrog(0.6), None));
+    let e = kdk.l1.unwrap();
+    let de = relative_energy_drift(&kdk);
+    println!(
+        "KDK courant 0.6: L1 {:.5} {:.5} {:.5}, {} steps, energy drift {de:e}",
+        e.density, e.pressure, e.velocity, kdk.steps
+    );
+    // Measured: 900 steps (RK2 at 0.3: 1 801), L1 0.00765 0.00345 0.00191;
+    // the energy drift, second order in Δt, 8.1e-6 (6.0e-7 at 0.3).
+    assert!(kdk.steps < 905);
+    assert!(e.density < 0.0077 && e.pressure < 0.0035 && e.velocity < 0.00195);
+    assert!(de < 9e-6, "energy drift {de:e}");
+}
+
+#[test]
+fn the_leapfrog_gives_the_same_bytes_for_one_and_two_threads() {
+    let text = format!("{SOD_2D}\n[scheme]\nintegrator = \"kdk\"\n");
+    let csv = |threads: usize| {
+        let mut s = scene(&text, Some(8000));
+        s.set_t_end(0.03).unwrap();
+        let mut sim = s.build().unwrap();
+        sim.set_threads(threads).unwrap();
+        sim.advance_to(s.t_end).unwrap();
+        let mut out = Vec::new();
+        sphgas::io::write_csv(&mut out, &sim.snapshot()).unwrap();
+        out
+    };
+    let one = csv(1);
+    assert!(one.len() > 100_000);
+    assert!(one == csv(2), "CSV output differs between 1 and 2 threads");
+}
