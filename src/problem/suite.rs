@@ -225,6 +225,14 @@ impl Case {
         Ok(scene)
     }
 
+    /// The case's measures and figures of `runs`, one per resolution of
+    /// [`Case::resolutions`] (what [`Case::run`] judges); runs made
+    /// elsewhere (`sphgas bench`, a snapshot of another code) are judged
+    /// the same way.
+    pub fn judge(&self, runs: &[CaseRun]) -> Result<Judgement> {
+        (self.judge)(runs)
+    }
+
     /// Run the case. Errors are set-up errors (a bad `scheme` override);
     /// a run that stops early is an outcome that fails and names the error.
     pub fn run(&self, tier: Tier, scheme: Option<&str>, threads: Option<usize>) -> Result<Outcome> {
@@ -247,7 +255,7 @@ impl Case {
         let error = runs
             .iter()
             .find_map(|r| r.error.as_ref().map(|e| e.to_string()));
-        let judgement = (self.judge)(&runs)?;
+        let judgement = self.judge(&runs)?;
         let end = last.last_snapshot();
         Ok(Outcome {
             case: self.name,
