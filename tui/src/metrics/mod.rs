@@ -2,10 +2,13 @@
 //! Stats panel: the counts of a run ([`RunStats`]), relative changes, and the
 //! measures of a scene's problem — the L1 error of a Riemann problem
 //! ([`riemann`]) and a disk's angular momentum and mass inside its edge
-//! ([`disk`]). Everything that depends on the problem a scene poses is in
-//! this folder, so that it can be measured differently in one place.
+//! ([`disk`]); the error measures `bench` and `measure` give any scene,
+//! hard cases included ([`measures`]). Everything that depends on the
+//! problem a scene poses is in this folder, so that it can be measured
+//! differently in one place.
 
 pub mod disk;
+pub mod measures;
 pub mod riemann;
 
 use disk::DiskTotals;
