@@ -1,5 +1,7 @@
 //! `sphgas`: run scenes headless (`run`), watch them live in the terminal
-//! (`watch`), or run the hard-case suite (`suite`).
+//! (`watch`), run the hard-case suite (`suite`), time a scene against its
+//! error across resolutions and schemes (`bench`), or measure a snapshot's
+//! error (`measure`).
 
 mod app;
 mod cli;
@@ -11,7 +13,7 @@ mod terminal;
 mod ui;
 
 use clap::{Parser, Subcommand};
-use cli::{run, suite, watch};
+use cli::{bench, measure, run, suite, watch};
 use std::io::Write;
 use std::process::ExitCode;
 
@@ -37,6 +39,13 @@ enum Command {
     /// per measure (exit 1 if a case fails); --report writes markdown and
     /// figures.
     Suite(suite::SuiteArgs),
+    /// Speed against error: a scene at several resolutions and schemes, K
+    /// runs each; one table, bench.csv and bench.svg (error against wall
+    /// seconds), a peer's results measured by the same code.
+    Bench(bench::BenchArgs),
+    /// The scene's error measures of a snapshot file (ours or another
+    /// code's), as `bench` measures its runs.
+    Measure(measure::MeasureArgs),
 }
 
 fn main() -> ExitCode {
@@ -52,6 +61,8 @@ fn main() -> ExitCode {
         Command::Run(args) => run::run(&args).map(|()| 0),
         Command::Watch(args) => watch::watch(&args),
         Command::Suite(args) => suite::suite(&args),
+        Command::Bench(args) => bench::bench(&args),
+        Command::Measure(args) => measure::measure(&args).map(|()| 0),
     };
     match result {
         Ok(code) => ExitCode::from(code),

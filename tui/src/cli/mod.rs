@@ -1,7 +1,11 @@
 //! The commands: `run` ([`run`]) and `watch` ([`watch`]), the options
 //! they share and the summary both print at the end ([`summary`]); `suite`
-//! ([`suite`]), the hard cases, with its figures ([`plot`]).
+//! ([`suite`]), the hard cases, with its figures ([`plot`]); `bench`
+//! ([`bench`]), speed against error across resolutions, schemes and a
+//! peer's code, and `measure` ([`measure`]), a snapshot's error measures.
 
+pub mod bench;
+pub mod measure;
 pub mod plot;
 pub mod run;
 pub mod suite;

@@ -2,7 +2,7 @@
 
 use crate::metrics::disk::DiskReference;
 use crate::metrics::{riemann, RunStats};
-use sphgas::RiemannReference;
+use sphgas::{L1Errors, RiemannReference};
 use sphgas::{Scene, Simulation, TimestepLimiter, Timings};
 use std::io::Write;
 use std::path::Path;
@@ -85,24 +85,37 @@ pub fn write_summary(
         writeln!(out, "snapshots        {}", dir.display())?;
     }
     if let Some(exact) = exact {
-        let e = riemann::l1(&sim.snapshot(), exact);
-        writeln!(
-            out,
-            "L1 errors        rho {:.5}  p {:.5}  v {:.5}  (mean over {} gas particles with x in [{}, {}])",
-            e.density, e.pressure, e.velocity, e.count, exact.window.0, exact.window.1
-        )?;
+        write_l1(out, &riemann::l1(&sim.snapshot(), exact), exact)?;
     }
     Ok(())
+}
+
+/// The summary's line of L1 errors (`run`, `watch`, `measure`).
+pub fn write_l1(
+    out: &mut dyn Write,
+    e: &L1Errors,
+    exact: &RiemannReference,
+) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "L1 errors        rho {:.5}  p {:.5}  v {:.5}  (mean over {} gas particles with x in [{}, {}])",
+        e.density, e.pressure, e.velocity, e.count, exact.window.0, exact.window.1
+    )
+}
+
+/// Each stage of the step (`Timings::stages`) with its seconds and its
+/// share of the time in `step`, in %.
+pub fn stage_shares(t: &Timings) -> [(&'static str, f64, f64); 6] {
+    let total = t.total.max(f64::MIN_POSITIVE);
+    t.stages().map(|(name, s)| (name, s, 100.0 * s / total))
 }
 
 /// Where the time went (`run --timings`, `bench`): seconds and share of
 /// each stage of the step, then the work counted per step.
 pub fn write_timings(out: &mut dyn Write, t: &Timings, steps: u64) -> std::io::Result<()> {
-    let total = t.total.max(f64::MIN_POSITIVE);
-    let stages: Vec<String> = t
-        .stages()
+    let stages: Vec<String> = stage_shares(t)
         .iter()
-        .map(|(name, s)| format!("{name} {s:.3} s ({:.0} %)", 100.0 * s / total))
+        .map(|(name, s, share)| format!("{name} {s:.3} s ({share:.0} %)"))
         .collect();
     writeln!(out, "timings          {}", stages.join("  "))?;
     let per_step = |n: u64| n as f64 / steps.max(1) as f64;
