@@ -252,6 +252,8 @@ fn run_once(
     base: u64,
 ) -> Result<(CaseRun, Timings), Failure> {
     let mut sim = build_sim(scene, threads)?;
+    // Preparing (walls, the first density pass) is counted in the stages.
+    let prepared = sim.timings();
     let initial = sim.totals();
     let mut snapshots = vec![sim.snapshot()];
     let t_end = scene.t_end;
@@ -301,7 +303,24 @@ fn run_once(
         wall_seconds: wall,
         error,
     };
-    Ok((run, sim.timings()))
+    Ok((run, since(&sim.timings(), &prepared)))
+}
+
+/// The work and seconds of `now` since `start`: those of the steps alone.
+fn since(now: &Timings, start: &Timings) -> Timings {
+    let mut t = *now;
+    t.cells -= start.cells;
+    t.pairs -= start.pairs;
+    t.density -= start.density;
+    t.rates -= start.rates;
+    t.boundaries -= start.boundaries;
+    t.total -= start.total;
+    t.force_evaluations -= start.force_evaluations;
+    t.pair_builds -= start.pair_builds;
+    t.density_passes -= start.density_passes;
+    t.newton_iterations -= start.newton_iterations;
+    t.density_particles -= start.density_particles;
+    t
 }
 
 /// The median of `values` (not empty).
@@ -333,10 +352,13 @@ fn outcome(
     let timings = runs[order[(runs.len() - 1) / 2]].1;
     let first = &runs[0].0;
     let stopped = first.error.as_ref().map(|e| {
-        format!(
-            "stopped at t = {} of {}: {e}",
-            short(first.last_snapshot().time),
-            short(scene.t_end)
+        (
+            format!(
+                "t = {} of {}",
+                short(first.last_snapshot().time),
+                short(scene.t_end)
+            ),
+            e.to_string(),
         )
     });
     let measures = if stopped.is_none() {
@@ -449,8 +471,11 @@ mod tests {
         // t = 0, the two output times and t_end.
         let times: Vec<f64> = run.snapshots.iter().map(|s| s.time).collect();
         assert_eq!(times, [0.0, 0.1, 0.2, 0.3]);
-        // The clock is around the steps: the engine's own total is inside it.
+        // The clock is around the steps: the engine's own total is inside
+        // it, and the stages (preparing excluded) inside that.
         assert!(timings.total > 0.0 && run.wall_seconds >= timings.total);
+        let stages = timings.cells + timings.pairs + timings.density + timings.rates;
+        assert!(stages + timings.boundaries <= timings.total * (1.0 + 1e-9));
         assert!(timings.force_evaluations >= 2 * run.steps);
         let (short_run, _) = run_once(&scene, 1, false, &ProgressBar::hidden(), 0).unwrap();
         assert_eq!(short_run.snapshots.len(), 2);

@@ -14,13 +14,13 @@ pub struct Outcome {
     pub measures: Option<Measures>,
     /// The median run's timings (ours only).
     pub timings: Option<Timings>,
-    /// Why the run stopped before t_end.
-    pub stopped: Option<String>,
+    /// Where and why the run stopped before t_end: `t = 0.1 of 0.3`, the error.
+    pub stopped: Option<(String, String)>,
 }
 
 /// The table on stdout: one line a run, then a line for each further
-/// measure (a run that stopped says where instead), and `context`, what
-/// the numbers are.
+/// measure (a run that stopped says where instead, and why below the
+/// table), and `context`, what the numbers are.
 pub fn text_table(outcomes: &[Outcome], context: &str) -> String {
     const HEADER: [&str; 16] = [
         "tool",
@@ -55,7 +55,7 @@ pub fn text_table(outcomes: &[Outcome], context: &str) -> String {
             _ => String::new(),
         };
         let values: Vec<(String, String)> = match (&o.measures, &o.stopped) {
-            (_, Some(s)) => vec![(s.clone(), String::new())],
+            (_, Some((at, _))) => vec![(format!("stopped at {at}"), String::new())],
             (Some(m), None) => m
                 .values
                 .iter()
@@ -118,6 +118,16 @@ pub fn text_table(outcomes: &[Outcome], context: &str) -> String {
     let _ = writeln!(out, "{}", line(&HEADER.map(String::from)));
     for r in &rows {
         let _ = writeln!(out, "{}", line(r));
+    }
+    for o in outcomes {
+        if let Some((at, error)) = &o.stopped {
+            let r = &o.row;
+            let _ = writeln!(
+                out,
+                "{} {} N = {}: stopped at {at}: {error}",
+                r.tool, r.scheme, r.particles
+            );
+        }
     }
     let _ = writeln!(out, "{context}");
     out
