@@ -210,6 +210,24 @@ mod tests {
     }
 
     #[test]
+    fn a_riemann_case_lists_its_l1_once_then_its_own_measures() {
+        let case = suite::case("toro_2").unwrap();
+        let mut scene = case.scene(suite::Tier::Quick, None).unwrap();
+        scene.set_particle_count(100).unwrap();
+        let reference = SceneReference::of(&scene, "toro_2").unwrap();
+        let run = suite::run_scene(scene, Some(1)).unwrap();
+        let m = reference.measure(&run).unwrap();
+        let names: Vec<&str> = m.values.iter().map(|v| v.0.as_str()).collect();
+        assert_eq!(names, ["L1(rho)", "L1(p)", "L1(v)", "centre ρ", "min e"]);
+        // The suite's own values, for the same run.
+        let judged = case.judge(std::slice::from_ref(&run)).unwrap().measures;
+        assert_eq!(judged[0].name, SUITE_L1[0]);
+        assert_eq!(m.values[0].1, judged[0].value);
+        assert_eq!(m.values[4].1, judged[4].value);
+        assert_eq!(m.error(), Some(("L1(rho)", m.l1.unwrap().density)));
+    }
+
+    #[test]
     fn our_own_final_state_read_back_gives_the_same_measures() {
         let scene = example("sod_seed_1d").load(Some(100), Some(0.05)).unwrap();
         let reference = SceneReference::of(&scene, "sod_seed_1d").unwrap();
