@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Speed of this checkout against an older revision, measured in one session
+# on one machine, interleaved (old run, new runs, next scene, …) so that the
+# machine's drift hits both alike. The old revision's `sphgas run` (its
+# default scheme) is timed against this revision's `sphgas bench` rows (the
+# default and the schemes given), on the three reference runs.
+#
+# Usage: scripts/compare_revisions.sh OLD_REV [REPEATS] [OUT_DIR] [-- SCHEME_SPEC…]
+# e.g.   scripts/compare_revisions.sh 346518e 3 out/compare -- 'kdk06: integrator = "kdk"; courant = 0.6'
+# Writes OUT_DIR/old.csv, OUT_DIR/<scene>_<rep>/bench.csv and prints a
+# markdown table of medians (scripts/compare_revisions.py).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+old_rev=$1; repeats=${2:-3}; out=${3:-out/compare}
+shift $(( $# < 3 ? $# : 3 ))
+[ "${1:-}" = "--" ] && shift
+schemes=("$@")
+[ ${#schemes[@]} -eq 0 ] && schemes=('kdk06: integrator = "kdk"; courant = 0.6')
+wt=$(mktemp -d)/old
+git worktree add --detach "$wt" "$old_rev" >/dev/null
+trap 'git worktree remove --force "$wt"' EXIT
+CARGO_TARGET_DIR="$out/old-target" cargo build --release -q -p sphgas-tui --manifest-path "$wt/Cargo.toml"
+cargo build --release -q -p sphgas-tui
+old="$out/old-target/release/sphgas"
+new=target/release/sphgas
+mkdir -p "$out"; rm -f "$out/old.csv"
+args=(--scheme default)
+for s in "${schemes[@]}"; do args+=(--scheme "$s"); done
+for rep in $(seq "$repeats"); do
+  for scene in sod_seed_1d galactic_disk sod_seed_2d; do
+    wall=$("$old" run "examples/scenes/$scene.toml" --no-output --quiet | awk '/^wall seconds/ {print $3}')
+    echo "$scene,$rep,$wall" >> "$out/old.csv"
+    "$new" bench "examples/scenes/$scene.toml" --repeat 1 "${args[@]}" --output "$out/${scene}_$rep" --quiet >/dev/null
+  done
+done
+python3 scripts/compare_revisions.py "$out" "$old_rev"
