@@ -64,7 +64,12 @@ struct TwoTurns {
 
 /// Run the scene's disk with about `particles` particles for two turns at R = L.
 fn two_turns(particles: Option<usize>) -> TwoTurns {
-    let mut scene = Scene::from_toml(DISK).unwrap();
+    two_turns_of(DISK, particles)
+}
+
+/// [`two_turns`] of the scene `text`.
+fn two_turns_of(text: &str, particles: Option<usize>) -> TwoTurns {
+    let mut scene = Scene::from_toml(text).unwrap();
     if let Some(n) = particles {
         scene.set_particle_count(n).unwrap();
     }
@@ -165,6 +170,33 @@ fn the_disk_keeps_its_profile_for_two_turns() {
     assert!(r.outermost < 5.2, "outermost particle at {}", r.outermost);
     assert!(r.beyond < 0.011, "{} of the mass beyond R_max", r.beyond);
     assert!(r.radial_speed < 0.05, "radial speed {}", r.radial_speed);
+}
+
+/// The leapfrog at courant 0.6: a step in which nothing leaves the disk
+/// keeps its rates for the next, and angular momentum is kept to round-off.
+#[test]
+fn the_leapfrog_keeps_the_disk_and_its_angular_momentum() {
+    let text = format!("{DISK}\n[scheme]\nintegrator = \"kdk\"\ncourant = 0.6\n");
+    let r = two_turns_of(&text, None);
+    println!(
+        "leapfrog: {} steps, profile within {:.4}, L_z drift {:.3e}, energy drift {:.3e}, fastest {:.3}",
+        r.steps, r.profile, r.angular_momentum_drift, r.energy_drift, r.fastest
+    );
+    // Measured: 203 steps (RK2 at 0.3: 406), profile 0.0139 (RK2 0.0144),
+    // L_z drift 7.3e-14 (RK2 2.3e-5).
+    assert!(r.steps < 210, "{} steps", r.steps);
+    assert!(r.profile < 0.0144, "profile moved by {}", r.profile);
+    assert!(
+        r.angular_momentum_drift.abs() < 1e-12,
+        "L_z drift {}",
+        r.angular_momentum_drift
+    );
+    assert!(
+        r.energy_drift.abs() < ENERGY_DRIFT,
+        "energy drift {}",
+        r.energy_drift
+    );
+    assert!(r.fastest < 0.5, "a particle at {} of 2 v_c + c", r.fastest);
 }
 
 /// Speed against error: the two-turn run at several resolutions (prints a
