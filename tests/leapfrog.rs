@@ -28,15 +28,19 @@ fn the_leapfrog_matches_rk2_on_the_seed_tube_with_one_force_evaluation_a_step() 
     );
     assert_eq!(rk2.steps, kdk.steps, "the same Δt criteria");
     assert_eq!(rk2.sim.timings().force_evaluations, 2 * rk2.steps);
-    // Measured: 1.06 (the rows are reordered every 16 steps, and the next
-    // step then evaluates afresh).
-    assert!(evaluations < 1.07, "{evaluations} force evaluations a step");
-    // Measured: KDK 0.00762 0.00343 0.00188 against RK2's 0.00764 0.00343 0.00189.
+    // Measured: 1.001 (one evaluation a step, and one more for the first;
+    // the rows are reordered between a drift and its evaluation, with the
+    // rates; a wall reflection would add one).
+    assert!(
+        evaluations < 1.002,
+        "{evaluations} force evaluations a step"
+    );
+    // Measured: KDK 0.00763 0.00343 0.00188 against RK2's 0.00764 0.00343 0.00189.
     assert!(b.density < 0.00766 && b.pressure < 0.00345 && b.velocity < 0.00190);
     assert!((b.density - a.density).abs() < 0.02 * a.density);
     let de = relative_energy_drift(&kdk);
     println!("KDK energy drift {de:e}");
-    // Measured: 6.0e-7 (RK2: 8.3e-7).
+    // Measured: 6.2e-7 (RK2: 8.3e-7).
     assert!(de < 7e-7, "energy drift {de:e}");
 }
 
@@ -50,7 +54,7 @@ fn the_leapfrog_keeps_its_accuracy_at_twice_the_courant_number() {
         e.density, e.pressure, e.velocity, kdk.steps
     );
     // Measured: 900 steps (RK2 at 0.3: 1 801), L1 0.00765 0.00345 0.00191;
-    // the energy drift, second order in Δt, 8.1e-6 (6.0e-7 at 0.3).
+    // the energy drift, second order in Δt, 8.2e-6 (6.2e-7 at 0.3).
     assert!(kdk.steps < 905);
     assert!(e.density < 0.0077 && e.pressure < 0.0035 && e.velocity < 0.00195);
     assert!(de < 9e-6, "energy drift {de:e}");

@@ -122,6 +122,14 @@ impl<const D: usize> Sim<D> {
     /// memory (gas rows first, then boundary rows, each by cell), then rebuild
     /// the cell list for the new order.
     pub(super) fn reorder(&mut self) -> Result<()> {
+        self.sort_rows_by_cell();
+        self.rebuild_cells()
+    }
+
+    /// The row order of [`Sim::reorder`] from the last cell list, in
+    /// `self.order`, applied to the particles (the caller rebuilds the
+    /// lists, and reorders whatever else it keeps by row the same way).
+    pub(super) fn sort_rows_by_cell(&mut self) {
         let mut order = std::mem::take(&mut self.order);
         order.clear();
         let kind = &self.particles.kind;
@@ -130,7 +138,6 @@ impl<const D: usize> Sim<D> {
         order.extend(by_cell.iter().filter(|&&i| !kind[i as usize].is_gas()));
         self.particles.permute(&order, &mut self.permute);
         self.order = order;
-        self.rebuild_cells()
     }
 
     /// The first particle (lowest row) with a non-finite or non-positive
