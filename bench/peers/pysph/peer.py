@@ -48,11 +48,7 @@ RUNS_COLUMNS = [
 # solver adds one initial evaluation before the first step, not counted.
 EVALUATIONS_PER_STEP = {"mpm": 1, "gsph": 1, "adke": 1}
 
-# Fixed time steps (gsph, adke, as in PySPH's examples) are set from the
-# Courant number dt * c_max / dx of the PySPH example the parameters come
-# from, so that they follow the resolution: sod_shocktube.py (1D: dt = 1e-4,
-# dx = 0.5 / 640 on the dense side, c = sqrt(1.4)) and shocktube.py (2D:
-# dt = 7.5e-6, dx = 0.002, c = sqrt(1.4 * 1000)).
+# Courant numbers dt c / dx of PySPH's example tubes (see fixed_dt).
 EXAMPLE_COURANT = {
     1: 1e-4 * math.sqrt(1.4) / (0.5 / 640),
     2: 7.5e-6 * math.sqrt(1.4 * 1000.0) / 0.002,
@@ -135,35 +131,62 @@ def gas_particles(scene):
 # --------------------------------------------------------------------------
 
 def scheme_parameters(name, d):
-    """Constructor keywords, h/dx and time-step mode of each scheme, from
-    pysph/examples/gas_dynamics/sod_shocktube.py (1D) and shocktube.py (2D)
-    of PySPH 1.0b2."""
+    """(constructor keywords, initial h / dx, adaptive time step?) of a
+    scheme, with the parameters of PySPH 1.0b2's own examples in
+    pysph/examples/gas_dynamics/:
+
+    1D: sod_shocktube.py (the Sod tube: the same pressure ratio 10), with
+        h = hdx dx, hdx = 1.2, and kernel_factor = hdx for mpm and gsph (its
+        configure_scheme). ADKE's k scales an h0 that sod_shocktube.py takes
+        from the coarse side's spacing (8 times the dense side's; k = 0.3
+        then gives h = 0.36 dx on our uniform lattice, and garbage), so ADKE
+        takes blastwave.py's values instead, PySPH's 1D tube with equal
+        densities on both sides like ours: k = 1.0, eps = 0.5, h0 = 1.5 dx.
+    2D: shocktube.py (PySPH's 2D tube: a strip [0, 1] x [0, 0.1] like ours)
+        for gsph and adke, h = 1.7 dx initially, gsph's kernel_factor 1.5.
+        Its MPM turns the viscosity switches off (update_alpha1/2 False),
+        which leaves the particles' alpha1 = alpha2 = 0 (setup_properties
+        adds them as zeros; alpha1/alpha2 are only the switches' floors): no
+        artificial viscosity, and the strip fails (L1(rho) 0.14 at 7398
+        particles). MPM takes riemann_2d.py's values instead, PySPH's other
+        2D gas example: the 1D set with kernel_factor = h / dx = 1.5.
+
+    MPM takes an adaptive time step from its dt_cfl with the solver's
+    default CFL number 0.3 (ShockTubeSetup.configure_scheme, shocktube.py);
+    GSPH and ADKE compute no dt_cfl and run with a fixed dt, as in the
+    examples (see fixed_dt).
+    """
     if d == 1:
-        hdx = 1.2  # sod_shocktube.py --hdx default; kernel_factor = hdx
         table = {
-            "mpm": dict(kernel_factor=hdx, alpha1=1.0, alpha2=0.1, beta=2.0,
-                        update_alpha1=True, update_alpha2=True),
-            "gsph": dict(kernel_factor=hdx, g1=0.2, g2=0.4, rsolver=2,
-                         interpolation=1, monotonicity=1, interface_zero=True,
-                         hybrid=True, blend_alpha=2.0, niter=20, tol=1e-6),
-            "adke": dict(alpha=1, beta=1.0, k=0.3, eps=0.5, g1=0.2, g2=0.4),
+            "mpm": (dict(kernel_factor=1.2, alpha1=1.0, alpha2=0.1, beta=2.0,
+                         update_alpha1=True, update_alpha2=True), 1.2),
+            "gsph": (dict(kernel_factor=1.2, g1=0.2, g2=0.4, rsolver=2,
+                          interpolation=1, monotonicity=1, interface_zero=True,
+                          hybrid=True, blend_alpha=2.0, niter=20, tol=1e-6), 1.2),
+            "adke": (dict(alpha=1, beta=1, k=1.0, eps=0.5, g1=0.2, g2=0.4), 1.5),
         }
     else:
-        hdx = 1.7  # shocktube.py: h = 1.7 dx initially, kernel_factor 1.5
         table = {
-            "mpm": dict(kernel_factor=1.5, alpha1=1.0, alpha2=1.0, beta=2.0,
-                        max_density_iterations=1000,
-                        density_iteration_tolerance=1e-4),
-            "gsph": dict(kernel_factor=1.5, g1=0.25, g2=0.5, rsolver=2,
-                         interpolation=1, monotonicity=2, interface_zero=True,
-                         hybrid=False, blend_alpha=2.0, niter=40, tol=1e-6),
-            "adke": dict(alpha=1, beta=1, k=1.0, eps=0.8, g1=0.5, g2=0.5),
+            # riemann_2d.py's MPM (shocktube.py's has update_alpha1/2 off, and
+            # then the particles' alpha1 = alpha2 = 0: no viscosity at all)
+            "mpm": (dict(kernel_factor=1.5, alpha1=1.0, alpha2=0.1, beta=2.0,
+                         update_alpha1=True, update_alpha2=True), 1.5),
+            "gsph": (dict(kernel_factor=1.5, g1=0.25, g2=0.5, rsolver=2,
+                          interpolation=1, monotonicity=2, interface_zero=True,
+                          hybrid=False, blend_alpha=2.0, niter=40, tol=1e-6), 1.7),
+            "adke": (dict(alpha=1, beta=1, k=1.0, eps=0.8, g1=0.5, g2=0.5), 1.7),
         }
-    # MPM: adaptive time step from the scheme's dt_cfl (the only one of the
-    # three that computes it) with the solver's default CFL 0.3, as in
-    # ShockTubeSetup.configure_scheme and shocktube.py; the others a fixed dt.
-    adaptive = name == "mpm"
-    return table[name], hdx, adaptive
+    kw, hdx = table[name]
+    return kw, hdx, name == "mpm"
+
+
+def fixed_dt(d, dx, c_max):
+    """The time step of the fixed-dt schemes (and MPM's first step): the
+    Courant number dt c / dx of the example the parameters come from, at our
+    resolution and sound speed. sod_shocktube.py: dt = 1e-4 with dx = 0.5 /
+    640 on its dense side and c = sqrt(1.4), Courant 0.151; shocktube.py:
+    dt = 7.5e-6 with dx = 0.002 and c = sqrt(1.4 * 1000), Courant 0.140."""
+    return EXAMPLE_COURANT[d] * dx / c_max
 
 
 def make_scheme(name, d, gamma):
@@ -207,7 +230,7 @@ def run_one(job):
     _, hdx, adaptive = scheme_parameters(name, d)
     c_max = max(math.sqrt(gamma * r["pressure"] / r["density"]) for r in scene["region"])
     dx_min = float(gas["dx"].min())
-    dt = EXAMPLE_COURANT[d] * dx_min / c_max
+    dt = fixed_dt(d, dx_min, c_max)
 
     class Peer(Application):
         def create_scheme(self):
@@ -242,7 +265,8 @@ def run_one(job):
     work = pathlib.Path(job["workdir"])
     work.mkdir(parents=True, exist_ok=True)
     app = Peer(fname=f"{name}_{len(gas['x'])}", output_dir=str(work))
-    argv = ["--openmp", "--disable-output", "-q", "-d", str(work)]
+    argv = (["--openmp"] if job.get("openmp", True) else []) + [
+        "--disable-output", "-q", "-d", str(work)]
     if job.get("max_steps"):
         argv += ["--max-steps", str(job["max_steps"])]
     app.setup(argv)  # builds and compiles (cached under $HOME/.pysph)
@@ -270,6 +294,9 @@ def run_one(job):
             "rho", "p", "e", "m", "h"]
         cols = [ids, get("x")] + ([get("y")] if d == 2 else []) + [get("u")] + (
             [get("v")] if d == 2 else []) + [get(k) for k in ("rho", "p", "e", "m", "h")]
+        bad = [k for k, c in zip(names, cols) if not np.all(np.isfinite(c))]
+        if bad or not np.all(np.asarray(cols[names.index("rho")]) > 0):
+            raise RuntimeError(f"the run blew up: non-finite or non-positive {bad or ['rho']}")
         write_snapshot(job["snapshot"], names, cols)
     return result
 

@@ -6,7 +6,8 @@
 #
 # Creates (or reuses) the virtual environment .venv beside this script with
 # the pinned requirements.txt, then runs peer.py in it with OMP_NUM_THREADS
-# (default 2) and HOME pointing at .cache beside this script, so that
+# (default 2), OMP_WAIT_POLICY (default passive) and HOME pointing at .cache
+# beside this script, so that
 # PySPH's compiled-extension cache (~/.pysph) stays out of the real home.
 # PYSPH_PEER_PYTHON picks the interpreter for the venv (default python3).
 set -euo pipefail
@@ -37,6 +38,11 @@ if [[ ! -x "$venv/bin/python" || ! -f "$stamp" || "$(cat "$stamp")" != "$want" ]
 fi
 
 export OMP_NUM_THREADS="${OMP_NUM_THREADS:-2}"
+# Threads that wait sleep instead of spinning (libgomp's default spins): on
+# a shared 2-core machine a spinning thread steals the core its partner
+# needs, and PySPH's many short parallel loops then run 10-15 times slower
+# (README.md). Set OMP_WAIT_POLICY=active to get libgomp's default back.
+export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"
 export HOME="$here/.cache"
 mkdir -p "$HOME"
 exec "$venv/bin/python" "$here/peer.py" "$@"
