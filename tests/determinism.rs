@@ -8,21 +8,10 @@ use common::*;
 const PARTICLES: usize = 8000;
 const _: () = assert!(PARTICLES > sphgas::parallel::PARALLEL_THRESHOLD);
 
-fn csv_after(threads: usize) -> Vec<u8> {
-    let mut s = scene(SOD_2D, Some(PARTICLES));
-    s.set_t_end(0.03).unwrap();
-    let mut sim = s.build().unwrap();
-    sim.set_threads(threads).unwrap();
-    sim.advance_to(s.t_end).unwrap();
-    let mut out = Vec::new();
-    sphgas::io::write_csv(&mut out, &sim.snapshot()).unwrap();
-    out
-}
-
 #[test]
 fn two_dimensional_run_is_bit_identical_for_one_and_two_threads() {
-    let one = csv_after(1);
-    let two = csv_after(2);
+    let one = csv_after(SOD_2D, PARTICLES, 0.03, 1);
+    let two = csv_after(SOD_2D, PARTICLES, 0.03, 2);
     assert!(one.len() > 100_000);
     assert!(one == two, "CSV output differs between 1 and 2 threads");
 }

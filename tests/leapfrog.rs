@@ -63,16 +63,7 @@ fn the_leapfrog_keeps_its_accuracy_at_twice_the_courant_number() {
 #[test]
 fn the_leapfrog_gives_the_same_bytes_for_one_and_two_threads() {
     let text = format!("{SOD_2D}\n[scheme]\nintegrator = \"kdk\"\n");
-    let csv = |threads: usize| {
-        let mut s = scene(&text, Some(8000));
-        s.set_t_end(0.03).unwrap();
-        let mut sim = s.build().unwrap();
-        sim.set_threads(threads).unwrap();
-        sim.advance_to(s.t_end).unwrap();
-        let mut out = Vec::new();
-        sphgas::io::write_csv(&mut out, &sim.snapshot()).unwrap();
-        out
-    };
+    let csv = |threads: usize| csv_after(&text, 8000, 0.03, threads);
     let one = csv(1);
     assert!(one.len() > 100_000);
     assert!(one == csv(2), "CSV output differs between 1 and 2 threads");

@@ -62,10 +62,9 @@ impl<const D: usize> Sim<D> {
         Ok(self.end_step(t_limit, dt, limiter, criteria, reflected, events))
     }
 
-    /// What every step does first: the initial state derived (once) and
-    /// `t_limit` checked; the rate buffers sized to the rows.
+    /// What every step does first, once [`Sim::step_until`] has prepared
+    /// the initial state: `t_limit` checked, the rate buffers sized to the rows.
     pub(super) fn begin_step(&mut self, t_limit: f64) -> Result<()> {
-        self.prepare()?;
         if t_limit.is_nan() || t_limit <= self.time {
             return Err(Error::arg(
                 "t_limit",

@@ -77,6 +77,24 @@ impl Timings {
         ]
     }
 
+    /// The seconds and work since `earlier` (a reading of the same
+    /// simulation): e.g. those of the steps alone, without preparing.
+    pub fn since(&self, earlier: &Timings) -> Timings {
+        Timings {
+            cells: self.cells - earlier.cells,
+            pairs: self.pairs - earlier.pairs,
+            density: self.density - earlier.density,
+            rates: self.rates - earlier.rates,
+            boundaries: self.boundaries - earlier.boundaries,
+            total: self.total - earlier.total,
+            force_evaluations: self.force_evaluations - earlier.force_evaluations,
+            pair_builds: self.pair_builds - earlier.pair_builds,
+            density_passes: self.density_passes - earlier.density_passes,
+            newton_iterations: self.newton_iterations - earlier.newton_iterations,
+            density_particles: self.density_particles - earlier.density_particles,
+        }
+    }
+
     pub(crate) fn add(&mut self, stage: Stage, since: Instant) {
         let s = since.elapsed().as_secs_f64();
         match stage {

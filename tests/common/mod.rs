@@ -43,3 +43,16 @@ pub fn run(scene: &Scene) -> Outcome {
 pub fn relative_energy_drift(o: &Outcome) -> f64 {
     (o.end.energy() - o.start.energy()).abs() / o.start.energy()
 }
+
+/// The CSV bytes of `text` run with about `particles` particles to
+/// `t_end` on `threads` threads (for the determinism checks).
+pub fn csv_after(text: &str, particles: usize, t_end: f64, threads: usize) -> Vec<u8> {
+    let mut s = scene(text, Some(particles));
+    s.set_t_end(t_end).unwrap();
+    let mut sim = s.build().unwrap();
+    sim.set_threads(threads).unwrap();
+    sim.advance_to(s.t_end).unwrap();
+    let mut out = Vec::new();
+    sphgas::io::write_csv(&mut out, &sim.snapshot()).unwrap();
+    out
+}

@@ -332,24 +332,7 @@ fn run_once(
         wall_seconds: wall,
         error,
     };
-    Ok((run, since(&sim.timings(), &prepared)))
-}
-
-/// The work and seconds of `now` since `start`: those of the steps alone.
-fn since(now: &Timings, start: &Timings) -> Timings {
-    let mut t = *now;
-    t.cells -= start.cells;
-    t.pairs -= start.pairs;
-    t.density -= start.density;
-    t.rates -= start.rates;
-    t.boundaries -= start.boundaries;
-    t.total -= start.total;
-    t.force_evaluations -= start.force_evaluations;
-    t.pair_builds -= start.pair_builds;
-    t.density_passes -= start.density_passes;
-    t.newton_iterations -= start.newton_iterations;
-    t.density_particles -= start.density_particles;
-    t
+    Ok((run, sim.timings().since(&prepared)))
 }
 
 /// The median of `values` (not empty).
