@@ -68,27 +68,61 @@ impl<'a> Exec<'a> {
         }
     }
 
-    /// `f(i, &mut chunk_i, &mut extra[i])` where chunk_i is the i-th block of
-    /// `stride` elements of `out`.
-    pub fn for_each_chunk<T, E, F>(self, out: &mut [T], stride: usize, extra: &mut [E], f: F)
+    /// `f(i, &mut a[i], &mut b[i])` for every i, returning the sum of what
+    /// the calls return (an integer sum: the same for any grouping). No
+    /// shared counter is touched per row.
+    pub fn for_each2_sum<A, B, F>(self, a: &mut [A], b: &mut [B], f: F) -> u64
     where
+        A: Send,
+        B: Send,
+        F: Fn(usize, &mut A, &mut B) -> u64 + Sync + Send,
+    {
+        match self.pool {
+            Some(pool) => pool.install(|| {
+                a.par_iter_mut()
+                    .zip(b.par_iter_mut())
+                    .enumerate()
+                    .with_min_len(MIN_CHUNK)
+                    .map(|(i, (x, y))| f(i, x, y))
+                    .sum()
+            }),
+            None => a
+                .iter_mut()
+                .zip(b.iter_mut())
+                .enumerate()
+                .map(|(i, (x, y))| f(i, x, y))
+                .sum(),
+        }
+    }
+
+    /// `f(i, &mut chunk_i, &mut a[i], &mut b[i])` where chunk_i is the i-th
+    /// block of `stride` elements of `out`.
+    pub fn for_each_chunk<T, A, B, F>(
+        self,
+        out: &mut [T],
+        stride: usize,
+        a: &mut [A],
+        b: &mut [B],
+        f: F,
+    ) where
         T: Send,
-        E: Send,
-        F: Fn(usize, &mut [T], &mut E) + Sync + Send,
+        A: Send,
+        B: Send,
+        F: Fn(usize, &mut [T], &mut A, &mut B) + Sync + Send,
     {
         match self.pool {
             Some(pool) => pool.install(|| {
                 out.par_chunks_mut(stride)
-                    .zip(extra.par_iter_mut())
+                    .zip(a.par_iter_mut().zip(b.par_iter_mut()))
                     .enumerate()
                     .with_min_len(MIN_CHUNK)
-                    .for_each(|(i, (c, e))| f(i, c, e))
+                    .for_each(|(i, (c, (x, y)))| f(i, c, x, y))
             }),
             None => out
                 .chunks_mut(stride)
-                .zip(extra.iter_mut())
+                .zip(a.iter_mut().zip(b.iter_mut()))
                 .enumerate()
-                .for_each(|(i, (c, e))| f(i, c, e)),
+                .for_each(|(i, (c, (x, y)))| f(i, c, x, y)),
         }
     }
 

@@ -145,6 +145,61 @@ fn check<const D: usize>(c: &Case) -> Result<(), TestCaseError> {
         total += got.len();
     }
     prop_assert_eq!(pairs.total(), total);
+    check_gathering(&s, c.reach, &pairs)
+}
+
+/// What `build_gathering` folds in the walk is the sum over each particle's
+/// list of a function of support reach·h_i (here (reach·h_i)² − r², cut at
+/// 0), and the lists it builds are those of `build`, entry for entry.
+fn check_gathering<const D: usize>(
+    s: &Setup<D>,
+    reach: f64,
+    plain: &PairList,
+) -> Result<(), TestCaseError> {
+    let mut cells = CellList::<D>::new();
+    cells
+        .rebuild(&s.position, &s.lo, &s.hi, s.periodic, s.cell)
+        .unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let exec = Exec::new(&pool, s.position.len());
+    let mut pairs = PairList::default();
+    let mut sums: Vec<(f64, f64)> = Vec::new();
+    pairs.build_gathering(
+        exec,
+        &cells,
+        &s.position,
+        &s.h,
+        reach,
+        &mut sums,
+        |i| ((reach * s.h[i]).powi(2), 0.0),
+        |acc, _j, r2| acc.1 += (acc.0 - r2).max(0.0),
+    );
+    prop_assert!(pairs.generation() != plain.generation());
+    let g = Geometry::new(&s.lo, &s.hi, s.periodic);
+    for (i, gathered) in sums.iter().enumerate() {
+        prop_assert_eq!(pairs.of(i), plain.of(i), "particle {}", i);
+        let support2 = (reach * s.h[i]).powi(2);
+        let want: f64 = pairs
+            .of(i)
+            .iter()
+            .map(|&j| {
+                let r2 = g
+                    .minimum_image(&s.position[i], &s.position[j as usize])
+                    .norm_squared();
+                (support2 - r2).max(0.0)
+            })
+            .sum();
+        prop_assert!(
+            (gathered.1 - want).abs() <= 1e-9 * support2 * (1 + pairs.of(i).len()) as f64,
+            "particle {}: gathered {} against {}",
+            i,
+            gathered.1,
+            want
+        );
+    }
     Ok(())
 }
 

@@ -22,7 +22,7 @@ use crate::kernel::KernelKind;
 use crate::math::Vector;
 use crate::parallel::Exec;
 use crate::particles::{ColumnSpec, Particles};
-use crate::search::{Geometry, PairList};
+use crate::search::{CellList, Geometry, PairList};
 
 /// The time derivatives of one particle that the engine integrates (RK2,
 /// eqs. 13–21).
@@ -142,6 +142,26 @@ pub trait Scheme<const D: usize>: Send {
     /// Before the neighbour search of a stage: h from what the state
     /// already holds (continuity density with adaptive h).
     fn before_search(&self, exec: Exec, particles: &mut Particles<D>);
+    /// Build `pairs` from `cells` for the state of `particles`, with the
+    /// given reach. A scheme whose density pass sums over the neighbours may
+    /// take the sums of its first pass in the same walk (the default only
+    /// builds).
+    fn build_pairs(
+        &mut self,
+        exec: Exec,
+        cells: &CellList<D>,
+        particles: &Particles<D>,
+        pairs: &mut PairList,
+        reach: f64,
+    ) {
+        pairs.build(
+            exec,
+            cells,
+            &particles.position,
+            &particles.smoothing_length,
+            reach,
+        );
+    }
     /// Density (and h) from the positions; run again with wider lists
     /// while it asks for them.
     fn density(&self, n: &Neighbourhood<D>, particles: &mut Particles<D>) -> DensityPass;

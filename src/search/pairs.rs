@@ -11,6 +11,7 @@
 use super::CellList;
 use crate::math::Vector;
 use crate::parallel::Exec;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Flag bit of a gathered entry whose pair the other particle's own search misses.
 const ONE_SIDED: u32 = 1 << 31;
@@ -45,7 +46,13 @@ pub struct PairList {
     /// crosses a periodic boundary).
     own2: Vec<f64>,
     reach: f64,
+    /// Which build the lists hold (see [`Self::generation`]).
+    generation: u64,
 }
+
+/// Generations of all pair lists of the process: a build is never confused
+/// with another list's.
+static GENERATION: AtomicU64 = AtomicU64::new(1);
 
 impl PairList {
     /// Record, for every particle i, every particle j with r_ij <
@@ -61,11 +68,51 @@ impl PairList {
         smoothing_length: &[f64],
         reach: f64,
     ) {
+        let mut none: Vec<()> = Vec::new();
+        self.build_gathering(
+            exec,
+            cells,
+            position,
+            smoothing_length,
+            reach,
+            &mut none,
+            |_| (),
+            |_, _, _| {},
+        );
+    }
+
+    /// [`Self::build`], folding in the same walk, for every particle i, what
+    /// a pass over its neighbours would gather: `out[i]` starts as `start(i)`
+    /// and `visit(&mut out[i], j, r²_ij)` sees every particle j of i's own
+    /// search, in the order of its list — those with r_ij < `reach`·h_i
+    /// (`reach`·max h for a particle whose search crosses a periodic
+    /// boundary: some of them not kept, all of them farther than `reach`·h_i
+    /// from i). The entries appended to i's list from the other side are
+    /// farther than `reach`·h_i too: a sum of a kernel of support ≤
+    /// `reach`·h_i, gathered here, is the sum over the whole list.
+    #[allow(clippy::too_many_arguments)]
+    pub fn build_gathering<const D: usize, S, I, V>(
+        &mut self,
+        exec: Exec,
+        cells: &CellList<D>,
+        position: &[Vector<D>],
+        smoothing_length: &[f64],
+        reach: f64,
+        out: &mut Vec<S>,
+        start: I,
+        visit: V,
+    ) where
+        S: Send + Copy + Default,
+        I: Fn(usize) -> S + Sync + Send,
+        V: Fn(&mut S, usize, f64) + Sync + Send,
+    {
         let h = smoothing_length;
         let radius = reach * h.iter().fold(0.0f64, |a, &h| a.max(h));
         let n = position.len();
         assert!(n < ONE_SIDED as usize, "too many particles for u32 indices");
         self.reach = reach;
+        self.generation = GENERATION.fetch_add(1, Ordering::Relaxed);
+        out.resize(n, S::default());
         self.count.resize(n, 0);
         self.tally.resize(n, Tally::default());
         // A particle's own search finds j iff r_ij² < own2[i], the cell list's
@@ -91,7 +138,8 @@ impl PairList {
                 &mut self.index,
                 stride,
                 &mut self.tally,
-                |i, slots, tally| {
+                out,
+                |i, slots, tally, gathered| {
                     // Written unconditionally, kept by advancing k: whether a
                     // candidate is kept is unpredictable, a store is cheap. The
                     // flag: j's own search (the same test, the same r² when
@@ -99,9 +147,11 @@ impl PairList {
                     let last = slots.len() - 1;
                     let (mut k, mut one_sided) = (0usize, 0u32);
                     let x = &position[i];
+                    let mut sums = start(i);
                     if own2[i].is_finite() {
                         // Everything within reach·h_i is kept.
                         cells.for_each_neighbour(x, reach * h[i], |j, _dx, r2| {
+                            visit(&mut sums, j, r2);
                             let one = r2 >= own2[j];
                             slots[k.min(last)] = j as u32 | (ONE_SIDED * one as u32);
                             k += 1;
@@ -110,6 +160,7 @@ impl PairList {
                     } else {
                         let hi = h[i];
                         cells.for_each_neighbour(x, radius, |j, _dx, r2| {
+                            visit(&mut sums, j, r2);
                             let reach_ij = reach * hi.max(h[j]);
                             let keep = r2 < reach_ij * reach_ij;
                             let one = r2 >= own2[j];
@@ -122,6 +173,7 @@ impl PairList {
                         gathered: k as u32,
                         one_sided,
                     };
+                    *gathered = sums;
                 },
             );
             // The last slot is scratch for rejected candidates: a particle
@@ -183,6 +235,13 @@ impl PairList {
     pub fn of(&self, i: usize) -> &[u32] {
         let start = i * self.stride;
         &self.index[start..start + self.count[i] as usize]
+    }
+
+    /// Which build the lists hold: different for every build of every list
+    /// of the process, so that what was gathered in a walk
+    /// ([`Self::build_gathering`]) can be matched to the lists it came with.
+    pub fn generation(&self) -> u64 {
+        self.generation
     }
 
     /// The reach (in units of max(h_i, h_j)) the lists were built with.

@@ -110,11 +110,11 @@ impl<const D: usize> Sim<D> {
         self.timings.add(Stage::Cells, clock);
         let clock = Instant::now();
         let exec = Exec::new(&self.pool, self.particles.len());
-        let p = &self.particles;
-        self.pairs
-            .build(exec, &self.cells, &p.position, &p.smoothing_length, reach);
+        self.scheme
+            .build_pairs(exec, &self.cells, &self.particles, &mut self.pairs, reach);
         self.timings.add(Stage::Pairs, clock);
         self.timings.pair_builds += 1;
+        self.timings.pair_entries += self.pairs.total() as u64;
         Ok(())
     }
 

@@ -188,6 +188,7 @@ impl<const D: usize> Sim<D> {
             .forces(&n, &self.particles, roles, &mut self.rates);
         self.timings.add(Stage::Rates, clock);
         self.timings.force_evaluations += 1;
+        self.timings.force_entries += self.pairs.total() as u64;
         let clock = Instant::now();
         let exec = Exec::new(&self.pool, self.gas);
         self.boundaries.add_forces(

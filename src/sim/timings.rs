@@ -46,6 +46,11 @@ pub struct Timings {
     /// Particles that took part in those passes, summed over passes: the
     /// mean iterations per particle per pass is the ratio.
     pub density_particles: u64,
+    /// Entries of the pair lists (every particle's neighbours, itself
+    /// included), summed over builds.
+    pub pair_entries: u64,
+    /// Pair-list entries the force passes went through, summed over passes.
+    pub force_entries: u64,
 }
 
 impl Timings {
@@ -63,6 +68,18 @@ impl Timings {
         } else {
             self.newton_iterations as f64 / self.density_particles as f64
         }
+    }
+
+    /// Wall nanoseconds per pair-list entry of the list builds (the cell
+    /// walk, with the first density sums taken in it) and of the force
+    /// passes: the cost of a pair, on however many threads ran them (0
+    /// before any).
+    pub fn ns_per_entry(&self) -> (f64, f64) {
+        let per = |s: f64, n: u64| if n == 0 { 0.0 } else { 1e9 * s / n as f64 };
+        (
+            per(self.pairs, self.pair_entries),
+            per(self.rates, self.force_entries),
+        )
     }
 
     /// The stages by name with their seconds, in step order, `other` last.
@@ -92,6 +109,8 @@ impl Timings {
             density_passes: self.density_passes - earlier.density_passes,
             newton_iterations: self.newton_iterations - earlier.newton_iterations,
             density_particles: self.density_particles - earlier.density_particles,
+            pair_entries: self.pair_entries - earlier.pair_entries,
+            force_entries: self.force_entries - earlier.force_entries,
         }
     }
 
@@ -135,5 +154,15 @@ mod tests {
         };
         assert_eq!(skew.other(), 0.0);
         assert_eq!(Timings::default().newton_per_particle(), 0.0);
+        assert_eq!(Timings::default().ns_per_entry(), (0.0, 0.0));
+        let per = Timings {
+            pairs: 2e-6,
+            pair_entries: 1000,
+            rates: 3e-6,
+            force_entries: 500,
+            ..Timings::default()
+        };
+        let (build, rates) = per.ns_per_entry();
+        assert!((build - 2.0).abs() < 1e-9 && (rates - 6.0).abs() < 1e-9);
     }
 }

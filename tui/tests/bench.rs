@@ -10,7 +10,7 @@ use std::process::{Command, Output};
 
 const HEADER: &str = "tool,revision,scene,scheme,dimension,particles,steps,force_evaluations,\
 threads,repeats,wall_median_s,wall_min_s,wall_max_s,particle_steps_per_s,measure,error,l1_rho,\
-l1_p,l1_v,t_cells,t_pairs,t_density,t_rates,t_boundaries,t_other";
+l1_p,l1_v,t_cells,t_pairs,t_density,t_rates,t_boundaries,t_other,ns_pair_build,ns_pair_rates";
 
 /// The second scheme of the bench, as its `--scheme` and as scene lines.
 const C4: &str = "c4: kernel = \"wendland_c4\"";
@@ -207,6 +207,12 @@ fn bench_writes_a_row_per_run_with_the_errors_of_run() {
         .sum();
         // The stages add up to the time inside the steps: at most the wall.
         assert!(stages > 0.0 && stages <= wall * 1.0001, "{stages} > {wall}");
+        // The cost of a pair: positive, and the stage's seconds spread over
+        // at least one list entry a particle a force pass.
+        let (build, rates) = (num(r, "ns_pair_build"), num(r, "ns_pair_rates"));
+        assert!(build > 0.0 && rates > 0.0, "{r:?}");
+        let entries = num(r, "particles") * num(r, "force_evaluations");
+        assert!(rates <= 1e9 * num(r, "t_rates") / entries, "{r:?}");
     }
     // More particles, smaller errors, in every field.
     for pair in [(&rows[0], &rows[1]), (&rows[2], &rows[3])] {

@@ -7,16 +7,65 @@ use crate::hydro::DensityPass;
 use crate::kernel::Kernel;
 use crate::parallel::Exec;
 use crate::particles::Particles;
-use crate::search::{Geometry, PairList};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use crate::search::{CellList, Geometry, PairList};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// The sums of a particle's first density pass, taken in the walk that
+/// builds the pair lists (at the h of the build): Σ m_j f(q) and, for the
+/// adaptive solve, Σ m_j (D f + q f'), q = r_ij/h_i.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct WalkSums {
+    inv_h: f64,
+    sum: f64,
+    dsum: f64,
+}
+
+/// Build `pairs` and take every particle's [`WalkSums`] in the same walk
+/// (with `ADAPTIVE`, the derivative sum too). The kernel's support is within
+/// the particle's own search, so these are the sums over its whole list.
+pub fn build_pairs_with_sums<K: Kernel, const D: usize, const ADAPTIVE: bool>(
+    exec: Exec,
+    cells: &CellList<D>,
+    p: &Particles<D>,
+    pairs: &mut PairList,
+    reach: f64,
+    out: &mut Vec<WalkSums>,
+) {
+    debug_assert!(reach >= K::SUPPORT);
+    let (mass, hs) = (&p.mass, &p.smoothing_length);
+    let dim = D as f64;
+    pairs.build_gathering(
+        exec,
+        cells,
+        &p.position,
+        hs,
+        reach,
+        out,
+        |i| WalkSums {
+            inv_h: 1.0 / hs[i],
+            sum: 0.0,
+            dsum: 0.0,
+        },
+        |s, j, r2| {
+            let q = r2.sqrt() * s.inv_h;
+            let f = K::f(q, D);
+            s.sum += mass[j] * f;
+            if ADAPTIVE {
+                s.dsum += mass[j] * (dim * f + q * K::df(q, D));
+            }
+        },
+    );
+}
 
 /// Summation density ρ_i = Σ_j m_j W(r_ij, h_i) with fixed h (particles of
-/// constant state keep theirs).
+/// constant state keep theirs); the sums from the walk that built `pairs`
+/// when given.
 pub fn summation_density<K: Kernel, const D: usize>(
     exec: Exec,
     p: &mut Particles<D>,
     pairs: &PairList,
     geometry: &Geometry<D>,
+    walk: Option<&[WalkSums]>,
 ) -> DensityPass {
     let (position, mass, hs, kind) = (&p.position, &p.mass, &p.smoothing_length, &p.kind);
     let sigma = K::sigma(D);
@@ -25,13 +74,19 @@ pub fn summation_density<K: Kernel, const D: usize>(
             return; // constant state
         }
         let inv_h = 1.0 / hs[i];
-        let xi = position[i];
-        let mut sum = 0.0;
-        for &j in pairs.of(i) {
-            let j = j as usize;
-            let r2 = geometry.separation(&xi, &position[j]).norm_squared();
-            sum += mass[j] * K::f(r2.sqrt() * inv_h, D);
-        }
+        let sum = match walk {
+            Some(w) => w[i].sum,
+            None => {
+                let xi = position[i];
+                let mut sum = 0.0;
+                for &j in pairs.of(i) {
+                    let j = j as usize;
+                    let r2 = geometry.separation(&xi, &position[j]).norm_squared();
+                    sum += mass[j] * K::f(r2.sqrt() * inv_h, D);
+                }
+                sum
+            }
+        };
         *rho = sum * sigma * inv_h.powi(D as i32);
     });
     let evolving = kind.iter().filter(|k| k.evolves()).count() as u64;
@@ -47,11 +102,15 @@ pub fn summation_density<K: Kernel, const D: usize>(
 /// ρ_sum(h) − m(η/h)^D = 0, each particle on its own (gather).
 /// h may grow to `growth` times its starting value (the pair lists hold the
 /// pairs within that reach); a particle that wants more flags the pass.
+/// The first iteration takes the sums of the walk that built `pairs` when
+/// given (they are at the h the particle starts from).
+#[allow(clippy::too_many_arguments)]
 pub fn adaptive_density<K: Kernel, const D: usize>(
     exec: Exec,
     p: &mut Particles<D>,
     pairs: &PairList,
     geometry: &Geometry<D>,
+    walk: Option<&[WalkSums]>,
     eta: f64,
     growth: f64,
 ) -> DensityPass {
@@ -62,67 +121,71 @@ pub fn adaptive_density<K: Kernel, const D: usize>(
     let dim = D as f64;
     let (position, mass, kind) = (&p.position, &p.mass, &p.kind);
     let capped_flag = AtomicBool::new(false);
-    let (iterations_total, particles) = (AtomicU64::new(0), AtomicU64::new(0));
-    exec.for_each2(&mut p.density, &mut p.smoothing_length, |i, rho, h_out| {
-        if !kind[i].evolves() {
-            return; // constant state
-        }
-        let x = position[i];
-        let m = mass[i];
-        let neighbours = pairs.of(i);
-        let mut h = *h_out;
-        let h_cap = growth * h;
-        let mut capped = false;
-        let mut iterations = 0;
-        loop {
-            iterations += 1;
-            let inv_h = 1.0 / h;
-            // Σ m_j f(q) and Σ m_j (D f + q f'), so that
-            // ρ = σ/h^D Σ m f and ∂ρ/∂h = −σ/h^(D+1) Σ m (D f + q f').
-            let (mut sum, mut dsum) = (0.0, 0.0);
-            for &j in neighbours {
-                let j = j as usize;
-                let r2 = geometry.separation(&x, &position[j]).norm_squared();
-                let q = r2.sqrt() * inv_h;
-                let f = K::f(q, D);
-                sum += mass[j] * f;
-                dsum += mass[j] * (dim * f + q * K::df(q, D));
+    let iterations_total =
+        exec.for_each2_sum(&mut p.density, &mut p.smoothing_length, |i, rho, h_out| {
+            if !kind[i].evolves() {
+                return 0; // constant state
             }
-            let norm = sigma * inv_h.powi(D as i32);
-            let density = norm * sum;
-            let drho_dh = -norm * inv_h * dsum;
-            let target = m * eta_d * inv_h.powi(D as i32);
-            let f = density - target;
-            let fp = drho_dh + dim * target * inv_h;
-            let mut h_new = if fp != 0.0 { h - f / fp } else { h * 1.2 };
-            h_new = h_new.clamp(0.7 * h, 1.3 * h);
-            let converged = (h_new - h).abs() < TOLERANCE * h;
-            if converged || iterations >= MAX_ITERATIONS {
-                *rho = density;
-                *h_out = h;
-                break;
-            }
-            if h_new > h_cap {
-                if h >= h_cap {
-                    capped = true;
+            let x = position[i];
+            let m = mass[i];
+            let neighbours = pairs.of(i);
+            let mut h = *h_out;
+            let h_cap = growth * h;
+            let mut capped = false;
+            let mut iterations = 0;
+            loop {
+                iterations += 1;
+                let inv_h = 1.0 / h;
+                // Σ m_j f(q) and Σ m_j (D f + q f'), so that
+                // ρ = σ/h^D Σ m f and ∂ρ/∂h = −σ/h^(D+1) Σ m (D f + q f').
+                let (mut sum, mut dsum) = (0.0, 0.0);
+                match walk {
+                    Some(w) if iterations == 1 => (sum, dsum) = (w[i].sum, w[i].dsum),
+                    _ => {
+                        for &j in neighbours {
+                            let j = j as usize;
+                            let r2 = geometry.separation(&x, &position[j]).norm_squared();
+                            let q = r2.sqrt() * inv_h;
+                            let f = K::f(q, D);
+                            sum += mass[j] * f;
+                            dsum += mass[j] * (dim * f + q * K::df(q, D));
+                        }
+                    }
+                }
+                let norm = sigma * inv_h.powi(D as i32);
+                let density = norm * sum;
+                let drho_dh = -norm * inv_h * dsum;
+                let target = m * eta_d * inv_h.powi(D as i32);
+                let f = density - target;
+                let fp = drho_dh + dim * target * inv_h;
+                let mut h_new = if fp != 0.0 { h - f / fp } else { h * 1.2 };
+                h_new = h_new.clamp(0.7 * h, 1.3 * h);
+                let converged = (h_new - h).abs() < TOLERANCE * h;
+                if converged || iterations >= MAX_ITERATIONS {
                     *rho = density;
                     *h_out = h;
                     break;
                 }
-                h_new = h_cap;
+                if h_new > h_cap {
+                    if h >= h_cap {
+                        capped = true;
+                        *rho = density;
+                        *h_out = h;
+                        break;
+                    }
+                    h_new = h_cap;
+                }
+                h = h_new;
             }
-            h = h_new;
-        }
-        if capped {
-            capped_flag.store(true, Ordering::Relaxed);
-        }
-        // Integer sums: the totals do not depend on the order.
-        iterations_total.fetch_add(iterations as u64, Ordering::Relaxed);
-        particles.fetch_add(1, Ordering::Relaxed);
-    });
+            if capped {
+                capped_flag.store(true, Ordering::Relaxed);
+            }
+            iterations as u64
+        });
+    let particles = kind.iter().filter(|k| k.evolves()).count() as u64;
     DensityPass {
         needs_wider_lists: capped_flag.into_inner(),
-        iterations: iterations_total.into_inner(),
-        particles: particles.into_inner(),
+        iterations: iterations_total,
+        particles,
     }
 }

@@ -17,12 +17,20 @@ use crate::hydro::NeighbourRole;
 use crate::kernel::{with_kernel, Kernel};
 use crate::parallel::Exec;
 use crate::particles::{ColumnSpec, Particles};
-use crate::search::{Geometry, PairList};
+use crate::search::{CellList, Geometry, PairList};
 
-/// In an adaptive solve h may grow by this factor within one set of pair
+/// In an adaptive solve h may grow by [`growth`] within one set of pair
 /// lists; a particle that wants more makes the engine rebuild them from the
 /// h it reached (rare: h changes little in one stage).
-const GROWTH: f64 = 1.1;
+const GROWTH_VOLUME: f64 = 1.1;
+
+/// The growth of h that one set of pair lists allows: their search volume is
+/// [`GROWTH_VOLUME`] times that of the kernel's support in any dimension
+/// (1.1, 1.049, 1.032 in 1D, 2D, 3D), since the entries of every pass over
+/// the lists grow as growth^D.
+fn growth(dim: usize) -> f64 {
+    GROWTH_VOLUME.powf(1.0 / dim as f64)
+}
 
 /// `dispatch!(mac; []; [b1, b2, …])` expands to `mac!(c1, c2, …)` with
 /// each `c` the literal `true` or `false` that the run-time bool `b` has:
@@ -55,6 +63,10 @@ pub struct Seed<const D: usize> {
     columns: Vec<ColumnSpec>,
     /// The last step's Δt (for the Cullen–Dehnen switch's d(∇·v)/dt).
     last_dt: f64,
+    /// The first density pass's sums, taken in the walk of the pair lists
+    /// of generation `walk_generation` (see [`PairList::generation`]).
+    walk: Vec<density::WalkSums>,
+    walk_generation: u64,
 }
 
 impl<const D: usize> Seed<D> {
@@ -74,6 +86,8 @@ impl<const D: usize> Seed<D> {
             max_mu: Vec::new(),
             columns,
             last_dt: 0.0,
+            walk: Vec::new(),
+            walk_generation: 0,
         }
     }
 
@@ -101,10 +115,30 @@ impl<const D: usize> Seed<D> {
         if !self.sums_density() {
             return DensityPass::default();
         }
+        // Generation 0: lists never built.
+        let taken = self.walk_generation != 0 && self.walk_generation == n.pairs.generation();
+        let walk = taken.then_some(&self.walk[..]);
         if !self.adapts_smoothing() {
-            return density::summation_density::<K, D>(n.exec, p, n.pairs, n.geometry);
+            return density::summation_density::<K, D>(n.exec, p, n.pairs, n.geometry, walk);
         }
-        density::adaptive_density::<K, D>(n.exec, p, n.pairs, n.geometry, self.eta, GROWTH)
+        density::adaptive_density::<K, D>(n.exec, p, n.pairs, n.geometry, walk, self.eta, growth(D))
+    }
+
+    fn build_pairs_with<K: Kernel>(
+        &mut self,
+        exec: Exec,
+        cells: &CellList<D>,
+        p: &Particles<D>,
+        pairs: &mut PairList,
+        reach: f64,
+    ) {
+        let walk = &mut self.walk;
+        if self.config.smoothing == SmoothingRule::Adaptive {
+            density::build_pairs_with_sums::<K, D, true>(exec, cells, p, pairs, reach, walk);
+        } else {
+            density::build_pairs_with_sums::<K, D, false>(exec, cells, p, pairs, reach, walk);
+        }
+        self.walk_generation = pairs.generation();
     }
 
     fn forces_with<K: Kernel>(
@@ -167,10 +201,10 @@ impl<const D: usize> Scheme<D> for Seed<D> {
     }
 
     /// Pairs within support · max(h_i, h_j), with room for h to grow by
-    /// [`GROWTH`] in an adaptive summation solve.
+    /// [`growth`] in an adaptive summation solve.
     fn search_reach(&self) -> f64 {
         let growth = if self.adapts_smoothing() && self.sums_density() {
-            GROWTH
+            growth(D)
         } else {
             1.0
         };
@@ -196,6 +230,23 @@ impl<const D: usize> Scheme<D> for Seed<D> {
         exec.for_each(&mut p.smoothing_length, |i, h| {
             *h = eta * (mass[i] / density[i]).powf(inv_d)
         });
+    }
+
+    /// With summation density, the first density pass's sums are taken in
+    /// the walk that builds the lists.
+    fn build_pairs(
+        &mut self,
+        exec: Exec,
+        cells: &CellList<D>,
+        p: &Particles<D>,
+        pairs: &mut PairList,
+        reach: f64,
+    ) {
+        if !self.sums_density() {
+            pairs.build(exec, cells, &p.position, &p.smoothing_length, reach);
+            return;
+        }
+        with_kernel!(self.config.kernel, K => self.build_pairs_with::<K>(exec, cells, p, pairs, reach))
     }
 
     fn density(&self, n: &Neighbourhood<D>, p: &mut Particles<D>) -> DensityPass {

@@ -126,5 +126,10 @@ pub fn write_timings(out: &mut dyn Write, t: &Timings, steps: u64) -> std::io::R
         per_step(t.pair_builds),
         per_step(t.density_passes),
         t.newton_per_particle()
+    )?;
+    let (build, rates) = t.ns_per_entry();
+    writeln!(
+        out,
+        "per pair         {build:.1} ns a list entry to build (the first density sums included), {rates:.1} ns in the rates (wall time, all threads)"
     )
 }

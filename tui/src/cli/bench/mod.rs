@@ -189,7 +189,8 @@ pub fn bench(args: &BenchArgs) -> Result<u8, Failure> {
 
     let context = format!(
         "{} at {} (revision {REVISION}), {} thread(s), {repeats} run(s) each: wall seconds of the \
-         stepping only, median (min–max); stage shares of the median run",
+         stepping only, median (min–max); stage shares of the median run; ns/pair: wall \
+         nanoseconds per pair-list entry to build the lists, and in the rates",
         args.scene.display(),
         resolutions
             .iter()
@@ -398,6 +399,7 @@ fn outcome(
             error: error.map(|e| e.1),
             l1: measures.as_ref().and_then(|m| m.l1),
             stages: Some(timings.stages().map(|s| s.1)),
+            ns_per_pair: Some(timings.ns_per_entry()),
         },
         measures,
         timings: Some(timings),
@@ -455,6 +457,7 @@ fn peer_outcomes(
                 error: error.map(|e| e.1),
                 l1: measures.l1,
                 stages: None,
+                ns_per_pair: None,
             },
             measures: Some(measures),
             timings: None,

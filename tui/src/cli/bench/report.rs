@@ -22,7 +22,7 @@ pub struct Outcome {
 /// measure (a run that stopped says where instead, and why below the
 /// table), and `context`, what the numbers are.
 pub fn text_table(outcomes: &[Outcome], context: &str) -> String {
-    const HEADER: [&str; 16] = [
+    const HEADER: [&str; 17] = [
         "tool",
         "scheme",
         "N",
@@ -37,10 +37,11 @@ pub fn text_table(outcomes: &[Outcome], context: &str) -> String {
         "rates",
         "bound.",
         "other",
+        "ns/pair",
         "measure",
         "value",
     ];
-    let mut rows: Vec<[String; 16]> = Vec::new();
+    let mut rows: Vec<[String; 17]> = Vec::new();
     for o in outcomes {
         let r = &o.row;
         let shares: Vec<String> = match &o.timings {
@@ -78,6 +79,8 @@ pub fn text_table(outcomes: &[Outcome], context: &str) -> String {
             String::new(),
             String::new(),
             String::new(),
+            r.ns_per_pair
+                .map_or(String::new(), |(b, f)| format!("{b:.1}, {f:.1}")),
             String::new(),
             String::new(),
         ];
@@ -86,12 +89,12 @@ pub fn text_table(outcomes: &[Outcome], context: &str) -> String {
         }
         let mut values = values.into_iter();
         if let Some((name, value)) = values.next() {
-            (first[14], first[15]) = (name, value);
+            first[15..17].clone_from_slice(&[name, value]);
         }
         rows.push(first);
         for (name, value) in values {
-            let mut more: [String; 16] = Default::default();
-            (more[14], more[15]) = (name, value);
+            let mut more: [String; 17] = Default::default();
+            more[15..17].clone_from_slice(&[name, value]);
             rows.push(more);
         }
     }
@@ -106,7 +109,7 @@ pub fn text_table(outcomes: &[Outcome], context: &str) -> String {
         for (k, (c, w)) in cells.iter().zip(width).enumerate() {
             let pad = " ".repeat(w - c.chars().count());
             // Numbers right-aligned, words left-aligned.
-            if (2..14).contains(&k) || k == 15 {
+            if (2..15).contains(&k) || k == 16 {
                 let _ = write!(s, "{pad}{c}  ");
             } else {
                 let _ = write!(s, "{c}{pad}  ");

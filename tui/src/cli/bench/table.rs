@@ -7,7 +7,7 @@ use sphgas::L1Errors;
 use std::path::{Path, PathBuf};
 
 /// The columns of `bench.csv`, in order.
-pub const COLUMNS: [&str; 25] = [
+pub const COLUMNS: [&str; 27] = [
     "tool",
     "revision",
     "scene",
@@ -33,6 +33,8 @@ pub const COLUMNS: [&str; 25] = [
     "t_rates",
     "t_boundaries",
     "t_other",
+    "ns_pair_build",
+    "ns_pair_rates",
 ];
 
 /// The columns of a peer's `runs.csv`, in any order.
@@ -78,6 +80,9 @@ pub struct Row {
     /// Seconds per stage of the step (`Timings::stages`: cells, pairs,
     /// density, rates, boundaries, other) of the median run; ours only.
     pub stages: Option<[f64; 6]>,
+    /// Wall nanoseconds per pair-list entry in the list builds and in the
+    /// rates (`Timings::ns_per_entry`) of the median run; ours only.
+    pub ns_per_pair: Option<(f64, f64)>,
 }
 
 impl Row {
@@ -114,6 +119,8 @@ impl Row {
         let l1 = self.l1.map(|e| [e.density, e.pressure, e.velocity]);
         f.extend((0..3).map(|k| opt(l1.map(|l| l[k]))));
         f.extend((0..6).map(|k| opt(self.stages.map(|s| s[k]))));
+        f.push(opt(self.ns_per_pair.map(|n| n.0)));
+        f.push(opt(self.ns_per_pair.map(|n| n.1)));
         f
     }
 }
@@ -406,6 +413,7 @@ mod tests {
                 count: 0,
             }),
             stages: Some([0.01, 0.02, 0.03, 0.1, 0.005, 1.0 / 3.0]),
+            ns_per_pair: Some((4.5, 12.25)),
         }
     }
 
@@ -420,6 +428,7 @@ mod tests {
             wall_max: None,
             l1: None,
             stages: None,
+            ns_per_pair: None,
             ..row()
         };
         let text = to_csv(&[row(), peer.clone()]);
@@ -429,12 +438,12 @@ mod tests {
             lines.next(),
             Some(
                 "sphgas,0123456789ab,sod_seed_1d,\"wendland, C4\",1,200,300,600,2,3,0.25,0.2,0.5,240000,\
-                 L1(rho),0.0375,0.0375,0.02,0.05,0.01,0.02,0.03,0.1,0.005,0.3333333333333333"
+                 L1(rho),0.0375,0.0375,0.02,0.05,0.01,0.02,0.03,0.1,0.005,0.3333333333333333,4.5,12.25"
             )
         );
         assert_eq!(
             lines.next(),
-            Some("pysph,0123456789ab,sod_seed_1d,\"say \"\"gasd\"\"\",1,200,300,,,3,0.25,,,240000,L1(rho),0.0375,,,,,,,,,")
+            Some("pysph,0123456789ab,sod_seed_1d,\"say \"\"gasd\"\"\",1,200,300,,,3,0.25,,,240000,L1(rho),0.0375,,,,,,,,,,,")
         );
         // Read back, the quoted fields are whole again.
         let fields = split(text.lines().nth(2).unwrap()).unwrap();
