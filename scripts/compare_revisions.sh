@@ -6,6 +6,7 @@
 # default and the schemes given), on the three reference runs.
 #
 # Usage: scripts/compare_revisions.sh OLD_REV [REPEATS] [OUT_DIR] [-- SCHEME_SPEC…]
+# (OLD_BIN=path: that binary of OLD_REV, built already, instead of a build)
 # e.g.   scripts/compare_revisions.sh 346518e 3 out/compare -- 'kdk06: integrator = "kdk"; courant = 0.6'
 # Writes OUT_DIR/old.csv, OUT_DIR/<scene>_<rep>/bench.csv and prints a
 # markdown table of medians (scripts/compare_revisions.py).
@@ -16,12 +17,16 @@ shift $(( $# < 3 ? $# : 3 ))
 [ "${1:-}" = "--" ] && shift
 schemes=("$@")
 [ ${#schemes[@]} -eq 0 ] && schemes=('kdk06: integrator = "kdk"; courant = 0.6')
-wt=$(mktemp -d)/old
-git worktree add --detach "$wt" "$old_rev" >/dev/null
-trap 'git worktree remove --force "$wt"' EXIT
-CARGO_TARGET_DIR="$out/old-target" cargo build --release -q -p sphgas-tui --manifest-path "$wt/Cargo.toml"
+if [ -n "${OLD_BIN:-}" ]; then
+  old=$OLD_BIN   # an old revision's binary built already (OLD_REV only names it)
+else
+  wt=$(mktemp -d)/old
+  git worktree add --detach "$wt" "$old_rev" >/dev/null
+  trap 'git worktree remove --force "$wt"' EXIT
+  CARGO_TARGET_DIR="$out/old-target" cargo build --release -q -p sphgas-tui --manifest-path "$wt/Cargo.toml"
+  old="$out/old-target/release/sphgas"
+fi
 cargo build --release -q -p sphgas-tui
-old="$out/old-target/release/sphgas"
 new=target/release/sphgas
 mkdir -p "$out"; rm -f "$out/old.csv"
 args=(--scheme default)
