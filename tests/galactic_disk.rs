@@ -6,6 +6,7 @@
 //! the vacuum; without the halo it must fly apart. The thin 3D variant
 //! holds its vertical structure for a quarter turn.
 
+use sphgas::problem::disk::{DiskReference, PROFILE_INNER};
 use sphgas::{QuasiIsothermalHalo, Scene, Sim, Snapshot, SphericalMass};
 
 const DISK: &str = include_str!("../examples/scenes/galactic_disk.toml");
@@ -17,14 +18,6 @@ const ENERGY_DRIFT: f64 = 3e-5;
 
 fn halo() -> QuasiIsothermalHalo {
     QuasiIsothermalHalo::new(1.0, 0.3708, 1.0, 1.0, 100.0).unwrap()
-}
-
-/// Σ(R) as the mean SPH density in 20 annuli out to R_max.
-fn profile(s: &Snapshot) -> Vec<f64> {
-    s.radial_profile(CENTRE, R_MAX, 20, |k| s.density[k])
-        .into_iter()
-        .map(|v| v.unwrap_or(0.0))
-        .collect()
 }
 
 /// The largest |v| / (2 v_c(R) + c) over the gas particles.
@@ -76,8 +69,9 @@ fn two_turns_of(text: &str, particles: Option<usize>) -> TwoTurns {
     let mut sim = scene.build_sim::<2>().unwrap();
     sim.prepare().unwrap();
     let start = sim.snapshot();
-    let (p0, l0, m0, e0) = (
-        profile(&start),
+    let disk = DiskReference::of(&scene).unwrap();
+    assert_eq!((disk.centre, disk.radius()), (CENTRE, R_MAX));
+    let (l0, m0, e0) = (
         start.angular_momentum_z(CENTRE),
         sim.totals().mass,
         sim.totals().energy(),
@@ -99,16 +93,17 @@ fn two_turns_of(text: &str, particles: Option<usize>) -> TwoTurns {
     }
     let wall_seconds = clock.elapsed().as_secs_f64();
     let end = sim.snapshot();
-    let p1 = profile(&end);
-    let ratios: Vec<f64> = p1.iter().zip(&p0).map(|(a, b)| a / b).collect();
+    // Σ(t)/Σ(0) per annulus (NaN for one empty at t = 0: none is).
+    let ratios: Vec<f64> = disk
+        .profile_ratios(&start, &end)
+        .into_iter()
+        .map(|r| r.unwrap_or(f64::NAN))
+        .collect();
     TwoTurns {
         particles: end.len(),
         steps: sim.steps(),
         wall_seconds,
-        profile: ratios[..16]
-            .iter()
-            .map(|r| (r - 1.0).abs())
-            .fold(0.0, f64::max),
+        profile: disk.profile_error(&start, &end),
         ratios,
         mass_change: sim.totals().mass - m0,
         angular_momentum_drift: end.angular_momentum_z(CENTRE) / l0 - 1.0,
@@ -209,7 +204,7 @@ fn speed_against_error() {
     println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for n in [5_000, 10_000, 20_000, 40_000] {
         let r = two_turns(Some(n));
-        let worst = (0..16)
+        let worst = (0..PROFILE_INNER)
             .max_by(|&a, &b| {
                 (r.ratios[a] - 1.0)
                     .abs()

@@ -499,7 +499,45 @@ impl DiskReference {
     pub fn mass_fraction(&self, t: &DiskTotals) -> f64 {
         t.mass_within / self.profile.total_mass()
     }
+
+    /// Σ(R): the mean density of the particles in each of
+    /// [`PROFILE_ANNULI`] equal annuli out to R_max (in 2D the density is
+    /// Σ); `None` for an empty annulus.
+    pub fn surface_density_profile(&self, s: &Snapshot) -> Vec<Option<f64>> {
+        s.radial_profile(self.centre, self.radius(), PROFILE_ANNULI, |k| s.density[k])
+    }
+
+    /// Σ(R, t)/Σ(R, 0) in every annulus: `None` for one empty at t = 0, 0
+    /// for one emptied since.
+    pub fn profile_ratios(&self, start: &Snapshot, now: &Snapshot) -> Vec<Option<f64>> {
+        self.surface_density_profile(start)
+            .into_iter()
+            .zip(self.surface_density_profile(now))
+            .map(|(a, b)| a.map(|a| b.unwrap_or(0.0) / a))
+            .collect()
+    }
+
+    /// How far the disk has moved from its profile: the worst
+    /// |Σ(R, t)/Σ(R, 0) − 1| over the [`PROFILE_INNER`] annuli inside
+    /// 0.8 R_max (the edge spreads into the vacuum by design; an annulus
+    /// empty at t = 0 is skipped, one emptied since counts as 1). 0.014
+    /// after two turns of the seed's disk at 20 000 particles
+    /// (tests/galactic_disk.rs).
+    pub fn profile_error(&self, start: &Snapshot, now: &Snapshot) -> f64 {
+        self.profile_ratios(start, now)
+            .into_iter()
+            .take(PROFILE_INNER)
+            .flatten()
+            .map(|r| (r - 1.0).abs())
+            .fold(0.0, f64::max)
+    }
 }
+
+/// Equal annuli of the disk's profile out to R_max…
+pub const PROFILE_ANNULI: usize = 20;
+/// …of which [`DiskReference::profile_error`] reads the inner ones, out to
+/// 0.8 R_max.
+pub const PROFILE_INNER: usize = 16;
 
 /// What a disk conserves, or loses, of one snapshot.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

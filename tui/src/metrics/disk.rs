@@ -1,36 +1,9 @@
 //! What is measured of a disk scene (a scene with a `[disk]` table): the
 //! library's disk reference — angular momentum about the disk's centre in
-//! the x–y plane and the mass still inside R_max — and how far the radial
-//! profile has moved ([`profile_error`]).
+//! the x–y plane, the mass still inside R_max, and how far the radial
+//! profile has moved (`DiskReference::profile_error`).
 
 pub use sphgas::problem::{DiskReference, DiskTotals};
-use sphgas::Snapshot;
-
-/// Equal annuli of the profile out to R_max…
-pub const PROFILE_ANNULI: usize = 20;
-/// …of which the profile error reads the inner ones, out to 0.8 R_max (the
-/// edge spreads into the vacuum by design).
-pub const PROFILE_INNER: usize = 16;
-
-/// The worst |Σ(R, t)/Σ(R, 0) − 1| over the annuli inside 0.8 R_max, with
-/// Σ(R) the mean density of the particles in each of 20 equal annuli out to
-/// R_max (in 2D the density is Σ): how well the disk keeps its profile
-/// (the measure of tests/galactic_disk.rs, 0.014 after two turns at 20 000
-/// particles). An annulus empty at t = 0 is skipped; one emptied since
-/// counts as 1.
-pub fn profile_error(reference: &DiskReference, start: &Snapshot, now: &Snapshot) -> f64 {
-    let profile = |s: &Snapshot| {
-        s.radial_profile(reference.centre, reference.radius(), PROFILE_ANNULI, |k| {
-            s.density[k]
-        })
-    };
-    profile(start)
-        .into_iter()
-        .zip(profile(now))
-        .take(PROFILE_INNER)
-        .filter_map(|(a, b)| a.map(|a| (b.unwrap_or(0.0) / a - 1.0).abs()))
-        .fold(0.0, f64::max)
-}
 
 #[cfg(test)]
 pub(crate) mod tests {
@@ -70,12 +43,12 @@ pub(crate) mod tests {
         // 1.0 (annulus 6) and 2.9 (annulus 19, beyond 0.8 R_max).
         let at = |r: f64, rho: f64| [1.0 + r, -1.0, 0.0, 0.0, 1.0, rho];
         let start = snapshot(&[at(0.1, 2.0), at(1.0, 1.0), at(2.9, 0.1)]);
-        assert_eq!(profile_error(&d, &start, &start), 0.0);
+        assert_eq!(d.profile_error(&start, &start), 0.0);
         // Annulus 6 falls by 10 %, the edge's annulus doubles (not counted).
         let now = snapshot(&[at(0.1, 2.0), at(1.0, 0.9), at(2.9, 0.2)]);
-        assert!((profile_error(&d, &start, &now) - 0.1).abs() < 1e-12);
+        assert!((d.profile_error(&start, &now) - 0.1).abs() < 1e-12);
         // The inner particle leaves its annulus: that annulus is empty, 1.
         let now = snapshot(&[at(0.2, 2.0), at(1.0, 1.0), at(2.9, 0.1)]);
-        assert_eq!(profile_error(&d, &start, &now), 1.0);
+        assert_eq!(d.profile_error(&start, &now), 1.0);
     }
 }

@@ -5,7 +5,7 @@
 //! ([`super::disk`]), and a case of the hard-case suite by the case's own
 //! measures (`sphgas::problem::suite`, as `sphgas suite`).
 
-use super::disk::{self, DiskReference};
+use super::disk::DiskReference;
 use super::riemann;
 use crate::failure::Failure;
 use sphgas::problem::suite::{self, Case, CaseRun};
@@ -88,10 +88,7 @@ impl SceneReference {
         if let Some(d) = &self.disk {
             let drift = d.totals(end).angular_momentum_drift(&d.totals(start));
             m.values.extend([
-                (
-                    "Sigma profile".to_string(),
-                    disk::profile_error(d, start, end),
-                ),
+                ("Sigma profile".to_string(), d.profile_error(start, end)),
                 ("L_z drift".to_string(), drift),
             ]);
         }
