@@ -48,6 +48,8 @@ pub struct PairList {
     reach: f64,
     /// Which build the lists hold (see [`Self::generation`]).
     generation: u64,
+    /// Entries of all lists (see [`Self::total`]).
+    total: usize,
 }
 
 /// Generations of all pair lists of the process: a build is never confused
@@ -225,7 +227,12 @@ impl PairList {
                 self.count[j] += 1;
             }
         }
-        self.count.iter().copied().max().unwrap_or(0) as usize
+        let (most, total) = self
+            .count
+            .iter()
+            .fold((0u32, 0usize), |(m, t), &c| (m.max(c), t + c as usize));
+        self.total = total;
+        most as usize
     }
 
     /// Neighbours of particle `i` (itself included): those its own search
@@ -249,8 +256,8 @@ impl PairList {
         self.reach
     }
 
-    /// Total number of recorded pairs.
+    /// Total number of recorded pairs (counted by the build).
     pub fn total(&self) -> usize {
-        self.count.iter().map(|&c| c as usize).sum()
+        self.total
     }
 }

@@ -11,9 +11,11 @@ use std::time::Instant;
 pub enum Stage {
     /// Rebuilding the cell list (counting sort by cell).
     Cells,
-    /// Per-particle pair lists from the cell list.
+    /// Per-particle pair lists from the cell list (with the sums of the
+    /// first density pass, which the scheme takes in the same walk).
     Pairs,
-    /// The density pass: ρ and h (all Newton iterations), and the equation of state.
+    /// The density pass: ρ and h (the Newton iterations after the first,
+    /// whose sums the walk of the lists took), and the equation of state.
     Density,
     /// The scheme's force pass: the rates of eqs. 7–9.
     Rates,
