@@ -95,6 +95,33 @@ impl<'a> Exec<'a> {
         }
     }
 
+    /// `f(i, &mut a[i], &mut b[i], &mut c[i])` for every i, returning the
+    /// sum of what the calls return (as [`Exec::for_each2_sum`]).
+    pub fn for_each3_sum<A, B, C, F>(self, a: &mut [A], b: &mut [B], c: &mut [C], f: F) -> u64
+    where
+        A: Send,
+        B: Send,
+        C: Send,
+        F: Fn(usize, &mut A, &mut B, &mut C) -> u64 + Sync + Send,
+    {
+        match self.pool {
+            Some(pool) => pool.install(|| {
+                a.par_iter_mut()
+                    .zip(b.par_iter_mut().zip(c.par_iter_mut()))
+                    .enumerate()
+                    .with_min_len(MIN_CHUNK)
+                    .map(|(i, (x, (y, z)))| f(i, x, y, z))
+                    .sum()
+            }),
+            None => a
+                .iter_mut()
+                .zip(b.iter_mut().zip(c.iter_mut()))
+                .enumerate()
+                .map(|(i, (x, (y, z)))| f(i, x, y, z))
+                .sum(),
+        }
+    }
+
     /// `f(i, &mut chunk_i, &mut a[i], &mut b[i])` where chunk_i is the i-th
     /// block of `stride` elements of `out`.
     pub fn for_each_chunk<T, A, B, F>(

@@ -26,7 +26,10 @@ fn outcome(name: &str, scheme: Option<&str>) -> Outcome {
         .run(Tier::Quick, scheme, Some(1))
         .unwrap();
     for m in &o.measures {
-        println!("{name} {scheme:?}: {} = {:.5e} ({})", m.name, m.value, m.criterion);
+        println!(
+            "{name} {scheme:?}: {} = {:.5e} ({})",
+            m.name, m.value, m.criterion
+        );
     }
     o
 }
@@ -204,7 +207,10 @@ fn gresho() {
     assert_passes(&o, &["order N = 1024 → 2025", "order N = 2025 → 4096"]);
     assert_between(&o, "L1(v_φ) at N = 4096", 0.0, 0.27);
     let switched = outcome("gresho", Some(SWITCH));
-    assert_passes(&switched, &["order N = 1024 → 2025", "order N = 2025 → 4096"]);
+    assert_passes(
+        &switched,
+        &["order N = 1024 → 2025", "order N = 2025 → 4096"],
+    );
     assert_between(&switched, "L1(v_φ) at N = 4096", 0.0, 0.176);
 }
 
@@ -244,4 +250,25 @@ fn conductivity_removes_the_pressure_blip_at_toro_3s_contact() {
         );
         assert!(value(&o, "L1(ρ)") < l1_max, "{scheme}");
     }
+}
+
+/// The grad-h terms (opt-in, `grad_h = true`) where h jumps most: LeBlanc's
+/// 1000:1 density ratio and Toro 3's strong shock. Each particle's pressure
+/// term with its own h and Ω puts LeBlanc's shock where it belongs and
+/// meets Toro 3's L1(ρ); the blip at Toro 3's contact stays.
+#[test]
+fn grad_h_terms_place_leblancs_shock_and_sharpen_toro_3() {
+    const GRAD_H: &str = "grad_h = true";
+    // measured: shock x 7.977 (7.975; 8.152 without), e overshoot 1.051
+    // (1.147), L1(v) 0.001336 (0.01555)
+    let leblanc = outcome("leblanc", Some(GRAD_H));
+    assert_passes(&leblanc, &["shock x", "max e / e* (right)"]);
+    assert_between(&leblanc, "shock x", 7.975 - 0.01, 7.975 + 0.01);
+    assert_between(&leblanc, "max e / e* (right)", 1.0, 1.06);
+    assert_between(&leblanc, "L1(v)", 0.0, 0.0014);
+    // measured: L1(ρ) 0.01343 (0.01795 without), contact peak 1.667 p*
+    let toro_3 = outcome("toro_3", Some(GRAD_H));
+    assert_passes(&toro_3, &["L1(ρ)"]);
+    assert_between(&toro_3, "L1(ρ)", 0.0, 0.0138);
+    assert_between(&toro_3, "max p / p* at the contact", 1.0, 1.70);
 }

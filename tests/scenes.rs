@@ -717,6 +717,18 @@ fn bad_eta() {
 }
 
 #[test]
+fn grad_h_needs_summation_and_adaptive_h() {
+    for extra in ["density = \"continuity\"", "smoothing = \"fixed\""] {
+        let text = edit(
+            SOD_1D,
+            "[boundary.x]",
+            &format!("[scheme]\ngrad_h = true\n{extra}\n\n[boundary.x]"),
+        );
+        assert_refused(&text, "scheme.grad_h", &["summation", "adaptive"]);
+    }
+}
+
+#[test]
 fn negative_viscosity() {
     let text = edit(
         SOD_1D,

@@ -114,6 +114,13 @@ pub struct SchemeConfig {
     /// share of its internal energy in the step's first stage (0, the
     /// default: off).
     pub energy_limiter: f64,
+    /// The grad-h terms (Springel & Hernquist 2002; Price 2012): with h
+    /// solved with ρ, Ω_i = 1 + (h_i/(D ρ_i)) ∂ρ_i/∂h_i divides particle i's
+    /// pressure term, and each particle's term takes the kernel at its own
+    /// h (p_i/(Ω_i ρ_i²) ∇W(h_i) + p_j/(Ω_j ρ_j²) ∇W(h_j)) instead of the
+    /// mean kernel: the equations that follow from the Lagrangian with
+    /// adaptive h. Needs summation density with adaptive h (default false).
+    pub grad_h: bool,
 }
 
 impl Default for SchemeConfig {
@@ -131,6 +138,7 @@ impl Default for SchemeConfig {
             conductivity: 0.0,
             conductivity_signal: ConductivitySignal::Pressure,
             energy_limiter: 0.0,
+            grad_h: false,
         }
     }
 }
@@ -208,6 +216,15 @@ impl SchemeConfig {
             return Err(Error::arg(
                 "energy_limiter",
                 format!("must be in [0, 1) (0: off), got {c}"),
+            ));
+        }
+        if self.grad_h
+            && (self.density != DensityMethod::Summation
+                || self.smoothing != SmoothingRule::Adaptive)
+        {
+            return Err(Error::arg(
+                "grad_h",
+                "needs density = \"summation\" and smoothing = \"adaptive\"",
             ));
         }
         let v = &self.viscosity;
@@ -316,5 +333,3 @@ impl Default for Viscosity {
         }
     }
 }
-
-

@@ -209,14 +209,18 @@ pub struct Case {
     /// runs several); the last is the tier's own resolution.
     pub resolutions: &'static [f64],
     judge: fn(&[CaseRun]) -> Result<Judgement>,
+    /// The case shows the seed's scheme (its scene says so): `scheme`
+    /// overrides do not reach it, so it stays the reference they are
+    /// compared with.
+    pub keeps_its_scheme: bool,
 }
 
 impl Case {
     /// The case's scene at `tier`, with `scheme` (TOML `key = value` lines)
-    /// overriding its `[scheme]` keys.
+    /// overriding its `[scheme]` keys (unless the case keeps its scheme).
     pub fn scene(&self, tier: Tier, scheme: Option<&str>) -> Result<Scene> {
         let mut scene = Scene::from_toml(self.scene_text)?;
-        if let Some(s) = scheme {
+        if let Some(s) = scheme.filter(|_| !self.keeps_its_scheme) {
             scene.override_scheme(s)?;
         }
         if tier == Tier::Full {
@@ -350,6 +354,7 @@ static CASES: &[Case] = &[
         full_particles: 3600,
         resolutions: ONE,
         judge: once!(judge_toro_1),
+        keeps_its_scheme: false,
     },
     Case {
         name: "toro_2",
@@ -357,6 +362,7 @@ static CASES: &[Case] = &[
         full_particles: 8000,
         resolutions: ONE,
         judge: once!(judge_toro_2),
+        keeps_its_scheme: false,
     },
     Case {
         name: "toro_3",
@@ -364,6 +370,7 @@ static CASES: &[Case] = &[
         full_particles: 8000,
         resolutions: ONE,
         judge: once!(judge_toro_3),
+        keeps_its_scheme: false,
     },
     Case {
         name: "leblanc",
@@ -371,6 +378,7 @@ static CASES: &[Case] = &[
         full_particles: 7200,
         resolutions: ONE,
         judge: once!(judge_leblanc),
+        keeps_its_scheme: false,
     },
     Case {
         name: "woodward_colella",
@@ -378,6 +386,7 @@ static CASES: &[Case] = &[
         full_particles: 8000,
         resolutions: ONE,
         judge: once!(judge_woodward_colella),
+        keeps_its_scheme: false,
     },
     Case {
         name: "noh_1d",
@@ -385,6 +394,7 @@ static CASES: &[Case] = &[
         full_particles: 4000,
         resolutions: ONE,
         judge: once!(judge_noh),
+        keeps_its_scheme: false,
     },
     Case {
         name: "noh_2d",
@@ -392,6 +402,7 @@ static CASES: &[Case] = &[
         full_particles: 40_000,
         resolutions: ONE,
         judge: once!(judge_noh),
+        keeps_its_scheme: false,
     },
     Case {
         name: "noh_3d",
@@ -399,6 +410,7 @@ static CASES: &[Case] = &[
         full_particles: 110_000,
         resolutions: ONE,
         judge: once!(judge_noh),
+        keeps_its_scheme: false,
     },
     Case {
         name: "sedov_2d",
@@ -406,6 +418,7 @@ static CASES: &[Case] = &[
         full_particles: 40_000,
         resolutions: ONE,
         judge: once!(judge_sedov),
+        keeps_its_scheme: false,
     },
     Case {
         name: "sedov_3d",
@@ -413,6 +426,7 @@ static CASES: &[Case] = &[
         full_particles: 110_000,
         resolutions: ONE,
         judge: once!(judge_sedov),
+        keeps_its_scheme: false,
     },
     Case {
         name: "kelvin_helmholtz",
@@ -420,6 +434,7 @@ static CASES: &[Case] = &[
         full_particles: 120_000,
         resolutions: ONE,
         judge: once!(judge_kelvin_helmholtz),
+        keeps_its_scheme: false,
     },
     Case {
         name: "kelvin_helmholtz_seed",
@@ -427,6 +442,7 @@ static CASES: &[Case] = &[
         full_particles: 120_000,
         resolutions: ONE,
         judge: once!(judge_kelvin_helmholtz),
+        keeps_its_scheme: true,
     },
     Case {
         name: "gresho",
@@ -434,6 +450,7 @@ static CASES: &[Case] = &[
         full_particles: 65_536,
         resolutions: &[0.25, 0.5, 1.0],
         judge: judge_gresho,
+        keeps_its_scheme: false,
     },
     Case {
         name: "square",
@@ -441,6 +458,7 @@ static CASES: &[Case] = &[
         full_particles: 28_672,
         resolutions: ONE,
         judge: once!(judge_square),
+        keeps_its_scheme: false,
     },
     Case {
         name: "seed_tube_free",
@@ -448,6 +466,7 @@ static CASES: &[Case] = &[
         full_particles: 4000,
         resolutions: ONE,
         judge: once!(judge_seed_tube_free),
+        keeps_its_scheme: false,
     },
 ];
 

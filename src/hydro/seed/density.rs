@@ -6,7 +6,7 @@
 use crate::hydro::DensityPass;
 use crate::kernel::Kernel;
 use crate::parallel::Exec;
-use crate::particles::Particles;
+use crate::particles::{ColumnSpec, Particles};
 use crate::search::{CellList, Geometry, PairList};
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -97,13 +97,33 @@ pub fn summation_density<K: Kernel, const D: usize>(
     }
 }
 
+/// The name of the Ω column of the grad-h terms (not written out).
+pub const OMEGA: &str = "omega";
+
+/// The Ω column of the grad-h terms (1: no correction).
+pub fn omega_column() -> ColumnSpec {
+    ColumnSpec {
+        name: OMEGA,
+        initial: 1.0,
+        output: false,
+    }
+}
+
+/// The smallest Ω the force pass takes: a particle with almost no
+/// neighbours (at a free edge) can have Ω near 0 or below, which would blow
+/// up its pressure term. Any positive factor per particle keeps the pair
+/// sums antisymmetric, so the floor costs no conservation.
+const OMEGA_FLOOR: f64 = 0.2;
+
 /// Summation density with the smoothing length solved consistently,
 /// h_i = η (m_i/ρ_i)^(1/D), by Newton–Raphson on
 /// ρ_sum(h) − m(η/h)^D = 0, each particle on its own (gather).
 /// h may grow to `growth` times its starting value (the pair lists hold the
 /// pairs within that reach); a particle that wants more flags the pass.
 /// The first iteration takes the sums of the walk that built `pairs` when
-/// given (they are at the h the particle starts from).
+/// given (they are at the h the particle starts from). With `grad_h`, the
+/// Ω column gets Ω_i = 1 + (h_i/(D ρ_i)) ∂ρ_i/∂h_i = 1 − Σ m (D f + q f′)/(D Σ m f)
+/// at the h found (at least [`OMEGA_FLOOR`]).
 #[allow(clippy::too_many_arguments)]
 pub fn adaptive_density<K: Kernel, const D: usize>(
     exec: Exec,
@@ -113,75 +133,107 @@ pub fn adaptive_density<K: Kernel, const D: usize>(
     walk: Option<&[WalkSums]>,
     eta: f64,
     growth: f64,
+    grad_h: bool,
 ) -> DensityPass {
     const TOLERANCE: f64 = 1e-3;
     const MAX_ITERATIONS: u32 = 30;
     let eta_d = eta.powi(D as i32);
     let sigma = K::sigma(D);
     let dim = D as f64;
-    let (position, mass, kind) = (&p.position, &p.mass, &p.kind);
+    let Particles {
+        position,
+        mass,
+        kind,
+        density,
+        smoothing_length,
+        extra,
+        ..
+    } = p;
+    let (position, mass, kind) = (&*position, &*mass, &*kind);
     let capped_flag = AtomicBool::new(false);
-    let iterations_total =
-        exec.for_each2_sum(&mut p.density, &mut p.smoothing_length, |i, rho, h_out| {
+    // (Newton iterations, Ω) of particle i; ρ_i and h_i written.
+    let solve = |i: usize, rho: &mut f64, h_out: &mut f64| -> (u64, f64) {
+        let x = position[i];
+        let m = mass[i];
+        let neighbours = pairs.of(i);
+        let mut h = *h_out;
+        let h_cap = growth * h;
+        let mut capped = false;
+        let mut iterations = 0;
+        let omega = loop {
+            iterations += 1;
+            let inv_h = 1.0 / h;
+            // Σ m_j f(q) and Σ m_j (D f + q f'), so that
+            // ρ = σ/h^D Σ m f and ∂ρ/∂h = −σ/h^(D+1) Σ m (D f + q f').
+            let (mut sum, mut dsum) = (0.0, 0.0);
+            match walk {
+                Some(w) if iterations == 1 => (sum, dsum) = (w[i].sum, w[i].dsum),
+                _ => {
+                    for &j in neighbours {
+                        let j = j as usize;
+                        let r2 = geometry.separation(&x, &position[j]).norm_squared();
+                        let q = r2.sqrt() * inv_h;
+                        let f = K::f(q, D);
+                        sum += mass[j] * f;
+                        dsum += mass[j] * (dim * f + q * K::df(q, D));
+                    }
+                }
+            }
+            let norm = sigma * inv_h.powi(D as i32);
+            let here = norm * sum;
+            let omega = (1.0 - dsum / (dim * sum)).max(OMEGA_FLOOR);
+            let drho_dh = -norm * inv_h * dsum;
+            let target = m * eta_d * inv_h.powi(D as i32);
+            let f = here - target;
+            let fp = drho_dh + dim * target * inv_h;
+            let mut h_new = if fp != 0.0 { h - f / fp } else { h * 1.2 };
+            h_new = h_new.clamp(0.7 * h, 1.3 * h);
+            let converged = (h_new - h).abs() < TOLERANCE * h;
+            if converged || iterations >= MAX_ITERATIONS {
+                *rho = here;
+                *h_out = h;
+                break omega;
+            }
+            if h_new > h_cap {
+                if h >= h_cap {
+                    capped = true;
+                    *rho = here;
+                    *h_out = h;
+                    break omega;
+                }
+                h_new = h_cap;
+            }
+            h = h_new;
+        };
+        if capped {
+            capped_flag.store(true, Ordering::Relaxed);
+        }
+        (iterations as u64, omega)
+    };
+    let omega = if grad_h {
+        extra
+            .iter_mut()
+            .find(|c| c.spec.name == OMEGA)
+            .map(|c| c.values.as_mut_slice())
+    } else {
+        None
+    };
+    let iterations_total = match omega {
+        Some(omega) => exec.for_each3_sum(density, smoothing_length, omega, |i, rho, h, om| {
+            if !kind[i].evolves() {
+                return 0; // constant state (Ω stays 1)
+            }
+            let (n, w) = solve(i, rho, h);
+            *om = w;
+            n
+        }),
+        None => exec.for_each2_sum(density, smoothing_length, |i, rho, h| {
             if !kind[i].evolves() {
                 return 0; // constant state
             }
-            let x = position[i];
-            let m = mass[i];
-            let neighbours = pairs.of(i);
-            let mut h = *h_out;
-            let h_cap = growth * h;
-            let mut capped = false;
-            let mut iterations = 0;
-            loop {
-                iterations += 1;
-                let inv_h = 1.0 / h;
-                // Σ m_j f(q) and Σ m_j (D f + q f'), so that
-                // ρ = σ/h^D Σ m f and ∂ρ/∂h = −σ/h^(D+1) Σ m (D f + q f').
-                let (mut sum, mut dsum) = (0.0, 0.0);
-                match walk {
-                    Some(w) if iterations == 1 => (sum, dsum) = (w[i].sum, w[i].dsum),
-                    _ => {
-                        for &j in neighbours {
-                            let j = j as usize;
-                            let r2 = geometry.separation(&x, &position[j]).norm_squared();
-                            let q = r2.sqrt() * inv_h;
-                            let f = K::f(q, D);
-                            sum += mass[j] * f;
-                            dsum += mass[j] * (dim * f + q * K::df(q, D));
-                        }
-                    }
-                }
-                let norm = sigma * inv_h.powi(D as i32);
-                let density = norm * sum;
-                let drho_dh = -norm * inv_h * dsum;
-                let target = m * eta_d * inv_h.powi(D as i32);
-                let f = density - target;
-                let fp = drho_dh + dim * target * inv_h;
-                let mut h_new = if fp != 0.0 { h - f / fp } else { h * 1.2 };
-                h_new = h_new.clamp(0.7 * h, 1.3 * h);
-                let converged = (h_new - h).abs() < TOLERANCE * h;
-                if converged || iterations >= MAX_ITERATIONS {
-                    *rho = density;
-                    *h_out = h;
-                    break;
-                }
-                if h_new > h_cap {
-                    if h >= h_cap {
-                        capped = true;
-                        *rho = density;
-                        *h_out = h;
-                        break;
-                    }
-                    h_new = h_cap;
-                }
-                h = h_new;
-            }
-            if capped {
-                capped_flag.store(true, Ordering::Relaxed);
-            }
-            iterations as u64
-        });
+            solve(i, rho, h).0
+        }),
+    };
     let particles = kind.iter().filter(|k| k.evolves()).count() as u64;
     DensityPass {
         needs_wider_lists: capped_flag.into_inner(),

@@ -38,7 +38,7 @@ pub struct PairFactor<const D: usize> {
     pub inv_h: f64,
     /// σ_D / h^(D+1): |∇W| = grad_norm · |f'(q)|.
     pub grad_norm: f64,
-    /// p/ρ², the pressure term of eqs. 8–9.
+    /// p/ρ², the pressure term of eqs. 8–9 (p/(Ω ρ²) with the grad-h terms).
     pub pressure_term: f64,
 }
 
@@ -58,10 +58,12 @@ impl<const D: usize> Default for PairFactor<D> {
     }
 }
 
-/// Fill `out` with the [`PairFactor`]s of the current state.
+/// Fill `out` with the [`PairFactor`]s of the current state; `omega`, the
+/// grad-h Ω per row, divides the pressure term when given.
 pub fn pair_factors<K: Kernel, const D: usize>(
     exec: Exec,
     p: &Particles<D>,
+    omega: Option<&[f64]>,
     out: &mut Vec<PairFactor<D>>,
 ) {
     out.resize(p.len(), PairFactor::default());
@@ -70,6 +72,7 @@ pub fn pair_factors<K: Kernel, const D: usize>(
         let h = p.smoothing_length[i];
         let inv_h = 1.0 / h;
         let rho = p.density[i];
+        let omega = omega.map_or(1.0, |w| w[i]);
         *f = PairFactor {
             position: p.position[i],
             velocity: p.velocity[i],
@@ -79,7 +82,7 @@ pub fn pair_factors<K: Kernel, const D: usize>(
             sound_speed: p.sound_speed[i],
             inv_h,
             grad_norm: sigma * inv_h.powi(D as i32 + 1),
-            pressure_term: p.pressure[i] / (rho * rho),
+            pressure_term: p.pressure[i] / (omega * rho * rho),
         };
     });
 }
@@ -111,6 +114,12 @@ pub fn pair_factors<K: Kernel, const D: usize>(
 /// With `SWITCH` (a viscosity switch), α is per particle (`params.alpha`):
 /// a pair uses α_ij = ½(α_i + α_j) and β_ij = β α_ij/α, α being the
 /// configured α_max.
+///
+/// With `GRAD_H` (the grad-h terms; the pressure terms of `factors` carry
+/// 1/Ω), each particle's pressure term takes the kernel gradient at its own
+/// h: p_i/(Ω_i ρ_i²) ∇W(h_i) + p_j/(Ω_j ρ_j²) ∇W(h_j) in eq. 9 and
+/// p_i/(Ω_i ρ_i²) ∇W(h_i) in the own-pressure energy equation; the
+/// viscosity, the conductivity and the continuity sum keep the mean kernel.
 #[allow(clippy::too_many_arguments)]
 pub fn rates<
     K: Kernel,
@@ -119,6 +128,7 @@ pub fn rates<
     const BOUNDARY: bool,
     const CONDUCTION: bool,
     const SWITCH: bool,
+    const GRAD_H: bool,
 >(
     exec: Exec,
     factors: &[PairFactor<D>],
@@ -169,11 +179,17 @@ pub fn rates<
                 continue;
             }
             let r = r2.sqrt();
-            // |∇W|·r (f' ≤ 0), so that ∇_i W = dx · g / r².
-            let g = if UNIFORM_H {
-                gni * K::df(r * inv_hi, D)
+            // |∇W|·r (f' ≤ 0), so that ∇_i W = dx · g / r²; with GRAD_H
+            // also at h_i and at h_j alone (g_i, g_j).
+            let (g, g_i, g_j) = if UNIFORM_H {
+                let g = gni * K::df(r * inv_hi, D);
+                (g, g, g)
             } else {
-                0.5 * (gni * K::df(r * inv_hi, D) + fj.grad_norm * K::df(r * fj.inv_h, D))
+                let (g_i, g_j) = (
+                    gni * K::df(r * inv_hi, D),
+                    fj.grad_norm * K::df(r * fj.inv_h, D),
+                );
+                (0.5 * (g_i + g_j), g_i, g_j)
             };
             if g == 0.0 {
                 continue;
@@ -229,15 +245,25 @@ pub fn rates<
                     * grad
                     * inv_rho_mean;
             }
-            let mpg = mj * (pti + fj.pressure_term + visc) * g;
+            // The pressure terms of i and j and the viscosity, over r: with
+            // GRAD_H each pressure term with its own kernel gradient, else
+            // all with the mean one (the seed's arithmetic, bit for bit).
+            let (own_term, other_term) = if GRAD_H {
+                (pti * g_i * inv_r, fj.pressure_term * g_j * inv_r)
+            } else {
+                (pti, fj.pressure_term)
+            };
+            let gv = if GRAD_H { visc * g } else { visc };
+            let scale = if GRAD_H { 1.0 } else { g };
+            let mpg = mj * (own_term + other_term + gv) * scale;
             acc -= dx * mpg;
             de += if own_pressure {
                 // Σ m_j (p_i/ρ_i² + ½Π_ij) v_ij·∇_i W (EnergyEquation::Asymmetric).
-                let own = mj * (pti + 0.5 * visc) * g * vr;
+                let own = mj * (own_term + 0.5 * gv) * scale * vr;
                 if BOUNDARY && share != 0.5 {
                     // Against a particle of prescribed state the gas takes
                     // the whole work, its partner's half too (share 1).
-                    own + (2.0 * share - 1.0) * mj * (fj.pressure_term + 0.5 * visc) * g * vr
+                    own + (2.0 * share - 1.0) * mj * (other_term + 0.5 * gv) * scale * vr
                 } else {
                     own
                 }

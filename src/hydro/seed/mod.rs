@@ -35,15 +35,17 @@ fn growth(dim: usize) -> f64 {
 /// `dispatch!(mac; []; [b1, b2, …])` expands to `mac!(c1, c2, …)` with
 /// each `c` the literal `true` or `false` that the run-time bool `b` has:
 /// one arm per combination, written once.
+/// `dispatch!(mac; [l…]; [b…], [t…])` puts the literals `l` first and `t`
+/// last (fixed flags).
 macro_rules! dispatch {
-    ($mac:ident; [$($done:literal),*]; []) => {
-        $mac!($($done),*)
+    ($mac:ident; [$($done:literal),*]; [] $(, [$($tail:literal),*])?) => {
+        $mac!($($done),* $($(, $tail)*)?)
     };
-    ($mac:ident; [$($done:literal),*]; [$head:expr $(, $rest:expr)*]) => {
+    ($mac:ident; [$($done:literal),*]; [$head:expr $(, $rest:expr)*] $(, [$($tail:literal),*])?) => {
         if $head {
-            dispatch!($mac; [$($done,)* true]; [$($rest),*])
+            dispatch!($mac; [$($done,)* true]; [$($rest),*] $(, [$($tail),*])?)
         } else {
-            dispatch!($mac; [$($done,)* false]; [$($rest),*])
+            dispatch!($mac; [$($done,)* false]; [$($rest),*] $(, [$($tail),*])?)
         }
     };
 }
@@ -77,6 +79,9 @@ impl<const D: usize> Seed<D> {
         }
         if config.viscosity.switch == ViscositySwitch::CullenDehnen {
             columns.push(switch::div_column());
+        }
+        if config.grad_h {
+            columns.push(density::omega_column());
         }
         Seed {
             eta: config.eta_for(D),
@@ -121,7 +126,17 @@ impl<const D: usize> Seed<D> {
         if !self.adapts_smoothing() {
             return density::summation_density::<K, D>(n.exec, p, n.pairs, n.geometry, walk);
         }
-        density::adaptive_density::<K, D>(n.exec, p, n.pairs, n.geometry, walk, self.eta, growth(D))
+        let grad_h = self.config.grad_h;
+        density::adaptive_density::<K, D>(
+            n.exec,
+            p,
+            n.pairs,
+            n.geometry,
+            walk,
+            self.eta,
+            growth(D),
+            grad_h,
+        )
     }
 
     fn build_pairs_with<K: Kernel>(
@@ -148,7 +163,13 @@ impl<const D: usize> Seed<D> {
         roles: Option<&[NeighbourRole<D>]>,
         out: &mut [Rates<D>],
     ) {
-        force::pair_factors::<K, D>(n.exec, p, &mut self.factors);
+        let grad_h = self.config.grad_h;
+        let omega = if grad_h {
+            p.column(density::OMEGA)
+        } else {
+            None
+        };
+        force::pair_factors::<K, D>(n.exec, p, omega, &mut self.factors);
         self.max_mu.resize(p.len(), 0.0);
         let (exec, f, kind, pairs, g) = (n.exec, &self.factors, &p.kind, n.pairs, n.geometry);
         let params = ForceParams {
@@ -173,7 +194,14 @@ impl<const D: usize> Seed<D> {
                 force::rates::<K, D, $($flag),*>(exec, f, kind, roles, pairs, g, &params, out, mu)
             };
         }
-        dispatch!(pass; []; [self.uniform_h, boundary, conduction, switch]);
+        // Uniform h and the grad-h terms exclude each other (grad-h needs
+        // adaptive h): three arms, not four.
+        let flags = [boundary, conduction, switch];
+        match (self.uniform_h, grad_h) {
+            (true, _) => dispatch!(pass; [true]; [flags[0], flags[1], flags[2]], [false]),
+            (false, false) => dispatch!(pass; [false]; [flags[0], flags[1], flags[2]], [false]),
+            (false, true) => dispatch!(pass; [false]; [flags[0], flags[1], flags[2]], [true]),
+        }
     }
 }
 
@@ -452,7 +480,7 @@ mod tests {
 }
 
 #[cfg(test)]
-mod conduction_tests {
+mod force_tests {
     use super::*;
     use crate::eos::IdealGas;
     use crate::math::Vector;
@@ -532,5 +560,132 @@ mod conduction_tests {
         for (a, b) in off.iter().zip(&on) {
             assert_eq!(a.acceleration, b.acceleration);
         }
+    }
+
+    /// A periodic 1D row of `n` particles in [0, 1), moved off the lattice
+    /// by up to ±15 % of the spacing and moving with v = 0.3 sin 2πx, with
+    /// E varying along x (p from γ 1.4), the adaptive-h density solved by
+    /// `scheme`, and its rates.
+    fn disordered(scheme: &mut Seed<1>, n: usize) -> (Particles<1>, Vec<Rates<1>>) {
+        let dx = 1.0 / n as f64;
+        let mut p = Particles::<1>::default();
+        for k in 0..n {
+            let jitter = 0.3 * (((k * 7) % 11) as f64 / 10.0 - 0.5);
+            let x = (k as f64 + 0.5 + jitter) * dx;
+            p.push(
+                k as u64,
+                NewParticle {
+                    kind: Kind::Gas,
+                    position: Vector::<1>::new(x),
+                    velocity: Vector::<1>::new(0.3 * (std::f64::consts::TAU * x).sin()),
+                    mass: dx,
+                    density: 1.0,
+                    internal_energy: 2.0 + (std::f64::consts::TAU * x).cos(),
+                    smoothing_length: 2.0 * dx,
+                },
+            );
+        }
+        for c in scheme.columns() {
+            p.add_column(*c);
+        }
+        let (lo, hi) = (Vector::<1>::new(0.0), Vector::<1>::new(1.0));
+        let mut cells = CellList::new();
+        cells
+            .rebuild(&p.position, &lo, &hi, [true], 8.0 * dx)
+            .unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let exec = Exec::new(&pool, n);
+        let mut pairs = PairList::default();
+        // Room for h to grow to 1.5 times its start: one pass suffices.
+        pairs.build(exec, &cells, &p.position, &p.smoothing_length, 3.0);
+        let geometry = Geometry::new(&lo, &hi, [true]);
+        let nb = Neighbourhood {
+            exec,
+            pairs: &pairs,
+            geometry: &geometry,
+        };
+        scheme.prepare(&p);
+        while scheme.density(&nb, &mut p).needs_wider_lists {}
+        let gas = IdealGas::new(1.4).unwrap();
+        for i in 0..n {
+            p.pressure[i] = gas.pressure(p.density[i], p.internal_energy[i]);
+            p.sound_speed[i] = gas.sound_speed(p.density[i], p.pressure[i]);
+        }
+        let mut rates = vec![Rates::<1>::default(); n];
+        scheme.forces(&nb, &p, None, &mut rates);
+        (p, rates)
+    }
+
+    #[test]
+    fn grad_h_omega_is_the_h_derivative_of_the_density_and_the_sums_conserve() {
+        let n = 64;
+        let mut grad_h = Seed::<1>::new(SchemeConfig {
+            grad_h: true,
+            ..SchemeConfig::default()
+        });
+        let (p, rates) = disordered(&mut grad_h, n);
+        let (_, mean_kernel) = disordered(&mut Seed::<1>::new(SchemeConfig::default()), n);
+        // Ω_i = 1 + (h/(D ρ)) ∂ρ/∂h, ∂ρ/∂h by central differences of the
+        // brute-force sum over every particle and its periodic images.
+        let omega = p.column(density::OMEGA).unwrap();
+        let rho_at = |i: usize, h: f64| -> f64 {
+            let mut rho = 0.0;
+            for j in 0..n {
+                for shift in [-1.0, 0.0, 1.0] {
+                    let r = (p.position[i][0] - p.position[j][0] - shift).abs();
+                    rho += p.mass[j] * crate::kernel::CubicSpline::w::<1>(r, h);
+                }
+            }
+            rho
+        };
+        let mut spread = 0.0f64;
+        for i in 0..n {
+            let h = p.smoothing_length[i];
+            let eps = 1e-5 * h;
+            let drho_dh = (rho_at(i, h + eps) - rho_at(i, h - eps)) / (2.0 * eps);
+            let want = 1.0 + h / p.density[i] * drho_dh;
+            assert!(
+                (omega[i] - want).abs() < 1e-6,
+                "Ω_{i} = {} against {want}",
+                omega[i]
+            );
+            spread = spread.max((omega[i] - 1.0).abs());
+        }
+        assert!(
+            spread > 0.01,
+            "the disorder must make Ω differ from 1 ({spread})"
+        );
+        // Momentum and energy are kept by the pair sums: Σ m a = 0 and
+        // Σ m (v·a + dE/dt) = 0 to round-off.
+        let m = p.mass[0];
+        let scale: f64 = rates.iter().map(|r| m * r.acceleration[0].abs()).sum();
+        let momentum: f64 = rates.iter().map(|r| m * r.acceleration[0]).sum();
+        assert!(
+            momentum.abs() < 1e-13 * scale,
+            "Σ m a = {momentum:e} ({scale:e})"
+        );
+        let (mut power, mut power_scale) = (0.0, 0.0);
+        for (i, r) in rates.iter().enumerate() {
+            let kinetic = m * p.velocity[i][0] * r.acceleration[0];
+            power += kinetic + m * r.energy_rate;
+            power_scale += kinetic.abs();
+        }
+        assert!(
+            power.abs() < 1e-13 * power_scale,
+            "dE_total/dt = {power:e} ({power_scale:e})"
+        );
+        // And the terms change the forces (by more than round-off).
+        let change = rates
+            .iter()
+            .zip(&mean_kernel)
+            .map(|(a, b)| (a.acceleration[0] - b.acceleration[0]).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            change > 1e-3 * scale / n as f64,
+            "grad-h changed a by {change:e}"
+        );
     }
 }
