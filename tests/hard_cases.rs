@@ -149,7 +149,8 @@ fn noh_1d() {
 
 #[test]
 fn noh_2d() {
-    // measured: plateau 14.52 (16), shock r 0.2125, dip 0.3462
+    // measured: plateau 14.52 (16), shock r 0.2136 (0.2125 at the exact
+    // states' mean level, before the measured plateau set it), dip 0.3462
     let o = outcome("noh_2d", None);
     assert_passes(&o, &["shock r"]);
     assert_between(&o, "plateau ρ", 14.4, 16.8);
@@ -157,11 +158,14 @@ fn noh_2d() {
 
 #[test]
 fn noh_3d() {
-    // measured at 30³: plateau 23.91 (64) — far from resolved; no shock
-    // found at the level of the exact jump.
+    // measured at 30³: plateau 23.91 (64) — far from resolved — so the
+    // shock runs ahead to hold the infalling mass: r 0.2731 against 0.2
+    // (found at the mean of the measured plateau and the exact pre-shock
+    // state; the exact states' mean, 40, is never reached).
     let o = outcome("noh_3d", None);
     assert_passes(&o, &[]);
     assert_between(&o, "plateau ρ", 23.5, 67.2);
+    assert_between(&o, "shock r", 0.15, 0.28);
 }
 
 #[test]

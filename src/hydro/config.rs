@@ -153,6 +153,7 @@ impl SchemeConfig {
             smoothing: SmoothingRule::Fixed,
             eta: Some(2.0),
             integrator: Integrator::Rk2,
+            courant: 0.3,
             energy: EnergyEquation::Symmetric,
             ..SchemeConfig::default()
         }

@@ -716,9 +716,12 @@ fn judge_noh(run: &CaseRun) -> Result<Judgement> {
     };
     let plateau_density = mean_in(0.25 * r_s, 0.75 * r_s, &|k| s.density[k]);
     let h_plateau = mean_in(0.25 * r_s, 0.75 * r_s, &|k| s.smoothing_length[k]);
-    // The shock: where the profile falls through the mean of the exact
-    // states on its two sides.
-    let level = 0.5 * (plateau + reference.sample(r_s * (1.0 + 1e-9), t).density);
+    // The shock: where the profile falls through the mean of the states on
+    // its two sides, the plateau's as measured when it falls short of the
+    // exact one (an unresolved plateau, as in 3D at the quick tier, need not
+    // reach the exact mean at all; the plateau's own measure fails then).
+    let ahead = reference.sample(r_s * (1.0 + 1e-9), t).density;
+    let level = 0.5 * (plateau.min(plateau_density.max(ahead)) + ahead);
     let shock = shells.outermost_crossing(level);
     // Wall heating: the deepest density inside the inner half of the shocked gas.
     let centre_density = (0..s.len())
