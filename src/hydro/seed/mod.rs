@@ -34,9 +34,8 @@ fn growth(dim: usize) -> f64 {
 
 /// `dispatch!(mac; []; [b1, b2, …])` expands to `mac!(c1, c2, …)` with
 /// each `c` the literal `true` or `false` that the run-time bool `b` has:
-/// one arm per combination, written once.
-/// `dispatch!(mac; [l…]; [b…], [t…])` puts the literals `l` first and `t`
-/// last (fixed flags).
+/// one arm per combination, written once. `dispatch!(mac; [l…]; [b…], [t…])`
+/// puts the fixed literals `l` first and `t` last.
 macro_rules! dispatch {
     ($mac:ident; [$($done:literal),*]; [] $(, [$($tail:literal),*])?) => {
         $mac!($($done),* $($(, $tail)*)?)
@@ -164,11 +163,7 @@ impl<const D: usize> Seed<D> {
         out: &mut [Rates<D>],
     ) {
         let grad_h = self.config.grad_h;
-        let omega = if grad_h {
-            p.column(density::OMEGA)
-        } else {
-            None
-        };
+        let omega = p.column(density::OMEGA).filter(|_| grad_h);
         force::pair_factors::<K, D>(n.exec, p, omega, &mut self.factors);
         self.max_mu.resize(p.len(), 0.0);
         let (exec, f, kind, pairs, g) = (n.exec, &self.factors, &p.kind, n.pairs, n.geometry);
@@ -196,11 +191,10 @@ impl<const D: usize> Seed<D> {
         }
         // Uniform h and the grad-h terms exclude each other (grad-h needs
         // adaptive h): three arms, not four.
-        let flags = [boundary, conduction, switch];
         match (self.uniform_h, grad_h) {
-            (true, _) => dispatch!(pass; [true]; [flags[0], flags[1], flags[2]], [false]),
-            (false, false) => dispatch!(pass; [false]; [flags[0], flags[1], flags[2]], [false]),
-            (false, true) => dispatch!(pass; [false]; [flags[0], flags[1], flags[2]], [true]),
+            (true, _) => dispatch!(pass; [true]; [boundary, conduction, switch], [false]),
+            (false, false) => dispatch!(pass; [false]; [boundary, conduction, switch], [false]),
+            (false, true) => dispatch!(pass; [false]; [boundary, conduction, switch], [true]),
         }
     }
 }
