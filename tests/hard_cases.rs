@@ -1,6 +1,7 @@
 //! The hard-case suite (`sphgas suite`, src/problem/suite.rs) at its quick
 //! tier, with the library's default scheme (the own-pressure energy
-//! equation, constant α = 1, β = 2): every case runs to t_end; the measures
+//! equation, constant α = 1, β = 2, the leapfrog with the compatible energy
+//! update at Courant number 0.3): every case runs to t_end; the measures
 //! that meet the suite's criterion must keep meeting it; those that do not
 //! yet are held to the measured value with a small margin, so that they
 //! cannot get worse unnoticed. The seed's energy equation stops at the
@@ -98,11 +99,10 @@ fn the_seed_energy_equation_stops_at_the_strong_shocks_and_says_where() {
 
 #[test]
 fn toro_1() {
-    // measured: L1(ρ) 0.002002 (criterion 0.002; the seed's energy equation
-    // 0.002024); with the switch 0.001899
+    // measured: L1(ρ) 0.001987 (criterion 0.002; RK2 0.002002, the seed's
+    // energy equation 0.002024); with the switch 0.001899
     let o = outcome("toro_1", None);
-    assert_passes(&o, &[]);
-    assert_between(&o, "L1(ρ)", 0.0, 0.00203);
+    assert_passes(&o, &["L1(ρ)"]);
     let switched = outcome("toro_1", Some(SWITCH));
     assert_passes(&switched, &["L1(ρ)"]);
 }
@@ -170,26 +170,27 @@ fn noh_3d() {
 
 #[test]
 fn sedov_2d() {
-    // measured: shock r 0.3717 (0.3649), |ΔE|/E 2.246e-4, Δt ratio 0.5533
+    // measured: shock r 0.3717 (0.3649), |ΔE|/E 2.7e-13 (the compatible
+    // energy update; RK2 2.2e-4), Δt ratio 0.5522
     let o = outcome("sedov_2d", None);
-    assert_passes(&o, &["shock r", "late min Δt / max Δt"]);
-    assert_between(&o, "|ΔE| / E", 0.0, 2.4e-4);
+    assert_passes(&o, &["shock r", "|ΔE| / E", "late min Δt / max Δt"]);
+    assert_between(&o, "|ΔE| / E", 0.0, 1e-12);
 }
 
 #[test]
 fn sedov_3d() {
-    // measured at 20³: shock r 0.3827 (0.3475), |ΔE|/E 2.706e-4
+    // measured at 20³: shock r 0.3827 (0.3475), |ΔE|/E 2.6e-13 (RK2 2.7e-4)
     let o = outcome("sedov_3d", None);
-    assert_passes(&o, &["late min Δt / max Δt"]);
+    assert_passes(&o, &["|ΔE| / E", "late min Δt / max Δt"]);
     assert_between(&o, "shock r", 0.3475, 0.386);
-    assert_between(&o, "|ΔE| / E", 0.0, 2.9e-4);
+    assert_between(&o, "|ΔE| / E", 0.0, 1e-12);
 }
 
 #[test]
 fn kelvin_helmholtz() {
     // measured by t = 1.5 at 7 556 particles: the seeded mode never grows
     // above its start with the default (α = 1 everywhere damps it), grows
-    // 1.333× with the seed's scheme and 2.183× with the switch.
+    // 1.333× with the seed's scheme and 2.239× with the switch (2.183× with RK2).
     let o = outcome("kelvin_helmholtz", None);
     assert_passes(&o, &[]);
     assert_between(&o, "max mode amplitude / seed", 1.0, f64::INFINITY);
@@ -197,7 +198,7 @@ fn kelvin_helmholtz() {
     assert_passes(&seed, &[]);
     let switched = outcome("kelvin_helmholtz", Some(SWITCH));
     assert_passes(&switched, &[]);
-    assert_between(&switched, "max mode amplitude / seed", 2.1, f64::INFINITY);
+    assert_between(&switched, "max mode amplitude / seed", 2.2, f64::INFINITY);
     let amplitude = |o: &Outcome| value(o, "max mode amplitude / seed");
     assert!(amplitude(&switched) > amplitude(&seed));
     assert!(amplitude(&seed) >= amplitude(&o));

@@ -1,10 +1,16 @@
 //! The kick–drift–kick leapfrog (`integrator = "kdk"`) on the seed tube:
 //! one force evaluation a step, RK2's accuracy at the same Courant number,
-//! and the same accuracy at twice the step; energy conserved; the same
-//! bytes for one and two threads.
+//! and the same accuracy at twice the step; total energy conserved to
+//! round-off (the compatible energy update); the same bytes for one and
+//! two threads.
 
 mod common;
 use common::*;
+
+/// The seed's RK2 at the default Courant number.
+fn rk2() -> String {
+    format!("{SOD_1D}\n[scheme]\nintegrator = \"rk2\"\n")
+}
 
 fn leapfrog(courant: f64) -> String {
     format!("{SOD_1D}\n[scheme]\nintegrator = \"kdk\"\ncourant = {courant}\n")
@@ -16,7 +22,7 @@ fn per_step(o: &Outcome, count: u64) -> f64 {
 
 #[test]
 fn the_leapfrog_matches_rk2_on_the_seed_tube_with_one_force_evaluation_a_step() {
-    let rk2 = run(&scene(SOD_1D, None));
+    let rk2 = run(&scene(&rk2(), None));
     let kdk = run(&scene(&leapfrog(0.3), None));
     let (a, b) = (rk2.l1.unwrap(), kdk.l1.unwrap());
     let evaluations = per_step(&kdk, kdk.sim.timings().force_evaluations);
@@ -26,7 +32,10 @@ fn the_leapfrog_matches_rk2_on_the_seed_tube_with_one_force_evaluation_a_step() 
         per_step(&rk2, rk2.sim.timings().force_evaluations),
         b.density, b.pressure, b.velocity, kdk.steps
     );
-    assert_eq!(rk2.steps, kdk.steps, "the same Δt criteria");
+    // The same Δt criteria: the step counts agree to one (1801 and 1802
+    // measured; the energies, and so the sound speeds, differ in the last
+    // digits).
+    assert!(rk2.steps.abs_diff(kdk.steps) <= 1, "{} {}", rk2.steps, kdk.steps);
     assert_eq!(rk2.sim.timings().force_evaluations, 2 * rk2.steps);
     // Measured: 1.001 (one evaluation a step, and one more for the first;
     // the rows are reordered between a drift and its evaluation, with the
@@ -39,9 +48,10 @@ fn the_leapfrog_matches_rk2_on_the_seed_tube_with_one_force_evaluation_a_step() 
     assert!(b.density < 0.00766 && b.pressure < 0.00345 && b.velocity < 0.00190);
     assert!((b.density - a.density).abs() < 0.02 * a.density);
     let de = relative_energy_drift(&kdk);
-    println!("KDK energy drift {de:e}");
-    // Measured: 6.2e-7 (RK2: 8.3e-7).
-    assert!(de < 7e-7, "energy drift {de:e}");
+    println!("KDK energy drift {de:e}, RK2 {:e}", relative_energy_drift(&rk2));
+    // Measured: 9.2e-15, round-off, with the compatible energy update (the
+    // default); 6.2e-7 with the mean of the two dE/dt (RK2: 8.3e-7).
+    assert!(de < 3e-14, "energy drift {de:e}");
 }
 
 #[test]
@@ -53,11 +63,12 @@ fn the_leapfrog_keeps_its_accuracy_at_twice_the_courant_number() {
         "KDK courant 0.6: L1 {:.5} {:.5} {:.5}, {} steps, energy drift {de:e}",
         e.density, e.pressure, e.velocity, kdk.steps
     );
-    // Measured: 900 steps (RK2 at 0.3: 1 801), L1 0.00765 0.00345 0.00191;
-    // the energy drift, second order in Δt, 8.2e-6 (6.2e-7 at 0.3).
+    // Measured: 901 steps (RK2 at 0.3: 1 801), L1 0.00764 0.00345 0.00190;
+    // the energy drift 1.1e-14 (with the mean of the two dE/dt instead of
+    // the compatible update, second order in Δt: 8.2e-6, 6.2e-7 at 0.3).
     assert!(kdk.steps < 905);
     assert!(e.density < 0.0077 && e.pressure < 0.0035 && e.velocity < 0.00195);
-    assert!(de < 9e-6, "energy drift {de:e}");
+    assert!(de < 3e-14, "energy drift {de:e}");
 }
 
 #[test]

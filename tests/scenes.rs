@@ -729,6 +729,16 @@ fn grad_h_needs_summation_and_adaptive_h() {
 }
 
 #[test]
+fn compatible_energy_needs_the_leapfrog() {
+    let text = edit(
+        SOD_1D,
+        "[boundary.x]",
+        "[scheme]\ncompatible_energy = true\nintegrator = \"rk2\"\n\n[boundary.x]",
+    );
+    assert_refused(&text, "scheme.compatible_energy", &["kdk"]);
+}
+
+#[test]
 fn negative_viscosity() {
     let text = edit(
         SOD_1D,

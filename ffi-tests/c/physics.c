@@ -278,7 +278,9 @@ int ctest_external_acceleration(void) {
     CHECK_OK(sphgas_set_external_acceleration(sim, gravity, &g));
     CHECK_OK(sphgas_advance_to(sim, 0.02, &info));
     CHECK(info.time == 0.02 && info.step >= 2);
-    CHECK(g.calls == 2 * info.step && g.last_n == 256 && g.last_dimension == 2);
+    /* One call a force evaluation: the default leapfrog evaluates once a
+       step, and once more to start. */
+    CHECK(g.calls == info.step + 1 && g.last_n == 256 && g.last_dimension == 2);
     v = sphgas_field_view(sim, SPHGAS_FIELD_VELOCITY, &len);
     CHECK(v != NULL && len == 512);
     for (i = 0; i < 256; i++) {

@@ -83,7 +83,8 @@ pub extern "C" fn sphgas_status_string(status: SphgasStatus) -> *const c_char {
 /// Defaults: γ = 1.4, free boundaries on every side, the library's default
 /// scheme (cubic spline, summation density, adaptive h with the dimension's
 /// default η, the own-pressure energy equation, viscosity α = 1, β = 2,
-/// ε = 0.1, Courant number 0.3), all cores. The seed paper's scheme as
+/// ε = 0.1, the leapfrog with the compatible energy update at Courant
+/// number 0.3), all cores. The seed paper's scheme as
 /// written comes from a scene (sphgas_create_from_scene(), keys as in
 /// examples/scenes/sod_seed_1d_paper.toml). The domain has no default: set it with sphgas_set_domain() before
 /// the first step. Configure, add particles, then step: the first step (or
@@ -287,10 +288,11 @@ pub unsafe extern "C" fn sphgas_set_energy_equation(
     )
 }
 
-/// Choose the integrator: ::SPHGAS_INTEGRATOR_RK2 (default; the seed's
-/// two-stage Runge–Kutta) or ::SPHGAS_INTEGRATOR_KDK (kick–drift–kick
-/// leapfrog, one force evaluation a step: about twice as fast at the same
-/// Courant number and error). Configuration: before the first step only.
+/// Choose the integrator: ::SPHGAS_INTEGRATOR_KDK (default; kick–drift–kick
+/// leapfrog, one force evaluation a step, total energy kept to round-off by
+/// its compatible energy update) or ::SPHGAS_INTEGRATOR_RK2 (the seed's
+/// two-stage Runge–Kutta, two force evaluations a step). Configuration:
+/// before the first step only.
 #[no_mangle]
 pub unsafe extern "C" fn sphgas_set_integrator(
     sim: *mut SphgasSim,
@@ -342,8 +344,8 @@ pub unsafe extern "C" fn sphgas_set_conductivity(
 
 /// Replace every scheme setting by the seed paper's scheme as written:
 /// continuity density, h fixed at 2 (m/ρ)^(1/D) from the initial state,
-/// the symmetric energy equation (eq. 8), α = 1, β = 2, ε = 0.1, Courant
-/// number 0.3 (what examples/scenes/sod_seed_1d_paper.toml runs). Settings
+/// the symmetric energy equation (eq. 8), α = 1, β = 2, ε = 0.1, RK2 at
+/// Courant number 0.3 (what examples/scenes/sod_seed_1d_paper.toml runs). Settings
 /// made after this call apply on top. Configuration: before the first step.
 #[no_mangle]
 pub unsafe extern "C" fn sphgas_set_seed_scheme(sim: *mut SphgasSim) -> SphgasStatus {

@@ -121,9 +121,10 @@ pub const SPHGAS_ENERGY_SYMMETRIC: SphgasEnergyEquation = 1;
 
 /// How a step advances the state (sphgas_set_integrator()).
 pub type SphgasIntegrator = u32;
-/// The seed's two-stage Runge–Kutta, two force evaluations a step (the default).
+/// The seed's two-stage Runge–Kutta, two force evaluations a step.
 pub const SPHGAS_INTEGRATOR_RK2: SphgasIntegrator = 0;
-/// Kick–drift–kick leapfrog: one force evaluation a step, RK2's accuracy.
+/// Kick–drift–kick leapfrog (the default): one force evaluation a step,
+/// RK2's accuracy, total energy kept to round-off.
 pub const SPHGAS_INTEGRATOR_KDK: SphgasIntegrator = 1;
 
 /// How the viscosity's α varies per particle (sphgas_set_viscosity_switch()).

@@ -58,15 +58,16 @@ pub enum Integrator {
     /// The seed's two-stage Runge–Kutta (eqs. 13–21): rates at the start of
     /// the step and at the predicted state, averaged; two force
     /// evaluations a step.
-    #[default]
     Rk2,
-    /// Kick–drift–kick leapfrog (as GADGET and SWIFT): half a kick with the
-    /// rates a_n, a drift to x_{n+1} = x_n + v_n Δt + a_n Δt²/2, the rates
-    /// a_{n+1} at the new positions (velocity and energy predicted with
-    /// a_n), the second half kick; a_{n+1} serves the next step's first
-    /// half. One force evaluation a step; the same positions as RK2's
-    /// corrector. Where the boundaries create, remove or mirror particles
-    /// in a step, the next step evaluates its rates afresh.
+    /// Kick–drift–kick leapfrog (as GADGET and SWIFT), the default: half a
+    /// kick with the rates a_n, a drift to x_{n+1} = x_n + v_n Δt + a_n
+    /// Δt²/2, the rates a_{n+1} at the new positions (velocity and energy
+    /// predicted with a_n), the second half kick; a_{n+1} serves the next
+    /// step's first half. One force evaluation a step; the same positions
+    /// as RK2's corrector; E by the compatible update unless
+    /// `compatible_energy = false`. Where the boundaries create, remove or
+    /// mirror particles in a step, the next step evaluates its rates afresh.
+    #[default]
     Kdk,
 }
 
@@ -100,7 +101,8 @@ pub struct SchemeConfig {
     pub viscosity: Viscosity,
     /// Courant number K of eq. 22.
     pub courant: f64,
-    /// How a step advances the state (default: the seed's RK2).
+    /// How a step advances the state (default: the leapfrog; the seed's
+    /// scheme uses RK2).
     pub integrator: Integrator,
     /// Form of the energy equation (default: the own-pressure form; the
     /// seed's eq. 8 is `symmetric`).
@@ -121,6 +123,16 @@ pub struct SchemeConfig {
     /// mean kernel: the equations that follow from the Lagrangian with
     /// adaptive h. Needs summation density with adaptive h (default false).
     pub grad_h: bool,
+    /// The compatibly differenced energy update (Owen 2014) of the
+    /// leapfrog: each half kick changes E_i by the work of the very pair
+    /// forces that kick the velocities, over the kick's mean velocity,
+    /// (v_old + v_new)/2, instead of by dE/dt at the predicted velocity. The
+    /// kinetic energy gained and the internal energy lost then cancel pair
+    /// by pair: the total energy is conserved to round-off, at any Δt. One
+    /// more (cheap) pass over the pair lists per half kick. Leapfrog only
+    /// (`Some(true)` with RK2 is refused); unset means on with the leapfrog
+    /// (see [`Self::compatible`]), `Some(false)` the mean of the two dE/dt.
+    pub compatible_energy: Option<bool>,
 }
 
 impl Default for SchemeConfig {
@@ -133,12 +145,13 @@ impl Default for SchemeConfig {
             smoothing_length: None,
             viscosity: Viscosity::default(),
             courant: 0.3,
-            integrator: Integrator::Rk2,
+            integrator: Integrator::Kdk,
             energy: EnergyEquation::Asymmetric,
             conductivity: 0.0,
             conductivity_signal: ConductivitySignal::Pressure,
             energy_limiter: 0.0,
             grad_h: false,
+            compatible_energy: None,
         }
     }
 }
@@ -157,6 +170,12 @@ impl SchemeConfig {
             energy: EnergyEquation::Symmetric,
             ..SchemeConfig::default()
         }
+    }
+
+    /// Whether a step updates E compatibly (`compatible_energy`): the
+    /// leapfrog's default, never with RK2.
+    pub fn compatible(&self) -> bool {
+        self.integrator == Integrator::Kdk && self.compatible_energy.unwrap_or(true)
     }
 
     /// η for dimension `dim`: the configured one, else the default
@@ -226,6 +245,12 @@ impl SchemeConfig {
             return Err(Error::arg(
                 "grad_h",
                 "needs density = \"summation\" and smoothing = \"adaptive\"",
+            ));
+        }
+        if self.compatible_energy == Some(true) && self.integrator != Integrator::Kdk {
+            return Err(Error::arg(
+                "compatible_energy",
+                "needs integrator = \"kdk\" (the update is made of the leapfrog's half kicks)",
             ));
         }
         let v = &self.viscosity;

@@ -34,6 +34,10 @@ pub struct Rates<const D: usize> {
     pub density_rate: f64,
     /// dE/dt (eq. 8).
     pub energy_rate: f64,
+    /// The part of `energy_rate` that is not the work of the pair forces
+    /// (the artificial conductivity's heat flow); what the compatible
+    /// energy update adds to the work it computes itself.
+    pub heat_rate: f64,
 }
 
 impl<const D: usize> Default for Rates<D> {
@@ -42,6 +46,7 @@ impl<const D: usize> Default for Rates<D> {
             acceleration: Vector::<D>::zeros(),
             density_rate: 0.0,
             energy_rate: 0.0,
+            heat_rate: 0.0,
         }
     }
 }
@@ -180,6 +185,25 @@ pub trait Scheme<const D: usize>: Send {
     /// step's second force pass sees the updated values; a failed step puts
     /// back the columns with the rest of the state.
     fn after_timestep(&mut self, _n: &Neighbourhood<D>, _particles: &mut Particles<D>, _dt: f64) {}
+    /// With the compatible energy update (`SchemeConfig::compatible_energy`;
+    /// the force pass then keeps its pair coefficients): the work rates of
+    /// the pair forces of the last force pass on every row for two velocity
+    /// fields u and a in place of the pass's velocities, out[i] =
+    /// [L(u)_i, L(a)_i] with L(w)_i = Σ_j κ_ij (w_i − w_j)·r_ij, where
+    /// κ_ij (v_i − v_j)·r_ij is the pair's term of dE_i/dt. L is linear:
+    /// the work at the velocity u + c a of a kick is L(u) + c L(a), for any
+    /// c. Rows that do not evolve get zeros. The lists and rows
+    /// (`particles`' kinds) are those of the last force pass; `roles` as it
+    /// had them.
+    fn work_rates(
+        &self,
+        n: &Neighbourhood<D>,
+        particles: &Particles<D>,
+        roles: Option<&[NeighbourRole<D>]>,
+        u: &[Vector<D>],
+        a: &[Vector<D>],
+        out: &mut [[f64; 2]],
+    );
     /// The time-step criteria from the rates of the last force pass.
     fn timestep(
         &self,

@@ -251,6 +251,12 @@ impl PairList {
         self.generation
     }
 
+    /// Slots per particle: the entries of i's list are slots i·stride … of
+    /// the lists' layout, which a pass may mirror with per-entry data.
+    pub fn stride(&self) -> usize {
+        self.stride
+    }
+
     /// The reach (in units of max(h_i, h_j)) the lists were built with.
     pub fn reach(&self) -> f64 {
         self.reach

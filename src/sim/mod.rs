@@ -101,6 +101,8 @@ pub struct Sim<const D: usize> {
     /// `rates` hold the rates of the current rows at the current state (the
     /// leapfrog keeps them from one step to the next).
     rates_valid: bool,
+    /// The leapfrog's compatible energy update (kept: no allocation per step).
+    kick: leapfrog::KickScratch<D>,
 }
 
 impl<const D: usize> Sim<D> {

@@ -56,6 +56,7 @@ impl<const D: usize> Sim<D> {
             external_out: Vec::new(),
             timings: Timings::default(),
             rates_valid: false,
+            kick: Default::default(),
         })
     }
 

@@ -185,8 +185,8 @@ fn bench_writes_a_row_per_run_with_the_errors_of_run() {
         assert_eq!(r["measure"], "L1(rho)");
         assert_eq!(r["error"], r["l1_rho"]);
         let (steps, wall) = (num(r, "steps"), num(r, "wall_median_s"));
-        // RK2: two force evaluations a step.
-        assert!(num(r, "force_evaluations") >= 2.0 * steps, "{r:?}");
+        // The default leapfrog: one force evaluation a step, one to start.
+        assert!(num(r, "force_evaluations") > steps, "{r:?}");
         assert!(wall > 0.0 && num(r, "wall_min_s") <= wall && wall <= num(r, "wall_max_s"));
         let rate = num(r, "particles") * steps / wall;
         assert!(

@@ -139,6 +139,7 @@ pub fn rates<
     params: &ForceParams,
     out: &mut [Rates<D>],
     max_mu_out: &mut [f64],
+    kappa: Option<&mut [f64]>,
 ) {
     let own_pressure = params.energy == EnergyEquation::Asymmetric;
     let velocity_signal = params.conductivity_signal == ConductivitySignal::Velocity;
@@ -153,11 +154,17 @@ pub fn rates<
     let eps2 = epsilon * epsilon;
     let alphas = params.alpha;
     let beta_per_alpha = if SWITCH { beta / alpha } else { 0.0 };
-    exec.for_each2(out, max_mu_out, |i, rate, max_mu_i| {
+    // κ_ij is written to the slot of j in i's list when `kap` is not empty
+    // (a branch the same for every pair of the pass).
+    let particle = |i: usize, rate: &mut Rates<D>, max_mu_i: &mut f64, kap: &mut [f64]| {
         if !kind[i].evolves() {
             *rate = Rates::default();
             *max_mu_i = 0.0;
             return;
+        }
+        let store = !kap.is_empty();
+        if store {
+            kap.fill(0.0);
         }
         let me = &factors[i];
         let (xi, vi, hi, inv_hi, gni) = (
@@ -171,7 +178,8 @@ pub fn rates<
         let alpha_i = if SWITCH { alphas[i] } else { alpha };
         let mut acc = Vector::<D>::zeros();
         let (mut drho, mut de, mut max_mu) = (0.0f64, 0.0f64, 0.0f64);
-        for &j in pairs.of(i) {
+        let mut heat = 0.0f64;
+        for (slot, &j) in pairs.of(i).iter().enumerate() {
             let fj = &factors[j as usize];
             let dx = geometry.separation(&xi, &fj.position);
             let r2 = dx.norm_squared();
@@ -238,12 +246,14 @@ pub fn rates<
                 } else {
                     ((pressure[i] - pressure[j]).abs() * inv_rho_mean).sqrt()
                 };
-                de += mj
+                let flow = mj
                     * alpha_u
                     * v_u
                     * (internal_energy[i] - internal_energy[j])
                     * grad
                     * inv_rho_mean;
+                de += flow;
+                heat += flow;
             }
             // The pressure terms of i and j and the viscosity, over r: with
             // GRAD_H each pressure term with its own kernel gradient, else
@@ -257,26 +267,90 @@ pub fn rates<
             let scale = if GRAD_H { 1.0 } else { g };
             let mpg = mj * (own_term + other_term + gv) * scale;
             acc -= dx * mpg;
-            de += if own_pressure {
+            // The pair's work term of dE_i/dt, κ_ij v_ij·r_ij (the products
+            // in the seed's order: the same bits as before κ was kept).
+            let (work, kappa_ij) = if own_pressure {
                 // Σ m_j (p_i/ρ_i² + ½Π_ij) v_ij·∇_i W (EnergyEquation::Asymmetric).
-                let own = mj * (own_term + 0.5 * gv) * scale * vr;
+                let own = mj * (own_term + 0.5 * gv) * scale;
                 if BOUNDARY && share != 0.5 {
                     // Against a particle of prescribed state the gas takes
                     // the whole work, its partner's half too (share 1).
-                    own + (2.0 * share - 1.0) * mj * (other_term + 0.5 * gv) * scale * vr
+                    let other = (2.0 * share - 1.0) * mj * (other_term + 0.5 * gv) * scale;
+                    (own * vr + other * vr, own + other)
                 } else {
-                    own
+                    (own * vr, own)
                 }
             } else {
-                share * mpg * vr
+                let k = share * mpg;
+                (k * vr, k)
             };
+            de += work;
+            if store {
+                kap[slot] = kappa_ij;
+            }
             drho += mj * g * vr;
         }
         *rate = Rates {
             acceleration: acc,
             density_rate: drho,
             energy_rate: de,
+            heat_rate: heat,
         };
         *max_mu_i = max_mu;
+    };
+    match kappa {
+        Some(kappa) => exec.for_each_chunk(kappa, pairs.stride(), out, max_mu_out, |i, k, r, m| {
+            particle(i, r, m, k)
+        }),
+        None => exec.for_each2(out, max_mu_out, |i, r, m| particle(i, r, m, &mut [])),
+    }
+}
+
+/// The work rates of the pair forces of the last [`rates`] pass for the
+/// two velocity fields `w` = [u, a] in place of its own: out[i] =
+/// [Σ_j κ_ij (u_i − u_j)·r_ij, Σ_j κ_ij (a_i − a_j)·r_ij] over i's list,
+/// κ as that pass kept it (one slot per list entry, zero where the pair had
+/// no force) and the separations of its positions (`factors`). With
+/// `BOUNDARY` a wall neighbour's relative velocity counts only along its
+/// normal, as in the pass. Rows that do not evolve get zeros.
+///
+/// For pairs of gas, m_i κ_ij + m_j κ_ji is the coefficient of the pair
+/// force along r_ij: Σ_i m_i out[i][0] is minus the power of the pair
+/// forces at the velocities u, whatever the split of the energy equation.
+#[allow(clippy::too_many_arguments)]
+pub fn work_rates<const D: usize, const BOUNDARY: bool>(
+    exec: Exec,
+    factors: &[PairFactor<D>],
+    kind: &[Kind],
+    roles: &[NeighbourRole<D>],
+    pairs: &PairList,
+    geometry: &Geometry<D>,
+    kappa: &[f64],
+    w: [&[Vector<D>]; 2],
+    out: &mut [[f64; 2]],
+) {
+    let stride = pairs.stride();
+    let [u, a] = w;
+    exec.for_each(out, |i, work| {
+        *work = [0.0; 2];
+        if !kind[i].evolves() {
+            return;
+        }
+        let (xi, ui, ai) = (&factors[i].position, u[i], a[i]);
+        let kap = &kappa[i * stride..];
+        let (mut su, mut sa) = (0.0f64, 0.0f64);
+        for (&k, &j) in kap.iter().zip(pairs.of(i)) {
+            let j = j as usize;
+            let dx = geometry.separation(xi, &factors[j].position);
+            // κ (slip ∘ w_ij)·r_ij = κ w_ij·(slip ∘ r_ij).
+            let kdx = if BOUNDARY {
+                dx.component_mul(&roles[j].slip) * k
+            } else {
+                dx * k
+            };
+            su += (ui - u[j]).dot(&kdx);
+            sa += (ai - a[j]).dot(&kdx);
+        }
+        *work = [su, sa];
     });
 }

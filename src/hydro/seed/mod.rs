@@ -16,6 +16,7 @@ use super::{
 use crate::hydro::NeighbourRole;
 use crate::kernel::{with_kernel, Kernel};
 use crate::parallel::Exec;
+use crate::math::Vector;
 use crate::particles::{ColumnSpec, Particles};
 use crate::search::{CellList, Geometry, PairList};
 
@@ -68,6 +69,10 @@ pub struct Seed<const D: usize> {
     /// of generation `walk_generation` (see [`PairList::generation`]).
     walk: Vec<density::WalkSums>,
     walk_generation: u64,
+    /// With the compatible energy update: κ_ij of the last force pass, in
+    /// the layout of the pair lists of generation `kappa_generation`.
+    kappa: Vec<f64>,
+    kappa_generation: u64,
 }
 
 impl<const D: usize> Seed<D> {
@@ -92,6 +97,8 @@ impl<const D: usize> Seed<D> {
             last_dt: 0.0,
             walk: Vec::new(),
             walk_generation: 0,
+            kappa: Vec::new(),
+            kappa_generation: 0,
         }
     }
 
@@ -177,6 +184,13 @@ impl<const D: usize> Seed<D> {
             alpha: p.column(switch::ALPHA).unwrap_or(&[]),
         };
         let mu = &mut self.max_mu;
+        let kappa = if self.config.compatible() {
+            self.kappa.resize(p.len() * pairs.stride(), 0.0);
+            self.kappa_generation = pairs.generation();
+            Some(&mut self.kappa[..])
+        } else {
+            None
+        };
         let boundary = roles.is_some();
         let roles = roles.unwrap_or(&[]);
         let conduction = self.config.conductivity > 0.0;
@@ -186,7 +200,7 @@ impl<const D: usize> Seed<D> {
         // flags, in order, into the const parameters of `force::rates`.
         macro_rules! pass {
             ($($flag:literal),*) => {
-                force::rates::<K, D, $($flag),*>(exec, f, kind, roles, pairs, g, &params, out, mu)
+                force::rates::<K, D, $($flag),*>(exec, f, kind, roles, pairs, g, &params, out, mu, kappa)
             };
         }
         // Uniform h and the grad-h terms exclude each other (grad-h needs
@@ -283,6 +297,27 @@ impl<const D: usize> Scheme<D> for Seed<D> {
         out: &mut [Rates<D>],
     ) {
         with_kernel!(self.config.kernel, K => self.forces_with::<K>(n, p, roles, out))
+    }
+
+    fn work_rates(
+        &self,
+        n: &Neighbourhood<D>,
+        p: &Particles<D>,
+        roles: Option<&[NeighbourRole<D>]>,
+        u: &[Vector<D>],
+        a: &[Vector<D>],
+        out: &mut [[f64; 2]],
+    ) {
+        assert!(
+            self.config.compatible() && self.kappa_generation == n.pairs.generation(),
+            "work_rates needs the pair coefficients of a force pass over these lists"
+        );
+        let (f, kind, k) = (&self.factors, &p.kind, &self.kappa);
+        let (e, pairs, g) = (n.exec, n.pairs, n.geometry);
+        match roles {
+            Some(r) => force::work_rates::<D, true>(e, f, kind, r, pairs, g, k, [u, a], out),
+            None => force::work_rates::<D, false>(e, f, kind, &[], pairs, g, k, [u, a], out),
+        }
     }
 
     /// Δt1 = (h/|a|)^½ over the gas (eq. 23; boundary rows do not move) and

@@ -491,7 +491,8 @@ mod tests {
         assert!(timings.total > 0.0 && run.wall_seconds >= timings.total);
         let stages = timings.cells + timings.pairs + timings.density + timings.rates;
         assert!(stages + timings.boundaries <= timings.total * (1.0 + 1e-9));
-        assert!(timings.force_evaluations >= 2 * run.steps);
+        // The default leapfrog: one force evaluation a step, one to start.
+        assert!(timings.force_evaluations > run.steps);
         let (short_run, _) = run_once(&scene, 1, false, &ProgressBar::hidden(), 0).unwrap();
         assert_eq!(short_run.snapshots.len(), 2);
         assert_eq!(short_run.last_snapshot(), run.last_snapshot());
