@@ -35,7 +35,12 @@ fn the_leapfrog_matches_rk2_on_the_seed_tube_with_one_force_evaluation_a_step() 
     // The same Δt criteria: the step counts agree to one (1801 and 1802
     // measured; the energies, and so the sound speeds, differ in the last
     // digits).
-    assert!(rk2.steps.abs_diff(kdk.steps) <= 1, "{} {}", rk2.steps, kdk.steps);
+    assert!(
+        rk2.steps.abs_diff(kdk.steps) <= 1,
+        "{} {}",
+        rk2.steps,
+        kdk.steps
+    );
     assert_eq!(rk2.sim.timings().force_evaluations, 2 * rk2.steps);
     // Measured: 1.001 (one evaluation a step, and one more for the first;
     // the rows are reordered between a drift and its evaluation, with the
@@ -48,7 +53,10 @@ fn the_leapfrog_matches_rk2_on_the_seed_tube_with_one_force_evaluation_a_step() 
     assert!(b.density < 0.00766 && b.pressure < 0.00345 && b.velocity < 0.00190);
     assert!((b.density - a.density).abs() < 0.02 * a.density);
     let de = relative_energy_drift(&kdk);
-    println!("KDK energy drift {de:e}, RK2 {:e}", relative_energy_drift(&rk2));
+    println!(
+        "KDK energy drift {de:e}, RK2 {:e}",
+        relative_energy_drift(&rk2)
+    );
     // Measured: 9.2e-15, round-off, with the compatible energy update (the
     // default); 6.2e-7 with the mean of the two dE/dt (RK2: 8.3e-7).
     assert!(de < 3e-14, "energy drift {de:e}");

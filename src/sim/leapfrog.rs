@@ -258,7 +258,8 @@ mod tests {
             let y = ((k / n) as f64 + 0.5 + jitter(11)) * dx;
             let v = Vector::<2>::new((tau * y).sin(), 0.5 * (tau * x).cos());
             let e = 1.0 + 0.5 * (tau * (x + y)).sin();
-            sim.add_gas(Vector::<2>::new(x, y), v, dx * dx, 1.0, e).unwrap();
+            sim.add_gas(Vector::<2>::new(x, y), v, dx * dx, 1.0, e)
+                .unwrap();
         }
         let total = |sim: &Sim<2>| {
             let t = sim.totals();

@@ -15,8 +15,8 @@ use super::{
 };
 use crate::hydro::NeighbourRole;
 use crate::kernel::{with_kernel, Kernel};
-use crate::parallel::Exec;
 use crate::math::Vector;
+use crate::parallel::Exec;
 use crate::particles::{ColumnSpec, Particles};
 use crate::search::{CellList, Geometry, PairList};
 
