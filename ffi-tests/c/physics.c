@@ -290,7 +290,7 @@ int ctest_external_acceleration(void) {
     /* Removing the force: the velocity stays. */
     CHECK_OK(sphgas_set_external_acceleration(sim, NULL, NULL));
     CHECK_OK(sphgas_step(sim, NULL));
-    CHECK(g.calls == 2 * info.step);
+    CHECK(g.calls == info.step + 1);
     v = sphgas_field_view(sim, SPHGAS_FIELD_VELOCITY, &len);
     CHECK(fabs(v[1] + 9.81 * 0.02) < 1e-9);
     sphgas_destroy(sim);
