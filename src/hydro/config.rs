@@ -129,7 +129,8 @@ pub struct SchemeConfig {
     /// (v_old + v_new)/2, instead of by dE/dt at the predicted velocity. The
     /// kinetic energy gained and the internal energy lost then cancel pair
     /// by pair: the total energy is conserved to round-off, at any Δt. One
-    /// more (cheap) pass over the pair lists per half kick. Leapfrog only
+    /// more (light) pass over the pair lists a step, shared by the closing
+    /// half kick and the next step's opening one. Leapfrog only
     /// (`Some(true)` with RK2 is refused); unset means on with the leapfrog
     /// (see [`Self::compatible`]), `Some(false)` the mean of the two dE/dt.
     pub compatible_energy: Option<bool>,
