@@ -139,7 +139,7 @@ impl<const D: usize> Grid<D> {
     #[inline(always)]
     fn axis_cell(&self, a: usize, xa: f64) -> (usize, f64) {
         let n = self.n[a];
-        let t = ((xa - self.origin[a]) * self.inv_w[a]).floor();
+        let t = cell_floor((xa - self.origin[a]) * self.inv_w[a]);
         if self.periodic[a] {
             let ci = t as i64; // saturating; NaN -> 0
             let ni = n as i64;
@@ -182,8 +182,8 @@ impl<const D: usize> Grid<D> {
         let n = self.n[a];
         let (_, xw) = self.axis_cell(a, xa);
         let reach = radius + self.slack[a] + 64.0 * f64::EPSILON * (xa.abs() + radius);
-        let t0 = ((xw - reach - self.origin[a]) * self.inv_w[a]).floor();
-        let t1 = ((xw + reach - self.origin[a]) * self.inv_w[a]).floor();
+        let t0 = cell_floor((xw - reach - self.origin[a]) * self.inv_w[a]);
+        let t1 = cell_floor((xw + reach - self.origin[a]) * self.inv_w[a]);
         let span = if self.periodic[a] {
             let (u0, u1) = (t0 as i64, t1 as i64); // saturating; NaN -> 0
             let ni = n as i64;
@@ -211,6 +211,17 @@ impl<const D: usize> Grid<D> {
     fn total_cells(&self) -> usize {
         self.n.iter().product()
     }
+}
+
+/// ⌊t⌋ for the cell coordinates, without the call to libm's `floor` that
+/// the baseline x86-64 target makes of `f64::floor` (2–3 % of a 1D run).
+/// Equal to `t.floor()` for |t| < 2⁶³; beyond, and for NaN, it saturates
+/// like the `as` casts that follow it (NaN gives 0), so every caller picks
+/// the same cell as with `floor`.
+#[inline(always)]
+fn cell_floor(t: f64) -> f64 {
+    let truncated = t as i64 as f64;
+    truncated - (truncated > t) as i64 as f64
 }
 
 /// Cell list with cells of a fixed edge (at least the `cell_size` given to the rebuild).
@@ -743,6 +754,39 @@ mod tests {
         let mut v = Vec::new();
         cl.for_each_neighbour(x, r, |j, d, r2| v.push((j, d, r2)));
         v
+    }
+
+    #[test]
+    fn cell_floor_is_floor_where_cells_are_counted() {
+        let mut values = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            1.0 - f64::EPSILON,
+            -1.0 + f64::EPSILON,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            4.5e15,
+            -4.5e15,
+            9.0e18,
+            -9.0e18,
+        ];
+        let mut x = 0.123_456_789f64;
+        for _ in 0..10_000 {
+            x = (x * 7919.0 + 0.5).fract();
+            values.push((x - 0.5) * 1e4);
+        }
+        for t in values {
+            assert_eq!(cell_floor(t), t.floor(), "t = {t}");
+        }
+        // Saturated and NaN inputs land where the casts after `floor` put them.
+        assert_eq!(cell_floor(f64::NAN) as usize, f64::NAN.floor() as usize);
+        assert_eq!(cell_floor(1e300) as i64, 1e300f64.floor() as i64);
+        assert_eq!(cell_floor(-1e300) as i64, (-1e300f64).floor() as i64);
+        assert!(cell_floor(f64::INFINITY) >= 1e18 && cell_floor(f64::NEG_INFINITY) <= -1e18);
     }
 
     /// Every particle's neighbours equal the brute force (indices, no duplicates, dx).
