@@ -286,6 +286,15 @@ module sphgas
             integer(c_int32_t) :: sphgas_set_conductivity
         end function
 
+        ! options: a scene's [scheme] lines, NUL-terminated, e.g.
+        ! "compatible_energy = false" // c_new_line // "grad_h = true" // c_null_char
+        function sphgas_set_scheme_options(sim, options) bind(C, name="sphgas_set_scheme_options")
+            import :: c_ptr, c_int32_t, c_char
+            type(c_ptr), value :: sim
+            character(kind=c_char), intent(in) :: options(*)
+            integer(c_int32_t) :: sphgas_set_scheme_options
+        end function
+
         function sphgas_set_seed_scheme(sim) bind(C, name="sphgas_set_seed_scheme")
             import :: c_ptr, c_int32_t
             type(c_ptr), value :: sim

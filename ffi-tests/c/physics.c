@@ -483,3 +483,74 @@ int ctest_halo(void) {
     }
     return halo_fall(2.0, 2.0 * pi * (pi / 4.0 - 0.5), 0.0);
 }
+
+/* Scheme options by name (sphgas_set_scheme_options): refused lines name
+ * the key and change nothing; accepted ones take effect. The default's
+ * compatible energy update keeps the seed tube's total energy to round-off,
+ * and "compatible_energy = false" (not reachable through the other setters)
+ * gives the mean of the two rates, which does not. */
+static int energy_drift(const char *scene_path, const char *options, double *drift) {
+    SphgasSim *sim;
+    SphgasTotals t0, t1;
+    CHECK_OK(sphgas_create_from_scene_file(scene_path, &sim));
+    if (options != NULL) {
+        CHECK_OK(sphgas_set_scheme_options(sim, options));
+    }
+    CHECK_OK(sphgas_totals(sim, &t0));
+    CHECK_OK(sphgas_advance_to(sim, 0.05, NULL));
+    CHECK_OK(sphgas_totals(sim, &t1));
+    *drift = fabs(t1.energy - t0.energy) / t0.energy;
+    sphgas_destroy(sim);
+    return 0;
+}
+
+int ctest_scheme_options(const char *scene_path) {
+    SphgasSim *sim;
+    SphgasStepInfo info;
+    double compatible, mean_rates, refused;
+    const SphgasStatus bad = SPHGAS_ERROR_INVALID_ARGUMENT;
+    int line;
+
+    CHECK_STATUS(sphgas_set_scheme_options(NULL, "courant = 0.5"), SPHGAS_ERROR_NULL_POINTER);
+    CHECK_OK(sphgas_create_from_scene_file(scene_path, &sim));
+    CHECK_STATUS(sphgas_set_scheme_options(sim, NULL), SPHGAS_ERROR_NULL_POINTER);
+    CHECK_MESSAGE("options");
+    CHECK_STATUS(sphgas_set_scheme_options(sim, "bogus = 1"), bad);
+    CHECK_MESSAGE("scheme.bogus");
+    CHECK_STATUS(sphgas_set_scheme_options(sim, "courant = 2.0"), bad);
+    CHECK_MESSAGE("scheme.courant");
+    CHECK_STATUS(sphgas_set_scheme_options(sim, "kernel = \"gaussian\""), bad);
+    CHECK_MESSAGE("gaussian");
+    CHECK_STATUS(sphgas_set_scheme_options(sim, "courant ="), bad);
+    CHECK_STATUS(sphgas_set_scheme_options(sim, "viscosity.alpha = -1.0"), bad);
+    CHECK_MESSAGE("scheme.viscosity.alpha");
+    /* A valid key beside a refused combination: nothing of it is kept. */
+    CHECK_STATUS(sphgas_set_scheme_options(sim, "compatible_energy = false\n"
+                                                "integrator = \"rk2\"\n"
+                                                "compatible_energy = true"), bad);
+    CHECK_STATUS(sphgas_set_scheme_options(sim, "integrator = \"rk2\"\ncompatible_energy = true"), bad);
+    CHECK_MESSAGE("scheme.compatible_energy");
+    CHECK_STATUS(sphgas_set_scheme_options(sim, "\xff = 1"), bad);
+    CHECK_MESSAGE("UTF-8");
+    CHECK_OK(sphgas_set_scheme_options(sim, "")); /* nothing to change */
+    CHECK_OK(sphgas_set_scheme_options(sim, "courant = 0.2\nviscosity = { alpha = 0.5 }"));
+    CHECK_OK(sphgas_step(sim, &info));
+    CHECK_STATUS(sphgas_set_scheme_options(sim, "courant = 0.3"), bad);
+    sphgas_destroy(sim);
+
+    line = energy_drift(scene_path, NULL, &compatible);
+    if (line) return line;
+    line = energy_drift(scene_path, "compatible_energy = false", &mean_rates);
+    if (line) return line;
+    /* No options change nothing: the default, bit for bit. */
+    line = energy_drift(scene_path, "", &refused);
+    if (line) return line;
+    /* Measured: 7.4e-15 and 4.4e-7. */
+    if (!(compatible < 3e-14 && mean_rates > 2e-7)) {
+        fprintf(stderr, "energy drift: %.3e compatible, %.3e mean rates\n", compatible, mean_rates);
+    }
+    CHECK(refused == compatible);
+    CHECK(compatible < 3e-14);
+    CHECK(mean_rates > 2e-7);
+    return 0;
+}

@@ -25,6 +25,7 @@ extern "C" {
     pub fn ctest_sod_calls_versus_scene(scene_path: *const c_char, seed_scheme: c_int) -> c_int;
     pub fn ctest_scene_errors() -> c_int;
     pub fn ctest_scene_then_configure(scene_path: *const c_char) -> c_int;
+    pub fn ctest_scheme_options(scene_path: *const c_char) -> c_int;
     pub fn ctest_views_and_ids() -> c_int;
     pub fn ctest_external_acceleration() -> c_int;
     pub fn ctest_halo() -> c_int;

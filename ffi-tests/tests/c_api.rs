@@ -67,6 +67,15 @@ fn ctest_scene_then_configure() {
     assert_eq!(line, 0, "C check failed at line {line} (see stderr)");
 }
 
+/// sphgas_set_scheme_options(): every `[scheme]` key by name, refused lines
+/// named and without effect, `compatible_energy = false` taking effect.
+#[test]
+fn ctest_scheme_options() {
+    // SAFETY: a NUL-terminated path.
+    let line = unsafe { sphgas_ffi_tests::ctest_scheme_options(sod_scene_path().as_ptr()) };
+    assert_eq!(line, 0, "C check failed at line {line} (see stderr)");
+}
+
 /// A panic inside an entry point (provoked from Rust: C cannot make Rust
 /// panic) returns SPHGAS_ERROR_INTERNAL and poisons the handle; the C side
 /// then checks what a host sees.

@@ -342,6 +342,33 @@ pub unsafe extern "C" fn sphgas_set_conductivity(
     )
 }
 
+/// Set any scheme options by name, in the words of a scene's `[scheme]`
+/// table: `options` is NUL-terminated UTF-8 TOML, one `key = value` a line
+/// (dotted keys for the sub-table: `viscosity.alpha = 0.5`), for example
+/// "compatible_energy = false\nkernel = \"wendland_c4\"\ngrad_h = true".
+/// Every key of the scene format's `[scheme]` is accepted (README, "The
+/// scheme and its defaults"); keys not given keep their values. The result
+/// is checked as a whole: an unknown key, a bad value or a bad combination
+/// (`compatible_energy = true` with `integrator = "rk2"`) gives
+/// ::SPHGAS_ERROR_INVALID_ARGUMENT, names the key (`scheme.kernel`) and
+/// changes nothing. Configuration: before the first step only.
+#[no_mangle]
+pub unsafe extern "C" fn sphgas_set_scheme_options(
+    sim: *mut SphgasSim,
+    options: *const c_char,
+) -> SphgasStatus {
+    with_sim_mut(sim, |s| {
+        if options.is_null() {
+            return Err(Failure::null("options"));
+        }
+        // SAFETY: non-NULL, and the caller promises a NUL-terminated string.
+        let lines = unsafe { CStr::from_ptr(options) }
+            .to_str()
+            .map_err(|e| Failure::arg(format!("options is not UTF-8: {e}")))?;
+        dispatch!(&mut s.inner, i => i.set_scheme_options(lines))
+    })
+}
+
 /// Replace every scheme setting by the seed paper's scheme as written:
 /// continuity density, h fixed at 2 (m/ρ)^(1/D) from the initial state,
 /// the symmetric energy equation (eq. 8), α = 1, β = 2, ε = 0.1, RK2 at

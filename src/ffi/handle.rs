@@ -403,6 +403,16 @@ impl<const D: usize> Inner<D> {
         })
     }
 
+    /// Scheme keys as a scene's `[scheme]` lines; what is refused is an
+    /// invalid argument (not a scene), with the key named.
+    pub(crate) fn set_scheme_options(&mut self, lines: &str) -> FfiResult<()> {
+        self.configurable("scheme options")?;
+        let scheme = crate::problem::scene::override_scheme(&self.scheme, lines)
+            .map_err(|e| Failure::new(SPHGAS_ERROR_INVALID_ARGUMENT, e.to_string()))?;
+        self.scheme = scheme;
+        Ok(())
+    }
+
     pub(crate) fn set_seed_scheme(&mut self) -> FfiResult<()> {
         self.scheme_change("scheme", |s| *s = SchemeConfig::seed())
     }

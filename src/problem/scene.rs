@@ -748,24 +748,7 @@ impl Scene {
     /// dotted keys for the tables: `viscosity.alpha = 0.5`), as `sphgas
     /// suite --scheme` does. Errors name the key under `scheme`.
     pub fn override_scheme(&mut self, lines: &str) -> Result<()> {
-        let patch: toml::Table = lines
-            .parse()
-            .map_err(|e: toml::de::Error| Error::scene("scheme", e.message().to_string()))?;
-        let mut table = toml::Table::try_from(self.scheme)
-            .map_err(|e| Error::scene("scheme", e.to_string()))?;
-        merge_tables(&mut table, patch);
-        let scheme: SchemeConfig =
-            toml::Value::Table(table)
-                .try_into()
-                .map_err(|e: toml::de::Error| {
-                    let message = e.message().to_string();
-                    let key = message.split('`').nth(1).unwrap_or_default();
-                    Error::scene(format!("scheme.{key}").trim_end_matches('.'), message)
-                })?;
-        scheme
-            .validate()
-            .map_err(|e| e.prefixed("scheme").in_scene())?;
-        self.scheme = scheme;
+        self.scheme = override_scheme(&self.scheme, lines)?;
         Ok(())
     }
 
@@ -1338,6 +1321,33 @@ fn toml_error_key(text: &str, span: Option<std::ops::Range<usize>>, message: &st
         (true, false) => key,
         (false, false) => format!("{table}.{key}"),
     }
+}
+
+/// `base` with the `[scheme]` keys of the TOML `lines` overridden (a scene's
+/// `[scheme]` table, or part of it: `compatible_energy = false`, dotted
+/// keys for the sub-tables: `viscosity.alpha = 0.5`), checked as a scene's
+/// scheme is. Errors name the key under `scheme` (`scheme.courant`).
+/// [`Scene::override_scheme`], `sphgas suite --scheme` and the C API's
+/// `sphgas_set_scheme_options` take the scheme through here.
+pub fn override_scheme(base: &SchemeConfig, lines: &str) -> Result<SchemeConfig> {
+    let patch: toml::Table = lines
+        .parse()
+        .map_err(|e: toml::de::Error| Error::scene("scheme", e.message().to_string()))?;
+    let mut table =
+        toml::Table::try_from(*base).map_err(|e| Error::scene("scheme", e.to_string()))?;
+    merge_tables(&mut table, patch);
+    let scheme: SchemeConfig =
+        toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| {
+                let message = e.message().to_string();
+                let key = message.split('`').nth(1).unwrap_or_default();
+                Error::scene(format!("scheme.{key}").trim_end_matches('.'), message)
+            })?;
+    scheme
+        .validate()
+        .map_err(|e| e.prefixed("scheme").in_scene())?;
+    Ok(scheme)
 }
 
 /// `patch`'s keys into `table`, table by table.
