@@ -1361,3 +1361,60 @@ fn the_paper_scene_runs_the_seed_scheme() {
     assert_eq!(default.scheme, sphgas::SchemeConfig::default());
     assert_eq!(default.scheme.energy, sphgas::EnergyEquation::Asymmetric);
 }
+
+/// Overrides of `[scheme]` (`sphgas suite --scheme`, `bench --scheme`, the C
+/// API's sphgas_set_scheme_options) name the key as a scene does: a bad
+/// value names its key, not the value; what is accepted is applied on top
+/// of the scene's scheme and keeps the rest.
+#[test]
+fn scheme_overrides_name_the_key() {
+    let refused = |lines: &str| -> (String, String) {
+        let mut scene = Scene::from_toml(SOD_1D).unwrap();
+        let before = scene.scheme;
+        match scene.override_scheme(lines) {
+            Err(Error::Scene { key, reason }) => {
+                assert_eq!(
+                    scene.scheme, before,
+                    "a refused override changed the scheme"
+                );
+                (key, reason)
+            }
+            other => panic!("`{lines}` should be refused, got {other:?}"),
+        }
+    };
+    for (lines, key, word) in [
+        ("kernel = \"gaussian\"", "scheme.kernel", "gaussian"),
+        (
+            "viscosity.switch = \"nope\"",
+            "scheme.viscosity.switch",
+            "nope",
+        ),
+        ("courant = \"x\"", "scheme.courant", "f64"),
+        ("bogus = 1", "scheme.bogus", "unknown field"),
+        (
+            "viscosity.bogus = 1",
+            "scheme.viscosity.bogus",
+            "unknown field",
+        ),
+        ("courant = 2.0", "scheme.courant", "(0, 1]"),
+        (
+            "compatible_energy = true\nintegrator = \"rk2\"",
+            "scheme.compatible_energy",
+            "kdk",
+        ),
+        ("courant =", "scheme", ""),
+    ] {
+        let (got, reason) = refused(lines);
+        assert_eq!(got, key, "`{lines}`: {reason}");
+        assert!(reason.contains(word), "`{lines}`: {reason}");
+    }
+    let mut scene = Scene::from_toml(SOD_1D).unwrap();
+    let before = scene.scheme;
+    scene
+        .override_scheme("viscosity.alpha = 0.5\ncompatible_energy = false")
+        .unwrap();
+    assert_eq!(scene.scheme.viscosity.alpha, 0.5);
+    assert_eq!(scene.scheme.viscosity.beta, before.viscosity.beta);
+    assert_eq!(scene.scheme.compatible_energy, Some(false));
+    assert_eq!(scene.scheme.kernel, before.kernel);
+}

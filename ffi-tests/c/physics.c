@@ -520,7 +520,7 @@ int ctest_scheme_options(const char *scene_path) {
     CHECK_STATUS(sphgas_set_scheme_options(sim, "courant = 2.0"), bad);
     CHECK_MESSAGE("scheme.courant");
     CHECK_STATUS(sphgas_set_scheme_options(sim, "kernel = \"gaussian\""), bad);
-    CHECK_MESSAGE("gaussian");
+    CHECK_MESSAGE("scheme.kernel");
     CHECK_STATUS(sphgas_set_scheme_options(sim, "courant ="), bad);
     CHECK_STATUS(sphgas_set_scheme_options(sim, "viscosity.alpha = -1.0"), bad);
     CHECK_MESSAGE("scheme.viscosity.alpha");

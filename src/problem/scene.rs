@@ -1336,14 +1336,17 @@ pub fn override_scheme(base: &SchemeConfig, lines: &str) -> Result<SchemeConfig>
     let mut table =
         toml::Table::try_from(*base).map_err(|e| Error::scene("scheme", e.to_string()))?;
     merge_tables(&mut table, patch);
-    let scheme: SchemeConfig =
-        toml::Value::Table(table)
-            .try_into()
-            .map_err(|e: toml::de::Error| {
-                let message = e.message().to_string();
-                let key = message.split('`').nth(1).unwrap_or_default();
-                Error::scene(format!("scheme.{key}").trim_end_matches('.'), message)
-            })?;
+    // Through text, so that an error has a span and names its key as a
+    // scene's does (`scheme.kernel` for a bad kernel, not the bad value).
+    let text = table.to_string();
+    let scheme: SchemeConfig = toml::from_str(&text).map_err(|e: toml::de::Error| {
+        let message = e.message().to_string();
+        let key = match toml_error_key(&text, e.span(), &message) {
+            k if k == "scene" || k.is_empty() => "scheme".to_string(),
+            k => format!("scheme.{k}"),
+        };
+        Error::scene(key, message)
+    })?;
     scheme
         .validate()
         .map_err(|e| e.prefixed("scheme").in_scene())?;
