@@ -18,23 +18,22 @@ candidates=(
   'wendland_c4|docs/wendland_c4|kernel = "wendland_c4"'
   'conductivity|docs/conductivity|conductivity = 0.1'
 )
+labels=(); dirs=(); options=()
+for c in "${candidates[@]}"; do
+  IFS='|' read -r label dir opts <<< "$c"
+  labels+=("$label"); dirs+=("$dir"); options+=("$opts")
+done
 if [ "${1:-}" != "--table-only" ]; then
   cargo build --release -q -p sphgas-tui
-  for c in "${candidates[@]}"; do
-    IFS='|' read -r label dir options <<< "$c"
+  for k in "${!labels[@]}"; do
     args=()
-    IFS=';' read -ra items <<< "$options"
+    IFS=';' read -ra items <<< "${options[$k]}"
     for o in "${items[@]}"; do [ -n "$o" ] && args+=(--scheme "$o"); done
     # A failing case makes the suite exit 1: the report is still written.
-    target/release/sphgas suite "${args[@]}" --report "$dir" > /dev/null || true
+    target/release/sphgas suite "${args[@]}" --report "${dirs[$k]}" > /dev/null || true
   done
 fi
 revision=$(git rev-parse --short=12 HEAD)
-specs=()
-for c in "${candidates[@]}"; do
-  IFS='|' read -r label dir options <<< "$c"
-  specs+=("$label=$dir/suite.md")
-done
 {
   echo "# Candidate default schemes across the hard cases"
   echo
@@ -44,10 +43,11 @@ done
   echo "times, the revision it ran at) is linked. ✓ meets the case's criterion,"
   echo "✗ does not; unmarked values are reported only."
   echo
-  for c in "${candidates[@]}"; do
-    IFS='|' read -r label dir options <<< "$c"
-    rel=${dir#docs}; rel=${rel#/}; rel=${rel:+$rel/}suite.md
-    echo "- **$label**: ${options:-the default scheme} ([$rel]($rel))"
+  specs=()
+  for k in "${!labels[@]}"; do
+    rel=${dirs[$k]#docs}; rel=${rel#/}; rel=${rel:+$rel/}suite.md
+    echo "- **${labels[$k]}**: ${options[$k]:-the default scheme} ([$rel]($rel))"
+    specs+=("${labels[$k]}=${dirs[$k]}/suite.md")
   done
   echo
   python3 scripts/candidates.py "${specs[@]}"

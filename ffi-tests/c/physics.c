@@ -524,7 +524,7 @@ int ctest_scheme_options(const char *scene_path) {
     CHECK_STATUS(sphgas_set_scheme_options(sim, "courant ="), bad);
     CHECK_STATUS(sphgas_set_scheme_options(sim, "viscosity.alpha = -1.0"), bad);
     CHECK_MESSAGE("scheme.viscosity.alpha");
-    /* A valid key beside a refused combination: nothing of it is kept. */
+    /* A key given twice is not TOML: refused whole. */
     CHECK_STATUS(sphgas_set_scheme_options(sim, "compatible_energy = false\n"
                                                 "integrator = \"rk2\"\n"
                                                 "compatible_energy = true"), bad);
