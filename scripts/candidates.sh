@@ -17,6 +17,7 @@ candidates=(
   'switch|docs/switch|viscosity.switch = "morris_monaghan";viscosity.balsara = true'
   'wendland_c4|docs/wendland_c4|kernel = "wendland_c4"'
   'conductivity|docs/conductivity|conductivity = 0.1'
+  'wendland_c4_19|docs/wendland_c4_19|kernel = "wendland_c4";eta = 1.9'
 )
 labels=(); dirs=(); options=()
 for c in "${candidates[@]}"; do

@@ -229,6 +229,22 @@ fn square() {
 }
 
 #[test]
+fn lattice_at_rest() {
+    // measured: the default (cubic spline, η = 1.3 in 2D) lets the noise of
+    // the jittered hexagonal lattice grow 2.985× (the pairing instability;
+    // held here so it cannot get worse); η = 1.2 damps it (0.5047, and to
+    // 0.0779 of it by t_end), as does Wendland C4 at η = 1.9 (0.4184).
+    let o = outcome("lattice_at_rest", None);
+    assert_passes(&o, &[]);
+    assert_between(&o, "peak rms speed later / at the first output", 1.0, 3.05);
+    for scheme in ["eta = 1.2", "kernel = \"wendland_c4\"\neta = 1.9"] {
+        let stable = outcome("lattice_at_rest", Some(scheme));
+        assert_passes(&stable, &["peak rms speed later / at the first output"]);
+        assert_between(&stable, "rms speed at t_end / at the first output", 0.0, 0.1);
+    }
+}
+
+#[test]
 fn seed_tube_free() {
     // measured: 0.989, 0.894, 0.707, 0.454 of the mass in the box
     let o = outcome("seed_tube_free", None);

@@ -549,3 +549,103 @@ fn the_gresho_vortex_in_3d_is_a_column_along_z() {
         assert!((s.internal_energy[k] - eos.internal_energy(1.0, p)).abs() < 1e-14);
     }
 }
+
+const LATTICE: &str = include_str!("../examples/scenes/hard/lattice_at_rest.toml");
+
+/// Distance between particles k and l through the periodic unit box.
+fn periodic_distance(s: &Snapshot, k: usize, l: usize) -> f64 {
+    (0..2)
+        .map(|a| {
+            let d = (s.x(k, a) - s.x(l, a)).abs();
+            d.min(1.0 - d).powi(2)
+        })
+        .sum::<f64>()
+        .sqrt()
+}
+
+#[test]
+fn a_hexagonal_region_gives_each_particle_six_nearest_neighbours() {
+    let scene = Scene::from_toml(&edit(LATTICE, "jitter = 0.05", "jitter = 0.0")).unwrap();
+    let s = scene.build().unwrap().snapshot();
+    // spacing 0.0125: sites 0.0125 (2/√3)^½ = 0.01343 apart along a row (74
+    // in the unit length), rows √3/2 of that apart (85.97, made even: 86)
+    assert_eq!(s.len(), 74 * 86);
+    let (site, row) = (1.0 / 74.0, 1.0 / 86.0);
+    assert!((row / site - 3f64.sqrt() / 2.0).abs() < 0.006);
+    // one mass: ρ × the area per particle
+    for k in 0..s.len() {
+        assert!((s.mass[k] - 1.0 / s.len() as f64).abs() < 1e-16);
+    }
+    let diagonal = (row * row + 0.25 * site * site).sqrt();
+    for k in (0..s.len()).step_by(97) {
+        let mut d: Vec<f64> = (0..s.len())
+            .filter(|&l| l != k)
+            .map(|l| periodic_distance(&s, k, l))
+            .collect();
+        d.sort_by(f64::total_cmp);
+        // two neighbours in the row, four in the rows either side
+        assert!((d[0] - diagonal).abs() < 1e-12, "{k}: {:?}", &d[..7]);
+        assert!((d[5] - site).abs() < 1e-12, "{k}: {:?}", &d[..7]);
+        assert!(d[6] > 1.7 * site, "{k}: {:?}", &d[..7]);
+    }
+}
+
+#[test]
+fn jitter_moves_each_particle_a_little_and_the_same_every_time() {
+    let sites = Scene::from_toml(&edit(LATTICE, "jitter = 0.05", "jitter = 0.0")).unwrap();
+    let sites = sites.build().unwrap().snapshot();
+    let jittered = || Scene::from_toml(LATTICE).unwrap().build().unwrap().snapshot();
+    let (s, again) = (jittered(), jittered());
+    assert_eq!(s.position, again.position);
+    let spacing = [1.0 / 74.0, 1.0 / 86.0];
+    let mut largest: f64 = 0.0;
+    for k in 0..s.len() {
+        for (a, h) in spacing.iter().enumerate() {
+            let moved = (s.x(k, a) - sites.x(k, a)).abs() / h;
+            assert!(moved <= 0.05 + 1e-12, "particle {k}, axis {a}: {moved}");
+            largest = largest.max(moved);
+        }
+    }
+    assert!(largest > 0.049, "{largest}");
+    // uniform in ±0.05: the mean displacement vanishes, its rms is 0.05/√3
+    let n = s.len() as f64;
+    let mean = (0..s.len()).map(|k| (s.x(k, 0) - sites.x(k, 0)) / spacing[0]).sum::<f64>() / n;
+    let rms = ((0..s.len())
+        .map(|k| ((s.x(k, 1) - sites.x(k, 1)) / spacing[1]).powi(2))
+        .sum::<f64>()
+        / n)
+        .sqrt();
+    assert!(mean.abs() < 0.002, "{mean}");
+    assert!((rms - 0.05 / 3f64.sqrt()).abs() < 0.001, "{rms}");
+}
+
+#[test]
+fn bad_lattice_keys_are_named() {
+    let sedov = include_str!("../examples/scenes/hard/sedov_3d.toml");
+    for (text, key, reason) in [
+        (
+            edit(LATTICE, "lattice = \"hexagonal\"", "lattice = \"hex\""),
+            "region[0].lattice",
+            "unknown variant",
+        ),
+        (
+            edit(LATTICE, "jitter = 0.05", "jitter = 0.3"),
+            "region[0].jitter",
+            "[0, 0.25]",
+        ),
+        (
+            edit(LATTICE, "jitter = 0.05", "jitter = -0.01"),
+            "region[0].jitter",
+            "[0, 0.25]",
+        ),
+        (
+            edit(sedov, "pressure = 1e-5", "pressure = 1e-5\nlattice = \"hexagonal\""),
+            "region[0].lattice",
+            "needs dimension 2",
+        ),
+    ] {
+        let (k, r) = scene_error(&text);
+        assert_eq!(k, key, "{r}");
+        assert!(r.contains(reason), "{key}: {r}");
+    }
+}

@@ -26,6 +26,8 @@
 //! density = 1.0
 //! pressure = 1.0
 //! velocity = [0.0]               # optional, default 0
+//! # lattice = "hexagonal"        # 2D: close-packed rows (default "cubic": the axes' grid)
+//! # jitter = 0.1                 # sites displaced by up to ±0.1 spacing per axis (default 0)
 //! ```
 //!
 //! Instead of (or beside) lattice regions, a 2D or 3D scene may hold the
@@ -356,19 +358,76 @@ pub struct RegionSpec {
     pub pressure: f64,
     #[serde(default)]
     pub velocity: Option<Vec<f64>>,
+    /// How the particles are arranged (default `cubic`).
+    #[serde(default)]
+    pub lattice: LatticeKind,
+    /// Each particle displaced from its site by a uniform random offset of
+    /// up to ± `jitter` × the lattice spacing along each axis, the same for
+    /// every run (default 0; at most 0.25, so that every particle stays
+    /// inside its region).
+    #[serde(default)]
+    pub jitter: f64,
+}
+
+/// The arrangement of a region's particles.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LatticeKind {
+    /// Sites on the axes' grid (a square lattice in 2D, simple cubic in 3D).
+    #[default]
+    Cubic,
+    /// 2D only: close-packed rows along x, every other row shifted by half
+    /// a site, rows √3/2 of the site distance apart, so that each particle
+    /// has six nearest neighbours at one distance. The area per particle is
+    /// spacing² as on the square lattice (the same mass for a density); the
+    /// number of rows is even, so the pattern repeats across a periodic y.
+    Hexagonal,
 }
 
 /// A region turned into lattice parameters.
 #[derive(Clone, Debug)]
 struct Lattice {
     counts: Vec<usize>,
+    /// The sites' distance along each axis (for `Hexagonal`, along x the
+    /// distance within a row, along y between rows).
     spacing: Vec<f64>,
+    kind: LatticeKind,
 }
 
 impl Lattice {
     fn len(&self) -> usize {
         self.counts.iter().product()
     }
+
+    /// The site of particle `idx` (row-major, x fastest) in a region
+    /// starting at `lo`.
+    fn site<const D: usize>(&self, lo: &[f64], idx: usize) -> Vector<D> {
+        let mut rem = idx;
+        let mut cell = [0usize; D];
+        for (a, c) in cell.iter_mut().enumerate() {
+            *c = rem % self.counts[a];
+            rem /= self.counts[a];
+        }
+        Vector::<D>::from_fn(|a, _| {
+            let shift = match self.kind {
+                // Rows alternate between a quarter and three quarters of a
+                // site, symmetric within the region.
+                LatticeKind::Hexagonal if a == 0 => 0.25 + 0.5 * (cell[1] % 2) as f64,
+                _ => 0.5,
+            };
+            lo[a] + (cell[a] as f64 + shift) * self.spacing[a]
+        })
+    }
+}
+
+/// A uniform number in [−1, 1) from `key` (SplitMix64's finaliser): the
+/// same for every run and platform.
+fn unit_hash(key: u64) -> f64 {
+    let mut z = key.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
 }
 
 impl Scene {
@@ -625,11 +684,40 @@ impl Scene {
                 (volume / n as f64).powf(1.0 / d as f64)
             }
         };
+        if r.lattice == LatticeKind::Hexagonal && d != 2 {
+            return Err(Error::scene(
+                key("lattice"),
+                format!("\"hexagonal\" needs dimension 2, the scene is {d}D"),
+            ));
+        }
+        if !(r.jitter.is_finite() && (0.0..=0.25).contains(&r.jitter)) {
+            return Err(Error::scene(
+                key("jitter"),
+                format!("must be in [0, 0.25], got {}", r.jitter),
+            ));
+        }
+        // The sites' distance along each axis before it is fitted to the
+        // region: for the hexagonal lattice, the site distance a with
+        // a² √3/2 = spacing² along a row, and a √3/2 between rows.
+        let step = |a: usize| match r.lattice {
+            LatticeKind::Cubic => spacing,
+            LatticeKind::Hexagonal => {
+                let site = spacing * (2.0 / 3f64.sqrt()).sqrt();
+                if a == 0 {
+                    site
+                } else {
+                    site * 3f64.sqrt() / 2.0
+                }
+            }
+        };
         let mut counts = Vec::with_capacity(d);
         let mut spacings = Vec::with_capacity(d);
         for a in 0..d {
             let len = r.hi[a] - r.lo[a];
-            let n = (len / spacing).round().max(1.0);
+            let mut n = (len / step(a)).round().max(1.0);
+            if r.lattice == LatticeKind::Hexagonal && a == 1 {
+                n = (2.0 * (len / (2.0 * step(a))).round()).max(2.0);
+            }
             if n > 1e9 {
                 return Err(Error::scene(key("spacing"), "too many particles"));
             }
@@ -639,6 +727,7 @@ impl Scene {
         let lattice = Lattice {
             counts,
             spacing: spacings,
+            kind: r.lattice,
         };
         if lattice.len() > 500_000_000 {
             return Err(Error::scene(key("spacing"), "too many particles"));
@@ -890,12 +979,12 @@ impl Scene {
             let e = eos.internal_energy(r.density, r.pressure);
             let v = Vector::<D>::from_fn(|a, _| r.velocity.as_ref().map_or(0.0, |v| v[a]));
             for idx in 0..lat.len() {
-                let mut rem = idx;
-                let mut x = Vector::<D>::zeros();
-                for a in 0..D {
-                    let i = rem % lat.counts[a];
-                    rem /= lat.counts[a];
-                    x[a] = r.lo[a] + (i as f64 + 0.5) * lat.spacing[a];
+                let mut x = lat.site::<D>(&r.lo, idx);
+                if r.jitter > 0.0 {
+                    for a in 0..D {
+                        let key = (((k as u64) << 40) ^ ((idx as u64) << 2)) | a as u64;
+                        x[a] += r.jitter * lat.spacing[a] * unit_hash(key);
+                    }
                 }
                 gas.push(Seed {
                     position: x,

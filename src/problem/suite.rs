@@ -461,6 +461,14 @@ static CASES: &[Case] = &[
         keeps_its_scheme: false,
     },
     Case {
+        name: "lattice_at_rest",
+        scene_text: scene!("lattice_at_rest"),
+        full_particles: 25_000,
+        resolutions: ONE,
+        judge: once!(judge_lattice_at_rest),
+        keeps_its_scheme: false,
+    },
+    Case {
         name: "seed_tube_free",
         scene_text: scene!("seed_tube_free"),
         full_particles: 4000,
@@ -973,6 +981,49 @@ fn judge_square(run: &CaseRun) -> Result<Judgement> {
                 [square.lo[0], square.hi[1]],
                 [square.lo[0], square.lo[1]],
             ],
+            ..Plot::default()
+        }],
+    })
+}
+
+/// The root mean square speed of the gas.
+fn rms_speed(s: &Snapshot) -> f64 {
+    let n = s.len().max(1) as f64;
+    let sum: f64 = (0..s.len())
+        .map(|k| (0..s.dimension).map(|a| s.v(k, a).powi(2)).sum::<f64>())
+        .sum();
+    (sum / n).sqrt()
+}
+
+/// Gas at rest on a jittered lattice: the first snapshot after t = 0 holds
+/// the jitter's own sound; a stable scheme damps it from there, the pairing
+/// instability makes it grow (feeding on the thermal energy) until the
+/// particles have left their sites.
+fn judge_lattice_at_rest(run: &CaseRun) -> Result<Judgement> {
+    let speeds: Vec<[f64; 2]> = run.snapshots.iter().map(|s| [s.time, rms_speed(s)]).collect();
+    let first = speeds.get(1).map_or(f64::NAN, |p| p[1]);
+    let later = speeds.iter().skip(2).fold(f64::NAN, |a, p| a.max(p[1]));
+    let last = speeds.last().map_or(f64::NAN, |p| p[1]);
+    Ok(Judgement {
+        measures: vec![
+            // The noise never grows past the jitter's own sound.
+            Measure::new(
+                "peak rms speed later / at the first output",
+                later / first,
+                Criterion::AtMost(1.0),
+            ),
+            Measure::new(
+                "rms speed at t_end / at the first output",
+                last / first,
+                Criterion::Report,
+            ),
+        ],
+        plots: vec![Plot {
+            title: format!("{}: noise", title(run)),
+            x_label: "t".into(),
+            y_label: "rms speed of the gas".into(),
+            particles: speeds.iter().skip(1).copied().collect(),
+            log_y: true,
             ..Plot::default()
         }],
     })
