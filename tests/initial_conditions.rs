@@ -594,7 +594,13 @@ fn a_hexagonal_region_gives_each_particle_six_nearest_neighbours() {
 fn jitter_moves_each_particle_a_little_and_the_same_every_time() {
     let sites = Scene::from_toml(&edit(LATTICE, "jitter = 0.05", "jitter = 0.0")).unwrap();
     let sites = sites.build().unwrap().snapshot();
-    let jittered = || Scene::from_toml(LATTICE).unwrap().build().unwrap().snapshot();
+    let jittered = || {
+        Scene::from_toml(LATTICE)
+            .unwrap()
+            .build()
+            .unwrap()
+            .snapshot()
+    };
     let (s, again) = (jittered(), jittered());
     assert_eq!(s.position, again.position);
     let spacing = [1.0 / 74.0, 1.0 / 86.0];
@@ -609,7 +615,10 @@ fn jitter_moves_each_particle_a_little_and_the_same_every_time() {
     assert!(largest > 0.049, "{largest}");
     // uniform in ±0.05: the mean displacement vanishes, its rms is 0.05/√3
     let n = s.len() as f64;
-    let mean = (0..s.len()).map(|k| (s.x(k, 0) - sites.x(k, 0)) / spacing[0]).sum::<f64>() / n;
+    let mean = (0..s.len())
+        .map(|k| (s.x(k, 0) - sites.x(k, 0)) / spacing[0])
+        .sum::<f64>()
+        / n;
     let rms = ((0..s.len())
         .map(|k| ((s.x(k, 1) - sites.x(k, 1)) / spacing[1]).powi(2))
         .sum::<f64>()
@@ -639,7 +648,11 @@ fn bad_lattice_keys_are_named() {
             "[0, 0.25]",
         ),
         (
-            edit(sedov, "pressure = 1e-5", "pressure = 1e-5\nlattice = \"hexagonal\""),
+            edit(
+                sedov,
+                "pressure = 1e-5",
+                "pressure = 1e-5\nlattice = \"hexagonal\"",
+            ),
             "region[0].lattice",
             "needs dimension 2",
         ),

@@ -1000,7 +1000,11 @@ fn rms_speed(s: &Snapshot) -> f64 {
 /// instability makes it grow (feeding on the thermal energy) until the
 /// particles have left their sites.
 fn judge_lattice_at_rest(run: &CaseRun) -> Result<Judgement> {
-    let speeds: Vec<[f64; 2]> = run.snapshots.iter().map(|s| [s.time, rms_speed(s)]).collect();
+    let speeds: Vec<[f64; 2]> = run
+        .snapshots
+        .iter()
+        .map(|s| [s.time, rms_speed(s)])
+        .collect();
     let first = speeds.get(1).map_or(f64::NAN, |p| p[1]);
     let later = speeds.iter().skip(2).fold(f64::NAN, |a, p| a.max(p[1]));
     let last = speeds.last().map_or(f64::NAN, |p| p[1]);

@@ -45,4 +45,10 @@ export OMP_NUM_THREADS="${OMP_NUM_THREADS:-2}"
 export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"
 export HOME="$here/.cache"
 mkdir -p "$HOME"
+# `run.sh kelvin_helmholtz …` runs kelvin_helmholtz.py (PySPH's own KH
+# example, measured as sphgas' case is) instead of the bench peer.
+if [[ "${1:-}" == "kelvin_helmholtz" ]]; then
+    shift
+    exec "$venv/bin/python" "$here/kelvin_helmholtz.py" "$@"
+fi
 exec "$venv/bin/python" "$here/peer.py" "$@"
