@@ -21,6 +21,7 @@ candidates=(
   'wendland_c4|docs/wendland_c4|kernel = "wendland_c4"'
   'conductivity|docs/conductivity|conductivity = 0.1'
   'wendland_c4_19|docs/wendland_c4_19|kernel = "wendland_c4";eta = 1.9'
+  'quintic_12|docs/quintic_12|kernel = "quintic_spline";eta = 1.2'
 )
 labels=(); dirs=(); options=()
 for c in "${candidates[@]}"; do

@@ -158,6 +158,43 @@ impl Kernel for WendlandC4 {
     }
 }
 
+/// The quintic spline M6 (Schoenberg 1946; Morris 1996) with support 3h:
+/// f = (3 − q)⁵ − 6(2 − q)⁵ + 15(1 − q)⁵, each term where it is positive;
+/// σ = 1/120, 7/(478π), 1/(120π). Closer to a Gaussian than the cubic
+/// spline and stable against pairing at more neighbours (Dehnen & Aly
+/// 2012), at (3/2)^D times the cubic spline's neighbours for one η.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct QuinticSpline;
+
+impl Kernel for QuinticSpline {
+    const NAME: &'static str = "quintic_spline";
+    const SUPPORT: f64 = 3.0;
+
+    #[inline(always)]
+    fn sigma(dim: usize) -> f64 {
+        match dim {
+            1 => 1.0 / 120.0,
+            2 => 7.0 / (478.0 * std::f64::consts::PI),
+            _ => 1.0 / (120.0 * std::f64::consts::PI),
+        }
+    }
+
+    // Without branches, as the cubic spline.
+    #[inline(always)]
+    fn f(q: f64, _dim: usize) -> f64 {
+        let (a, b, c) = ((3.0 - q).max(0.0), (2.0 - q).max(0.0), (1.0 - q).max(0.0));
+        let (a2, b2, c2) = (a * a, b * b, c * c);
+        a2 * a2 * a - 6.0 * b2 * b2 * b + 15.0 * c2 * c2 * c
+    }
+
+    #[inline(always)]
+    fn df(q: f64, _dim: usize) -> f64 {
+        let (a, b, c) = ((3.0 - q).max(0.0), (2.0 - q).max(0.0), (1.0 - q).max(0.0));
+        let (a2, b2, c2) = (a * a, b * b, c * c);
+        -5.0 * a2 * a2 + 30.0 * b2 * b2 - 75.0 * c2 * c2
+    }
+}
+
 /// The kernels a scene can name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -166,6 +203,7 @@ pub enum KernelKind {
     CubicSpline,
     WendlandC2,
     WendlandC4,
+    QuinticSpline,
 }
 
 /// Run `$body` with the type `$k` bound to the kernel that `$kind` names,
@@ -186,6 +224,10 @@ macro_rules! with_kernel {
                 type $k = $crate::kernel::WendlandC4;
                 $body
             }
+            $crate::kernel::KernelKind::QuinticSpline => {
+                type $k = $crate::kernel::QuinticSpline;
+                $body
+            }
         }
     };
 }
@@ -202,9 +244,10 @@ impl KernelKind {
 mod tests {
     use super::*;
 
-    /// ∫W dV and ∫∇W dV by a midpoint rule on a Cartesian grid over [−2h, 2h]^D.
+    /// ∫W dV and ∫∇W dV by a midpoint rule on a Cartesian grid over the
+    /// support, [−S h, S h]^D.
     fn integrals<K: Kernel, const D: usize>(h: f64, n: usize) -> (f64, Vector<D>) {
-        let cell = 4.0 * h / n as f64;
+        let cell = 2.0 * K::SUPPORT * h / n as f64;
         let vol = cell.powi(D as i32);
         let mut sum = 0.0;
         let mut grad = Vector::<D>::zeros();
@@ -213,7 +256,7 @@ mod tests {
             let mut x = Vector::<D>::zeros();
             let mut rem = idx;
             for a in 0..D {
-                x[a] = -2.0 * h + (rem % n) as f64 * cell + 0.5 * cell;
+                x[a] = -K::SUPPORT * h + (rem % n) as f64 * cell + 0.5 * cell;
                 rem /= n;
             }
             let r = x.norm();
@@ -251,12 +294,17 @@ mod tests {
         check::<WendlandC4>();
     }
 
+    #[test]
+    fn quintic_spline_is_normalised_with_zero_mean_gradient() {
+        check::<QuinticSpline>();
+    }
+
     /// Radial quadrature is far more precise than the Cartesian grid: 1e-10.
     #[test]
     fn radial_normalisation_is_exact() {
         fn radial<K: Kernel>(dim: usize) -> f64 {
-            let n = 200_000;
-            let dq = 2.0 / n as f64;
+            let n = 300_000;
+            let dq = K::SUPPORT / n as f64;
             let shell = |q: f64| match dim {
                 1 => 2.0,
                 2 => 2.0 * std::f64::consts::PI * q,
@@ -273,6 +321,7 @@ mod tests {
             assert!((radial::<CubicSpline>(dim) - 1.0).abs() < 1e-9);
             assert!((radial::<WendlandC2>(dim) - 1.0).abs() < 1e-9);
             assert!((radial::<WendlandC4>(dim) - 1.0).abs() < 1e-9);
+            assert!((radial::<QuinticSpline>(dim) - 1.0).abs() < 1e-9);
         }
     }
 
@@ -280,7 +329,7 @@ mod tests {
     fn derivatives_match_finite_differences() {
         fn check<K: Kernel>() {
             for dim in 1..=3 {
-                for i in 1..200 {
+                for i in 1..(100.0 * K::SUPPORT) as usize {
                     let q = i as f64 * 0.01 + 0.0031;
                     let e = 1e-6;
                     let fd = (K::f(q + e, dim) - K::f(q - e, dim)) / (2.0 * e);
@@ -290,12 +339,13 @@ mod tests {
                     let fdh = (K::w::<2>(r, h + e) - K::w::<2>(r, h - e)) / (2.0 * e);
                     assert!((fdh - K::dw_dh::<2>(r, h)).abs() < 1e-6);
                 }
-                assert_eq!(K::f(2.0, dim), 0.0);
-                assert_eq!(K::df(2.0, dim), 0.0);
+                assert_eq!(K::f(K::SUPPORT, dim), 0.0);
+                assert_eq!(K::df(K::SUPPORT, dim), 0.0);
             }
         }
         check::<CubicSpline>();
         check::<WendlandC2>();
         check::<WendlandC4>();
+        check::<QuinticSpline>();
     }
 }

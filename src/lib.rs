@@ -53,7 +53,7 @@ pub use hydro::{
     ConductivitySignal, DensityMethod, EnergyEquation, Integrator, SchemeConfig, SmoothingRule,
     Viscosity, ViscositySwitch,
 };
-pub use kernel::{CubicSpline, Kernel, KernelKind, WendlandC2, WendlandC4};
+pub use kernel::{CubicSpline, Kernel, KernelKind, QuinticSpline, WendlandC2, WendlandC4};
 pub use math::Vector;
 pub use potential::{
     plummer, CentralPull, ExternalAcceleration, PointMass, Potential, PotentialComponent,
