@@ -233,14 +233,24 @@ fn lattice_at_rest() {
     // measured: the default (cubic spline, η = 1.3 in 2D) lets the noise of
     // the jittered hexagonal lattice grow 2.985× (the pairing instability;
     // held here so it cannot get worse); η = 1.2 damps it (0.5047, and to
-    // 0.0779 of it by t_end), as does Wendland C4 at η = 1.9 (0.4184).
+    // 0.0779 of it by t_end), as do Wendland C4 at η = 1.9 (0.4184) and the
+    // quintic spline at η = 1.2 (0.5432).
     let o = outcome("lattice_at_rest", None);
     assert_passes(&o, &[]);
     assert_between(&o, "peak rms speed later / at the first output", 1.0, 3.05);
-    for scheme in ["eta = 1.2", "kernel = \"wendland_c4\"\neta = 1.9"] {
+    for scheme in [
+        "eta = 1.2",
+        "kernel = \"wendland_c4\"\neta = 1.9",
+        "kernel = \"quintic_spline\"\neta = 1.2",
+    ] {
         let stable = outcome("lattice_at_rest", Some(scheme));
         assert_passes(&stable, &["peak rms speed later / at the first output"]);
-        assert_between(&stable, "rms speed at t_end / at the first output", 0.0, 0.1);
+        assert_between(
+            &stable,
+            "rms speed at t_end / at the first output",
+            0.0,
+            0.1,
+        );
     }
 }
 

@@ -106,3 +106,23 @@ fn seed_tube_2d_matches_1d_at_the_same_spacing() {
     assert!(e2.density < 1.5 * e1.density);
     assert!(drift < 1e-3, "energy drift {drift:e}");
 }
+
+/// The strip with the quintic spline at η = 1.2 (opt-in; the candidate 2D
+/// default of docs/validation.md, "Lattice stability in 2D"): every L1 error
+/// about two thirds of the cubic spline's at η = 1.3.
+#[test]
+fn seed_tube_2d_with_the_quintic_spline() {
+    let mut sc = scene(SOD_2D, None);
+    sc.override_scheme("kernel = \"quintic_spline\"\neta = 1.2")
+        .unwrap();
+    let o = run(&sc);
+    let e = o.l1.unwrap();
+    println!(
+        "2D, quintic spline, η = 1.2: L1 rho {:.5} p {:.5} v {:.5} ({} steps)",
+        e.density, e.pressure, e.velocity, o.steps
+    );
+    // measured: rho 0.009828, p 0.004049, v 0.003010 in 1 303 steps
+    assert!(e.density < 0.0100, "{e:?}");
+    assert!(e.pressure < 0.0042, "{e:?}");
+    assert!(e.velocity < 0.0031, "{e:?}");
+}
