@@ -234,7 +234,8 @@ fn lattice_at_rest() {
     // the jittered hexagonal lattice grow 2.985× (the pairing instability;
     // held here so it cannot get worse); η = 1.2 damps it (0.5047, and to
     // 0.0779 of it by t_end), as do Wendland C4 at η = 1.9 (0.4184) and the
-    // quintic spline at η = 1.2 (0.5432).
+    // quintic spline at η = 1.2 (0.5359; 0.5432 before its step took the
+    // support's length).
     let o = outcome("lattice_at_rest", None);
     assert_passes(&o, &[]);
     assert_between(&o, "peak rms speed later / at the first output", 1.0, 3.05);

@@ -121,8 +121,10 @@ fn seed_tube_2d_with_the_quintic_spline() {
         "2D, quintic spline, η = 1.2: L1 rho {:.5} p {:.5} v {:.5} ({} steps)",
         e.density, e.pressure, e.velocity, o.steps
     );
-    // measured: rho 0.009828, p 0.004049, v 0.003010 in 1 303 steps
+    // measured: rho 0.009814, p 0.004039, v 0.003000 in 868 steps (0.009828,
+    // 0.004049, 0.003010 in 1 303 steps when its Δt took h, not 1.5 h)
     assert!(e.density < 0.0100, "{e:?}");
     assert!(e.pressure < 0.0042, "{e:?}");
     assert!(e.velocity < 0.0031, "{e:?}");
+    assert!(o.steps < 880, "{} steps", o.steps);
 }

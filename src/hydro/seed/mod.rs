@@ -323,15 +323,20 @@ impl<const D: usize> Scheme<D> for Seed<D> {
     /// Δt1 = (h/|a|)^½ over the gas (eq. 23; boundary rows do not move) and
     /// Δt2 = h / (c + 1.2(α c + β max_j|μ_ij|)) over every row (eq. 24);
     /// with a viscosity switch α and β are their maxima. With an energy
-    /// limiter, C_u E/(−dE/dt) over the gas.
+    /// limiter, C_u E/(−dE/dt) over the gas. The h of eqs. 23–24 is the
+    /// seed's cubic spline's, half the kernel's support: for a kernel of
+    /// support S h it is (S/2) h (the quintic spline's 1.5 h), so that the
+    /// Courant number measures the step against the same length, the
+    /// support, whatever the kernel.
     fn timestep(&self, exec: Exec, p: &Particles<D>, rates: &[Rates<D>]) -> TimestepCriteria {
         let (alpha, beta) = (self.config.viscosity.alpha, self.config.viscosity.beta);
+        let length = 0.5 * self.config.kernel.support();
         let max_mu = &self.max_mu;
         let (dt_force, dt_courant, max_mu, max_signal_speed) = exec.map_reduce(
             p.len(),
             (f64::INFINITY, f64::INFINITY, 0.0, 0.0),
             |i| {
-                let h = p.smoothing_length[i];
+                let h = length * p.smoothing_length[i];
                 let c = p.sound_speed[i];
                 let a = rates[i].acceleration.norm();
                 let dt1 = if p.kind[i].is_gas() && a > 0.0 {
@@ -376,6 +381,7 @@ impl<const D: usize> Scheme<D> for Seed<D> {
 mod tests {
     use super::*;
     use crate::eos::IdealGas;
+    use crate::kernel::KernelKind;
     use crate::math::Vector;
     use crate::particles::{Kind, NewParticle};
     use crate::search::{CellList, Geometry, PairList};
@@ -469,6 +475,39 @@ mod tests {
         let h = 2.0 / 64.0;
         assert!((c.dt_courant - h / (2.2 * p.sound_speed[0])).abs() < 1e-15);
         assert!(c.dt_force > 1e3, "no force, no force limit");
+    }
+
+    /// The step's length is half the support: the quintic spline's Δt1 and
+    /// Δt2 at the same h are those of the cubic spline at 1.5 h.
+    #[test]
+    fn the_time_step_takes_half_the_kernels_support() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let (mut p, _, _) = lattice(64, |_| 0.3);
+        with_pressure(&mut p);
+        let mut rates = vec![Rates::<1>::default(); p.len()];
+        rates[5].acceleration[0] = 2.0;
+        let criteria = |kernel: KernelKind| {
+            let mut scheme = Seed::<1>::new(SchemeConfig {
+                kernel,
+                ..fixed_h()
+            });
+            scheme.max_mu = vec![0.0; p.len()];
+            scheme.timestep(Exec::new(&pool, p.len()), &p, &rates)
+        };
+        let (cubic, quintic) = (
+            criteria(KernelKind::CubicSpline),
+            criteria(KernelKind::QuinticSpline),
+        );
+        let h = 2.0 / 64.0;
+        assert!((cubic.dt_courant - h / (2.2 * p.sound_speed[0])).abs() < 1e-15);
+        assert!((cubic.dt_force - (h / 2.0f64).sqrt()).abs() < 1e-15);
+        assert!((quintic.dt_courant / cubic.dt_courant - 1.5).abs() < 1e-14);
+        assert!((quintic.dt_force / cubic.dt_force - 1.5f64.sqrt()).abs() < 1e-14);
+        let wendland = criteria(KernelKind::WendlandC4);
+        assert_eq!(wendland.dt_courant, cubic.dt_courant);
     }
 
     #[test]
