@@ -171,18 +171,24 @@ fn noh_3d() {
 #[test]
 fn sedov_2d() {
     // measured: shock r 0.3717 (0.3649), |ΔE|/E 2.7e-13 (the compatible
-    // energy update; RK2 2.2e-4), Δt ratio 0.5522
+    // energy update; RK2 2.2e-4), Δt ratio 0.5522; by swept mass 1.007 of
+    // the exact radius
     let o = outcome("sedov_2d", None);
     assert_passes(&o, &["shock r", "|ΔE| / E", "late min Δt / max Δt"]);
     assert_between(&o, "|ΔE| / E", 0.0, 1e-12);
+    assert_between(&o, "shock r by swept mass / exact", 0.995, 1.012);
 }
 
 #[test]
 fn sedov_3d() {
-    // measured at 20³: shock r 0.3827 (0.3475), |ΔE|/E 2.6e-13 (RK2 2.7e-4)
+    // measured at 20³: shock r 0.3827 (0.3475), |ΔE|/E 2.6e-13 (RK2 2.7e-4);
+    // by swept mass 0.9812 of the exact radius: the half-peak crossing of
+    // the smoothed density profile sits 10 % out, the mass the shock has
+    // passed says 2 % in
     let o = outcome("sedov_3d", None);
     assert_passes(&o, &["|ΔE| / E", "late min Δt / max Δt"]);
     assert_between(&o, "shock r", 0.3475, 0.386);
+    assert_between(&o, "shock r by swept mass / exact", 0.975, 0.99);
     assert_between(&o, "|ΔE| / E", 0.0, 1e-12);
 }
 

@@ -173,6 +173,26 @@ impl Shells {
     }
 }
 
+/// The shock's radius as a position in mass: the radius of the ball that
+/// holds, at the ambient density `ambient`, the mass of the gas whose
+/// entropy function p/ρ^γ exceeds half the post-shock value `a_post` — the
+/// gas the shock has passed (behind a Sedov–Taylor shock, all the gas that
+/// was inside it at the start). Unlike a level crossing of the density
+/// profile it does not see the kernel's smoothing of the density ahead of
+/// the shock.
+pub fn swept_mass_radius(s: &Snapshot, gamma: f64, a_post: f64, ambient: f64) -> f64 {
+    let swept: f64 = (0..s.len())
+        .filter(|&k| s.pressure[k] / s.density[k].powf(gamma) > 0.5 * a_post)
+        .map(|k| s.mass[k])
+        .sum();
+    let unit_ball = match s.dimension {
+        1 => 2.0,
+        2 => std::f64::consts::PI,
+        _ => 4.0 / 3.0 * std::f64::consts::PI,
+    };
+    (swept / (ambient * unit_ball)).powf(1.0 / s.dimension as f64)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -204,6 +224,53 @@ mod tests {
             .sum();
         assert!((added - 1.0).abs() < 1e-12);
         assert!(deposit(&mut gas, 1.0, 0.01, Vector::<2>::zeros()).is_err());
+    }
+
+    /// A ball of hot gas of radius 0.3 on a fine lattice: its swept-mass
+    /// radius is 0.3 to the lattice's resolution, in 2D and 3D.
+    #[test]
+    fn the_swept_mass_radius_of_a_hot_ball_is_its_radius() {
+        for (dimension, n) in [(2usize, 200usize), (3, 60)] {
+            let dx = 1.0 / n as f64;
+            let count = n.pow(dimension as u32);
+            let mut position = Vec::with_capacity(count * dimension);
+            for k in 0..count {
+                let mut rest = k;
+                for _ in 0..dimension {
+                    position.push(-0.5 + (rest % n) as f64 * dx + 0.5 * dx);
+                    rest /= n;
+                }
+            }
+            let r = |k: usize| {
+                position[k * dimension..(k + 1) * dimension]
+                    .iter()
+                    .map(|x| x * x)
+                    .sum::<f64>()
+                    .sqrt()
+            };
+            let pressure: Vec<f64> = (0..count)
+                .map(|k| if r(k) < 0.3 { 2.0 } else { 1e-6 })
+                .collect();
+            let s = Snapshot {
+                dimension,
+                time: 0.0,
+                id: (0..count as u64).collect(),
+                velocity: vec![0.0; count * dimension],
+                density: vec![2.0; count],
+                pressure,
+                internal_energy: vec![1.0; count],
+                mass: vec![2.0 * dx.powi(dimension as i32); count],
+                smoothing_length: vec![1.3 * dx; count],
+                sound_speed: vec![1.0; count],
+                extra: Vec::new(),
+                position,
+            };
+            // p/ρ^γ: 2/2^γ inside, 1e-6/2^γ outside; the threshold 0.5 a_post
+            // with a_post = 2/2^γ.
+            let gamma = 5.0 / 3.0;
+            let radius = swept_mass_radius(&s, gamma, 2.0 / 2f64.powf(gamma), 2.0);
+            assert!((radius - 0.3).abs() < 0.5 * dx, "{dimension}D: {radius}");
+        }
     }
 
     #[test]

@@ -12,7 +12,7 @@
 //! }
 //! ```
 
-use super::blast::{distance, RadialReference, Shells};
+use super::blast::{distance, swept_mass_radius, RadialReference, Shells};
 use super::scene::Scene;
 use crate::diagnostics::{Snapshot, Totals};
 use crate::sim::TimestepLimiter;
@@ -770,6 +770,16 @@ fn judge_sedov(run: &CaseRun) -> Result<Judgement> {
     // and the undisturbed gas.
     let level = 0.5 * (shells.max() + reference.ambient_density());
     let shock = shells.outermost_crossing(level);
+    // The same shock as a position in mass (reported: at the quick tier it
+    // moves with the entropy level chosen, see docs/validation.md).
+    let post = reference.sample(radius * (1.0 - 1e-9), s.time);
+    let gamma = run.scene.gas.gamma;
+    let swept = swept_mass_radius(
+        s,
+        gamma,
+        post.pressure / post.density.powf(gamma),
+        reference.ambient_density(),
+    );
     let e0 = run.initial.energy();
     let energy_error = (run.last.energy() - e0).abs() / e0;
     // Time-step collapse: the smallest Δt of the second half of the run
@@ -780,6 +790,11 @@ fn judge_sedov(run: &CaseRun) -> Result<Judgement> {
     Ok(Judgement {
         measures: vec![
             Measure::new("shock r", shock, Criterion::within_fraction(radius, 0.02)),
+            Measure::new(
+                "shock r by swept mass / exact",
+                swept / radius,
+                Criterion::Report,
+            ),
             Measure::new("|ΔE| / E", energy_error, Criterion::AtMost(1e-4)),
             Measure::new(
                 "late min Δt / max Δt",
