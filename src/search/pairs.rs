@@ -87,9 +87,9 @@ impl PairList {
     /// a pass over its neighbours would gather: `out[i]` starts as `start(i)`
     /// and `visit(&mut out[i], j, r²_ij)` sees every particle j of i's own
     /// search, in the order of its list — those with r_ij < `reach`·h_i
-    /// (`reach`·max h for a particle whose search crosses a periodic
-    /// boundary: some of them not kept, all of them farther than `reach`·h_i
-    /// from i). The entries appended to i's list from the other side are
+    /// (a wider radius for a particle near a periodic boundary when a
+    /// particle of larger h is near one too: some of them not kept, all of
+    /// them farther than `reach`·h_i from i). The entries appended to i's list from the other side are
     /// farther than `reach`·h_i too: a sum of a kernel of support ≤
     /// `reach`·h_i, gathered here, is the sum over the whole list.
     #[allow(clippy::too_many_arguments)]
@@ -109,8 +109,25 @@ impl PairList {
         V: Fn(&mut S, usize, f64) + Sync + Send,
     {
         let h = smoothing_length;
-        let radius = reach * h.iter().fold(0.0f64, |a, &h| a.max(h));
         let n = position.len();
+        // The largest h of the particles whose own search crosses a periodic
+        // boundary: a pair across one has r_ij < reach·h of one of them, so
+        // a search of reach·max(h_i, wrap_h) finds every partner of i
+        // across a boundary (not reach·max h over all the gas, which in a
+        // periodic box with a hot centre, as Sedov's, made every particle
+        // near a boundary search the centre's radius).
+        let wrap_h = exec.map_reduce(
+            n,
+            0.0f64,
+            |i| {
+                if cells.wraps(&position[i], reach * h[i]) {
+                    h[i]
+                } else {
+                    0.0
+                }
+            },
+            f64::max,
+        );
         assert!(n < ONE_SIDED as usize, "too many particles for u32 indices");
         self.reach = reach;
         self.generation = GENERATION.fetch_add(1, Ordering::Relaxed);
@@ -118,16 +135,19 @@ impl PairList {
         self.count.resize(n, 0);
         self.tally.resize(n, Tally::default());
         // A particle's own search finds j iff r_ij² < own2[i], the cell list's
-        // test; one that crosses a periodic boundary searches the largest
-        // radius and needs nothing appended (∞).
+        // test: within reach·h_i, or, for one whose search of
+        // reach·max(h_i, wrap_h) crosses a periodic boundary, within that
+        // (its partners across the boundary find it too: no entry across a
+        // boundary is ever one-sided).
         self.own2.resize(n, 0.0);
         exec.for_each(&mut self.own2, |i, o| {
-            let own = reach * h[i];
-            *o = if cells.wraps(&position[i], radius) {
-                f64::INFINITY
+            let wide = reach * h[i].max(wrap_h);
+            let own = if cells.wraps(&position[i], wide) {
+                wide
             } else {
-                own * own
+                reach * h[i]
             };
+            *o = own * own;
         });
         if self.stride == 0 {
             self.stride = 16;
@@ -150,7 +170,8 @@ impl PairList {
                     let (mut k, mut one_sided) = (0usize, 0u32);
                     let x = &position[i];
                     let mut sums = start(i);
-                    if own2[i].is_finite() {
+                    let own = reach * h[i];
+                    if own2[i] <= own * own {
                         // Everything within reach·h_i is kept.
                         cells.for_each_neighbour(x, reach * h[i], |j, _dx, r2| {
                             visit(&mut sums, j, r2);
@@ -161,7 +182,7 @@ impl PairList {
                         });
                     } else {
                         let hi = h[i];
-                        cells.for_each_neighbour(x, radius, |j, _dx, r2| {
+                        cells.for_each_neighbour(x, own2[i].sqrt(), |j, _dx, r2| {
                             visit(&mut sums, j, r2);
                             let reach_ij = reach * hi.max(h[j]);
                             let keep = r2 < reach_ij * reach_ij;
