@@ -89,8 +89,8 @@ impl PairList {
     /// search, in the order of its list — those with r_ij < `reach`·h_i
     /// (a wider radius for a particle near a periodic boundary when a
     /// particle of larger h is near one too: some of them not kept, all of
-    /// them farther than `reach`·h_i from i). The entries appended to i's list from the other side are
-    /// farther than `reach`·h_i too: a sum of a kernel of support ≤
+    /// them farther than `reach`·h_i from i). The entries appended to i's
+    /// list from the other side are farther than `reach`·h_i too: a sum of a kernel of support ≤
     /// `reach`·h_i, gathered here, is the sum over the whole list.
     #[allow(clippy::too_many_arguments)]
     pub fn build_gathering<const D: usize, S, I, V>(
