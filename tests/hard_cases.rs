@@ -166,6 +166,19 @@ fn toro_3() {
     assert_between(&conducting, "L1(ρ)", 0.0, 0.0123);
 }
 
+/// Price's (2008) conductivity switch (α_u from h|∇²u|/u^½, up to 0.1)
+/// removes the peak as the constant α_u = 0.05 does (1.076 p*, L1(ρ)
+/// 0.01184), with a little less smearing.
+#[test]
+fn toro_3_with_the_conductivity_switch() {
+    let lines = "conductivity = 0.1\nconductivity_switch = \"laplacian\"";
+    let o = outcome("toro_3", Some(lines));
+    assert_passes(&o, &["L1(ρ)", "max p / p* at the contact"]);
+    // measured: L1(ρ) 0.01151, peak 1.073 p*
+    assert_between(&o, "L1(ρ)", 0.0, 0.0118);
+    assert_between(&o, "max p / p* at the contact", 1.0, 1.085);
+}
+
 #[test]
 fn leblanc() {
     // measured: shock x 7.968 (7.975; 8.152 before), e overshoot 1.038 e*

@@ -140,6 +140,18 @@ fn the_new_keys_are_checked_and_named() {
             "conductivity = 1.0\nconductivity_signal = \"speed\"",
             "unknown variant `speed`",
         ),
+        (
+            "conductivity_switch = \"laplacian\"",
+            "scheme.conductivity_switch",
+        ),
+        (
+            "conductivity = 0.1\nconductivity_switch = \"laplacian\"\nconductivity_sigma = 0.0",
+            "scheme.conductivity_sigma",
+        ),
+        (
+            "conductivity = 0.1\nconductivity_switch = \"compression\"",
+            "unknown variant `compression`",
+        ),
         ("energy_limiter = 1.0", "scheme.energy_limiter"),
         ("energy_limiter = -0.5", "scheme.energy_limiter"),
     ] {
@@ -333,7 +345,9 @@ fn cullen_dehnen_runs_the_tubes_and_keeps_alpha_low_in_the_gresho_vortex() {
 fn the_options_are_bit_identical_for_one_and_two_threads() {
     // Large enough for the parallel path; every option on at once.
     let text = std::fs::read_to_string("examples/scenes/sod_seed_1d.toml").unwrap();
-    let scheme = format!("conductivity = 0.5\n{VELOCITY}\nenergy_limiter = 0.5\n{CD}");
+    let scheme = format!(
+        "conductivity = 0.5\n{VELOCITY}\nconductivity_switch = \"laplacian\"\nenergy_limiter = 0.5\n{CD}"
+    );
     let csv = |threads: usize| {
         let mut s = Scene::from_toml(&format!("{text}\n[scheme]\n{scheme}\n")).unwrap();
         s.set_particle_count(8000).unwrap();
@@ -351,6 +365,47 @@ fn the_options_are_bit_identical_for_one_and_two_threads() {
         .lines()
         .next()
         .unwrap()
-        .ends_with(",alpha"));
+        .ends_with(",alpha,alpha_u"));
     assert!(one == csv(2), "CSV output differs between 1 and 2 threads");
+}
+
+/// Price's (2008) conductivity switch on the seed tube with the default
+/// scheme (not the seed's energy equation): α_u rises at the start-up
+/// discontinuity and stays only where u jumps (the contact, the shock);
+/// in the rarefaction and the undisturbed gas it has decayed to nothing by
+/// t = 0.3. The tube still pays for the start-up's conduction: L1ρ
+/// 0.00604 against the default's 0.00477 (conductivity 0.05 everywhere:
+/// 0.00615).
+#[test]
+fn the_conductivity_switch_conducts_only_at_the_contact_and_the_shock() {
+    let text = std::fs::read_to_string("examples/scenes/sod_seed_1d.toml").unwrap();
+    let lines = "conductivity = 0.1\nconductivity_switch = \"laplacian\"";
+    let scene = Scene::from_toml(&format!("{text}\n[scheme]\n{lines}\n")).unwrap();
+    let mut sim = scene.build().unwrap();
+    sim.advance_to(scene.t_end).unwrap();
+    let s = sim.snapshot();
+    let (_, alpha_u) = s
+        .extra
+        .iter()
+        .find(|(name, _)| name == "alpha_u")
+        .expect("an alpha_u column");
+    let (mut smooth, mut jumps) = (0.0f64, 0.0f64);
+    for k in 0..s.len() {
+        let x = s.x(k, 0);
+        // measured: the contact at x ≈ 0.17, the shock at ≈ 0.25; the
+        // rarefaction spans [−0.39, −0.01]
+        if (-0.45..0.1).contains(&x) || x > 0.32 {
+            smooth = smooth.max(alpha_u[k]);
+        } else {
+            jumps = jumps.max(alpha_u[k]);
+        }
+    }
+    // measured: 1.3e-4 and 0.048
+    println!("alpha_u: smooth flow {smooth:.3e}, contact and shock {jumps:.3e}");
+    assert!(smooth < 5e-4, "{smooth}");
+    assert!(jumps > 0.03, "{jumps}");
+    assert!(alpha_u.iter().all(|&a| (0.0..=0.1).contains(&a)));
+    let l1 = scene.riemann().unwrap().unwrap().l1(&s).density;
+    // measured: 0.00604
+    assert!(l1 < 0.0062, "{l1}");
 }

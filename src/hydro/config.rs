@@ -85,6 +85,23 @@ pub enum ConductivitySignal {
     Velocity,
 }
 
+/// How α_u of the artificial conductivity varies per particle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ConductivitySwitch {
+    /// α_u = `conductivity` everywhere (Price 2008 as written; the default).
+    #[default]
+    None,
+    /// Price (2008): α_u,i in an extra column `alpha_u` (from 0), evolved
+    /// like the Morris–Monaghan viscosity switch, dα_u/dt = −α_u/τ +
+    /// S (α_u,max − α_u) with τ = h/(σ_u c) and the source
+    /// S = h |∇²u| / u^½ (∇²u by Brookshaw's (1985) pair sum), up to
+    /// α_u,max = `conductivity`: heat flows where u has a jump or a kink (a
+    /// contact, a shock, a start-up), and the conductivity decays in smooth
+    /// flow (a rarefaction).
+    Laplacian,
+}
+
 /// Everything numerical about a run (the physics is γ plus the boundaries).
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
@@ -113,6 +130,12 @@ pub struct SchemeConfig {
     pub conductivity: f64,
     /// The conductivity's signal speed (default `pressure`, Price 2008's).
     pub conductivity_signal: ConductivitySignal,
+    /// Whether α_u varies per particle (default `none`: α_u = `conductivity`,
+    /// which is then α_u's maximum).
+    pub conductivity_switch: ConductivitySwitch,
+    /// With a conductivity switch: σ_u of its decay time τ = h/(σ_u c)
+    /// (default 0.1).
+    pub conductivity_sigma: f64,
     /// C_u of the energy limiter of the time step: Δt ≤ C_u E_i/(−dE_i/dt)
     /// over the gas that cools, so that no particle loses more than that
     /// share of its internal energy in the step's first stage (0, the
@@ -153,6 +176,8 @@ impl Default for SchemeConfig {
             energy: EnergyEquation::Asymmetric,
             conductivity: 0.0,
             conductivity_signal: ConductivitySignal::Pressure,
+            conductivity_switch: ConductivitySwitch::None,
+            conductivity_sigma: 0.1,
             energy_limiter: 0.0,
             grad_h: None,
             compatible_energy: None,
@@ -276,6 +301,20 @@ impl SchemeConfig {
                 "conductivity_signal",
                 "needs a conductivity (conductivity > 0)",
             ));
+        }
+        if self.conductivity_switch != ConductivitySwitch::None {
+            if a == 0.0 {
+                return Err(Error::arg(
+                    "conductivity_switch",
+                    "needs a conductivity (conductivity > 0 is α_u's maximum)",
+                ));
+            }
+            if !pos(self.conductivity_sigma) {
+                return Err(Error::arg(
+                    "conductivity_sigma",
+                    format!("must be a positive number, got {}", self.conductivity_sigma),
+                ));
+            }
         }
         let c = self.energy_limiter;
         if !(c.is_finite() && (0.0..1.0).contains(&c)) {

@@ -14,8 +14,8 @@ pub mod config;
 pub mod seed;
 
 pub use config::{
-    ConductivitySignal, DensityMethod, EnergyEquation, Integrator, SchemeConfig, SmoothingRule,
-    Viscosity, ViscositySwitch,
+    ConductivitySignal, ConductivitySwitch, DensityMethod, EnergyEquation, Integrator,
+    SchemeConfig, SmoothingRule, Viscosity, ViscositySwitch,
 };
 
 use crate::kernel::KernelKind;

@@ -21,6 +21,9 @@ pub struct ForceParams<'a> {
     pub internal_energy: &'a [f64],
     /// α per row, with a viscosity switch (else empty).
     pub alpha: &'a [f64],
+    /// α_u per row, with a conductivity switch (else empty: α_u =
+    /// `conductivity` for every pair).
+    pub alpha_u: &'a [f64],
 }
 
 /// What the pair loop of the rates needs of a neighbour, packed in one row
@@ -153,6 +156,7 @@ pub fn rates<
     } = params.viscosity;
     let eps2 = epsilon * epsilon;
     let alphas = params.alpha;
+    let alpha_us = params.alpha_u;
     let beta_per_alpha = if SWITCH { beta / alpha } else { 0.0 };
     // κ_ij is written to the slot of j in i's list when `kap` is not empty
     // (a branch the same for every pair of the pass).
@@ -246,6 +250,13 @@ pub fn rates<
                     vr.abs() * inv_r
                 } else {
                     ((pressure[i] - pressure[j]).abs() * inv_rho_mean).sqrt()
+                };
+                // With a conductivity switch the pair's α_u is the mean
+                // of the two (a branch the same for every pair).
+                let alpha_u = if alpha_us.is_empty() {
+                    alpha_u
+                } else {
+                    0.5 * (alpha_us[i] + alpha_us[j])
                 };
                 let flow = mj
                     * alpha_u

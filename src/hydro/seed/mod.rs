@@ -9,7 +9,7 @@ pub mod switch;
 
 pub use force::{ForceParams, PairFactor};
 
-use super::ViscositySwitch;
+use super::{ConductivitySwitch, ViscositySwitch};
 use super::{
     DensityPass, Neighbourhood, Rates, Scheme, SchemeConfig, SmoothingRule, TimestepCriteria,
 };
@@ -88,6 +88,9 @@ impl<const D: usize> Seed<D> {
         if config.viscosity.switch == ViscositySwitch::CullenDehnen {
             columns.push(switch::div_column());
         }
+        if config.conductivity_switch != ConductivitySwitch::None {
+            columns.push(switch::conductivity_column());
+        }
         let grad_h = config.grad_h_for(D);
         if grad_h {
             columns.push(density::omega_column());
@@ -119,7 +122,7 @@ impl<const D: usize> Seed<D> {
     ) {
         switch::advance::<K, D>(
             exec,
-            &self.config.viscosity,
+            &self.config,
             p,
             &self.factors,
             pairs,
@@ -189,6 +192,7 @@ impl<const D: usize> Seed<D> {
             pressure: &p.pressure,
             internal_energy: &p.internal_energy,
             alpha: p.column(switch::ALPHA).unwrap_or(&[]),
+            alpha_u: p.column(switch::ALPHA_U).unwrap_or(&[]),
         };
         let mu = &mut self.max_mu;
         let kappa = if self.config.compatible() {
