@@ -50,8 +50,8 @@ pub use domain::{Domain, Side};
 pub use eos::IdealGas;
 pub use error::{Error, Result};
 pub use hydro::{
-    ConductivitySignal, ConductivitySwitch, DensityMethod, EnergyEquation, Integrator,
-    SchemeConfig, SmoothingRule, Viscosity, ViscositySwitch,
+    ConductivitySignal, ConductivitySwitch, DensityMethod, EnergyEquation, Formulation,
+    Integrator, SchemeConfig, SmoothingRule, Viscosity, ViscositySwitch,
 };
 pub use kernel::{CubicSpline, Kernel, KernelKind, QuinticSpline, WendlandC2, WendlandC4};
 pub use math::Vector;

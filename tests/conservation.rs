@@ -77,12 +77,26 @@ fn periodic_tube_conserves_momentum() {
 /// density comes out 1 % low (measured 0.9900; momentum still at round-off).
 #[test]
 fn periodic_tube_2d_conserves_momentum() {
+    periodic_tube_2d_conserves_momentum_with("", 1e-5);
+}
+
+/// Pressure–energy SPH (`formulation = "pressure_energy"`): the pair
+/// forces stay antisymmetric and the compatible update keeps their work,
+/// so momentum and energy are conserved as with the density–energy form.
+#[test]
+fn periodic_tube_2d_conserves_momentum_with_pressure_energy_sph() {
+    // measured: energy drift 8.4e-16 in 156 steps
+    periodic_tube_2d_conserves_momentum_with("formulation = \"pressure_energy\"", 1e-13);
+}
+
+fn periodic_tube_2d_conserves_momentum_with(scheme: &str, max_drift: f64) {
     let text = SOD_2D
         .replace("\"morris_wall\"", "\"periodic\"")
         .replace("reference = \"riemann\"\n", "")
         .replace("hi = [0.5, 0.1]", "hi = [0.5, 0.08]")
         .replace("hi = [0.0, 0.1]", "hi = [0.0, 0.08]")
-        .replace("particles = 15000", "particles = 400");
+        .replace("particles = 15000", "particles = 400")
+        + &format!("\n[scheme]\n{scheme}\n");
     let s = scene(&text, None);
     assert_eq!(
         s.gas_particle_count(),
@@ -108,6 +122,6 @@ fn periodic_tube_2d_conserves_momentum() {
     );
     let de = relative_energy_drift(&o);
     println!("energy drift {de:e} ({} steps)", o.steps);
-    // Asked: < 1e-3; measured 6.6e-6.
-    assert!(de < 1e-5, "energy drift {de:e}");
+    // Asked: < 1e-3; measured 6.6e-6 (the default).
+    assert!(de < max_drift, "energy drift {de:e}");
 }

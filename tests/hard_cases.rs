@@ -310,6 +310,26 @@ fn square() {
     assert_between(&o, "square's particles still inside it", 0.90, 1.0);
 }
 
+/// Pressure–energy SPH (opt-in): the pressure is a kernel sum of
+/// (γ − 1) m u, smooth across the square's edge, so the blip that pushes
+/// the two sides apart is gone. Alone it cuts the quick tier's pressure
+/// scatter threefold; with a little conductivity (α_u = 0.1) the scatter
+/// meets the criterion (the full tier, 28 672 particles, passes both of
+/// the square's criteria: σ_p 0.0040, 0.966 inside; docs/validation.md).
+#[test]
+fn pressure_energy_sph_keeps_the_squares_pressure() {
+    let pe = "formulation = \"pressure_energy\"";
+    let o = outcome("square", Some(pe));
+    // measured: 0.03912, 0.8711 inside
+    assert_between(&o, "pressure scatter σ_p / p", 0.0, 0.041);
+    assert_between(&o, "square's particles still inside it", 0.85, 1.0);
+    let o = outcome("square", Some(&format!("{pe}\nconductivity = 0.1")));
+    assert_passes(&o, &["pressure scatter σ_p / p"]);
+    // measured: 0.01508, 0.9219 inside
+    assert_between(&o, "pressure scatter σ_p / p", 0.0, 0.0155);
+    assert_between(&o, "square's particles still inside it", 0.90, 1.0);
+}
+
 #[test]
 fn lattice_at_rest() {
     // measured: the default (the quintic spline at η = 1.2 in 2D) damps the

@@ -152,6 +152,18 @@ fn the_new_keys_are_checked_and_named() {
             "conductivity = 0.1\nconductivity_switch = \"compression\"",
             "unknown variant `compression`",
         ),
+        (
+            "formulation = \"pressure_energy\"\nenergy = \"symmetric\"",
+            "scheme.energy",
+        ),
+        (
+            "formulation = \"pressure_energy\"\ngrad_h = true",
+            "scheme.grad_h",
+        ),
+        (
+            "formulation = \"pressure_energy\"\ndensity = \"continuity\"",
+            "scheme.density",
+        ),
         ("energy_limiter = 1.0", "scheme.energy_limiter"),
         ("energy_limiter = -0.5", "scheme.energy_limiter"),
     ] {
@@ -343,11 +355,18 @@ fn cullen_dehnen_runs_the_tubes_and_keeps_alpha_low_in_the_gresho_vortex() {
 
 #[test]
 fn the_options_are_bit_identical_for_one_and_two_threads() {
-    // Large enough for the parallel path; every option on at once.
-    let text = std::fs::read_to_string("examples/scenes/sod_seed_1d.toml").unwrap();
     let scheme = format!(
         "conductivity = 0.5\n{VELOCITY}\nconductivity_switch = \"laplacian\"\nenergy_limiter = 0.5\n{CD}"
     );
+    bit_identical_for_one_and_two_threads(&scheme, ",alpha,alpha_u");
+    bit_identical_for_one_and_two_threads("formulation = \"pressure_energy\"", ",h");
+}
+
+/// The seed tube at 8 000 particles (large enough for the parallel path)
+/// with the `scheme` lines, to t = 0.02: the CSV output with 1 and 2
+/// threads, byte for byte; its header ends with `last_columns`.
+fn bit_identical_for_one_and_two_threads(scheme: &str, last_columns: &str) {
+    let text = std::fs::read_to_string("examples/scenes/sod_seed_1d.toml").unwrap();
     let csv = |threads: usize| {
         let mut s = Scene::from_toml(&format!("{text}\n[scheme]\n{scheme}\n")).unwrap();
         s.set_particle_count(8000).unwrap();
@@ -365,8 +384,8 @@ fn the_options_are_bit_identical_for_one_and_two_threads() {
         .lines()
         .next()
         .unwrap()
-        .ends_with(",alpha,alpha_u"));
-    assert!(one == csv(2), "CSV output differs between 1 and 2 threads");
+        .ends_with(last_columns));
+    assert!(one == csv(2), "{scheme}: CSV output differs between 1 and 2 threads");
 }
 
 /// Price's (2008) conductivity switch on the seed tube with the default

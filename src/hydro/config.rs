@@ -85,6 +85,30 @@ pub enum ConductivitySignal {
     Velocity,
 }
 
+/// Which thermodynamic variables the SPH equations are written in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Formulation {
+    /// The seed's: the summed (or integrated) density ρ_i and
+    /// p_i = (γ − 1) ρ_i u_i in the pressure terms p/ρ² of eqs. 8–9. At a
+    /// contact ρ is smooth and u jumps, so p has a blip there that pushes
+    /// the two sides apart (the 2D square loses its corners, the
+    /// Kelvin–Helmholtz billows are held back).
+    #[default]
+    DensityEnergy,
+    /// Pressure–energy SPH (Saitoh & Makino 2013; Hopkins 2013): the
+    /// pressure is itself a kernel sum, P̄_i = (γ − 1) Σ_j m_j u_j W(r_ij, h_i),
+    /// smooth across a contact in pressure equilibrium. Momentum:
+    /// dv_i/dt = −Σ_j m_j (γ − 1)² u_i u_j (∇_i W(h_i)/P̄_i + ∇_i W(h_j)/P̄_j)
+    /// − viscosity; energy: du_i/dt = (γ − 1)² Σ_j m_j u_i u_j/P̄_i
+    /// v_ij·∇_i W(h_i) + viscous heating (the own-pressure form, so it needs
+    /// `energy = "asymmetric"`). ρ still sets h and enters the viscosity;
+    /// the pressure and sound speed in snapshots and in the time step are
+    /// P̄ and (γ P̄/ρ)^½. Without the grad-h terms. Boundary particles keep
+    /// p = (γ − 1) ρ u.
+    PressureEnergy,
+}
+
 /// How α_u of the artificial conductivity varies per particle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -136,6 +160,9 @@ pub struct SchemeConfig {
     /// With a conductivity switch: σ_u of its decay time τ = h/(σ_u c)
     /// (default 0.1).
     pub conductivity_sigma: f64,
+    /// The variables of the SPH equations (default `density_energy`, the
+    /// seed's; or `pressure_energy`).
+    pub formulation: Formulation,
     /// C_u of the energy limiter of the time step: Δt ≤ C_u E_i/(−dE_i/dt)
     /// over the gas that cools, so that no particle loses more than that
     /// share of its internal energy in the step's first stage (0, the
@@ -178,6 +205,7 @@ impl Default for SchemeConfig {
             conductivity_signal: ConductivitySignal::Pressure,
             conductivity_switch: ConductivitySwitch::None,
             conductivity_sigma: 0.1,
+            formulation: Formulation::DensityEnergy,
             energy_limiter: 0.0,
             grad_h: None,
             compatible_energy: None,
@@ -254,6 +282,7 @@ impl SchemeConfig {
     pub fn grad_h_for(&self, dim: usize) -> bool {
         self.grad_h.unwrap_or(
             dim == 1
+                && self.formulation == Formulation::DensityEnergy
                 && self.density == DensityMethod::Summation
                 && self.smoothing == SmoothingRule::Adaptive,
         )
@@ -331,6 +360,28 @@ impl SchemeConfig {
                 "grad_h",
                 "needs density = \"summation\" and smoothing = \"adaptive\"",
             ));
+        }
+        if self.formulation == Formulation::PressureEnergy {
+            if self.energy != EnergyEquation::Asymmetric {
+                return Err(Error::arg(
+                    "energy",
+                    "formulation = \"pressure_energy\" has its own energy equation, the own-pressure form: \
+                     needs energy = \"asymmetric\"",
+                ));
+            }
+            if self.grad_h == Some(true) {
+                return Err(Error::arg(
+                    "grad_h",
+                    "the grad-h terms are not built for formulation = \"pressure_energy\"",
+                ));
+            }
+            if self.density != DensityMethod::Summation {
+                return Err(Error::arg(
+                    "density",
+                    "formulation = \"pressure_energy\" sums its pressure as it sums ρ: \
+                     needs density = \"summation\"",
+                ));
+            }
         }
         if self.compatible_energy == Some(true) && self.integrator != Integrator::Kdk {
             return Err(Error::arg(

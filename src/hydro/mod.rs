@@ -14,10 +14,11 @@ pub mod config;
 pub mod seed;
 
 pub use config::{
-    ConductivitySignal, ConductivitySwitch, DensityMethod, EnergyEquation, Integrator,
+    ConductivitySignal, ConductivitySwitch, DensityMethod, EnergyEquation, Formulation, Integrator,
     SchemeConfig, SmoothingRule, Viscosity, ViscositySwitch,
 };
 
+use crate::eos::IdealGas;
 use crate::kernel::KernelKind;
 use crate::math::Vector;
 use crate::parallel::Exec;
@@ -141,8 +142,9 @@ pub trait Scheme<const D: usize>: Send {
     }
     /// The reach of the pair lists, in units of max(h_i, h_j).
     fn search_reach(&self) -> f64;
-    /// Once the boundary particles exist, before the first stage.
-    fn prepare(&mut self, particles: &Particles<D>);
+    /// Once the boundary particles exist, before the first stage; `eos` is
+    /// the gas's equation of state.
+    fn prepare(&mut self, particles: &Particles<D>, eos: &IdealGas);
     /// Before the neighbour search of a stage: h from what the state
     /// already holds (continuity density with adaptive h).
     fn before_search(&self, exec: Exec, particles: &mut Particles<D>);
@@ -169,6 +171,11 @@ pub trait Scheme<const D: usize>: Send {
     /// Density (and h) from the positions; run again with wider lists
     /// while it asks for them.
     fn density(&self, n: &Neighbourhood<D>, particles: &mut Particles<D>) -> DensityPass;
+    /// After the equation of state has set p and c of the gas from ρ and u
+    /// (positions and lists as for the density pass): a scheme whose
+    /// pressure is not the equation of state's of ρ replaces p and c of the
+    /// gas rows (pressure–energy SPH). The default leaves them.
+    fn after_equation_of_state(&mut self, _n: &Neighbourhood<D>, _particles: &mut Particles<D>) {}
     /// The rates of every row into `out` (zero for rows that do not evolve).
     /// `roles` is set when the box has boundary particles.
     fn forces(

@@ -58,6 +58,13 @@ impl<const D: usize> Sim<D> {
         let eos = self.eos;
         let clock = Instant::now();
         equation_of_state(exec, &eos, &mut self.particles, 0);
+        // The scheme's own pressure (Scheme::after_equation_of_state).
+        let n = Neighbourhood {
+            exec,
+            pairs: &self.pairs,
+            geometry: &self.geometry,
+        };
+        self.scheme.after_equation_of_state(&n, &mut self.particles);
         self.timings.add(Stage::Density, clock);
         let clock = Instant::now();
         let changed = self.boundaries.after_density(
@@ -85,6 +92,13 @@ impl<const D: usize> Sim<D> {
         let clock = Instant::now();
         let eos = self.eos;
         equation_of_state(exec, &eos, &mut self.particles, 0);
+        // The positions and lists are the last force pass's.
+        let n = Neighbourhood {
+            exec,
+            pairs: &self.pairs,
+            geometry: &self.geometry,
+        };
+        self.scheme.after_equation_of_state(&n, &mut self.particles);
         self.timings.add(Stage::Density, clock);
         Ok(())
     }

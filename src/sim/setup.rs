@@ -152,7 +152,7 @@ impl<const D: usize> Sim<D> {
         for &spec in self.scheme.columns() {
             self.particles.add_column(spec);
         }
-        self.scheme.prepare(&self.particles);
+        self.scheme.prepare(&self.particles, &self.eos);
         let n = self.particles.len();
         self.rates.resize(n, Rates::default());
         self.k1.resize(n, Rates::default());

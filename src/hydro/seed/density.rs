@@ -97,6 +97,46 @@ pub fn summation_density<K: Kernel, const D: usize>(
     }
 }
 
+/// The pressure of pressure–energy SPH (Saitoh & Makino 2013; Hopkins
+/// 2013), P̄_i = (γ − 1) Σ_j m_j u_j W(r_ij, h_i), and c_i = (γ P̄_i/ρ_i)^½,
+/// in place of the equation of state's, for the gas rows (boundary rows
+/// keep theirs). The lists hold every neighbour within h_i's support, i
+/// itself included.
+pub fn smoothed_pressure<K: Kernel, const D: usize>(
+    exec: Exec,
+    p: &mut Particles<D>,
+    pairs: &PairList,
+    geometry: &Geometry<D>,
+    gamma: f64,
+) {
+    let Particles {
+        position,
+        mass,
+        smoothing_length: hs,
+        kind,
+        internal_energy: u,
+        density,
+        pressure,
+        sound_speed,
+        ..
+    } = p;
+    let norm = (gamma - 1.0) * K::sigma(D);
+    exec.for_each2(pressure, sound_speed, |i, pr, c| {
+        if !kind[i].evolves() {
+            return;
+        }
+        let (xi, inv_h) = (position[i], 1.0 / hs[i]);
+        let mut sum = 0.0;
+        for &j in pairs.of(i) {
+            let j = j as usize;
+            let r2 = geometry.separation(&xi, &position[j]).norm_squared();
+            sum += mass[j] * u[j] * K::f(r2.sqrt() * inv_h, D);
+        }
+        *pr = norm * inv_h.powi(D as i32) * sum;
+        *c = (gamma * *pr / density[i]).sqrt();
+    });
+}
+
 /// The name of the Ω column of the grad-h terms (not written out).
 pub const OMEGA: &str = "omega";
 

@@ -24,6 +24,8 @@ pub struct ForceParams<'a> {
     /// α_u per row, with a conductivity switch (else empty: α_u =
     /// `conductivity` for every pair).
     pub alpha_u: &'a [f64],
+    /// γ − 1 (for pressure–energy SPH's weights (γ − 1) u_j).
+    pub gamma_minus_one: f64,
 }
 
 /// What the pair loop of the rates needs of a neighbour, packed in one row
@@ -132,6 +134,7 @@ pub fn rates<
     const CONDUCTION: bool,
     const SWITCH: bool,
     const GRAD_H: bool,
+    const PRESSURE_ENERGY: bool,
 >(
     exec: Exec,
     factors: &[PairFactor<D>],
@@ -157,6 +160,7 @@ pub fn rates<
     let eps2 = epsilon * epsilon;
     let alphas = params.alpha;
     let alpha_us = params.alpha_u;
+    let gm1 = params.gamma_minus_one;
     let beta_per_alpha = if SWITCH { beta / alpha } else { 0.0 };
     // κ_ij is written to the slot of j in i's list when `kap` is not empty
     // (a branch the same for every pair of the pass).
@@ -180,6 +184,11 @@ pub fn rates<
         );
         let (rhoi, ci, pti) = (me.density, me.sound_speed, me.pressure_term);
         let alpha_i = if SWITCH { alphas[i] } else { alpha };
+        let weight_i = if PRESSURE_ENERGY {
+            gm1 * internal_energy[i]
+        } else {
+            0.0
+        };
         let mut acc = Vector::<D>::zeros();
         let (mut drho, mut de, mut max_mu) = (0.0f64, 0.0f64, 0.0f64);
         let mut heat = 0.0f64;
@@ -272,6 +281,10 @@ pub fn rates<
             // all with the mean one (the seed's arithmetic, bit for bit).
             let (own_term, other_term) = if GRAD_H {
                 (pti * g_i * inv_r, fj.pressure_term * g_j * inv_r)
+            } else if PRESSURE_ENERGY {
+                // (γ − 1)² u_i u_j/P̄_i and /P̄_j, with the mean kernel.
+                let j = j as usize;
+                (pti * gm1 * internal_energy[j], fj.pressure_term * weight_i)
             } else {
                 (pti, fj.pressure_term)
             };

@@ -9,10 +9,11 @@ pub mod switch;
 
 pub use force::{ForceParams, PairFactor};
 
-use super::{ConductivitySwitch, ViscositySwitch};
+use super::{ConductivitySwitch, Formulation, ViscositySwitch};
 use super::{
     DensityPass, Neighbourhood, Rates, Scheme, SchemeConfig, SmoothingRule, TimestepCriteria,
 };
+use crate::eos::IdealGas;
 use crate::hydro::NeighbourRole;
 use crate::kernel::{with_kernel, Kernel, KernelKind};
 use crate::math::Vector;
@@ -77,6 +78,10 @@ pub struct Seed<const D: usize> {
     /// the layout of the pair lists of generation `kappa_generation`.
     kappa: Vec<f64>,
     kappa_generation: u64,
+    /// Pressure–energy SPH ([`Formulation::PressureEnergy`]).
+    pressure_energy: bool,
+    /// γ of the gas (from [`Scheme::prepare`]).
+    gamma: f64,
 }
 
 impl<const D: usize> Seed<D> {
@@ -99,7 +104,6 @@ impl<const D: usize> Seed<D> {
             eta: config.eta_for(D),
             kernel: config.kernel_for(D),
             grad_h,
-            config,
             uniform_h: false,
             factors: Vec::new(),
             max_mu: Vec::new(),
@@ -109,6 +113,9 @@ impl<const D: usize> Seed<D> {
             walk_generation: 0,
             kappa: Vec::new(),
             kappa_generation: 0,
+            pressure_energy: config.formulation == Formulation::PressureEnergy,
+            gamma: 0.0,
+            config,
         }
     }
 
@@ -182,6 +189,15 @@ impl<const D: usize> Seed<D> {
         let grad_h = self.grad_h;
         let omega = p.column(density::OMEGA).filter(|_| grad_h);
         force::pair_factors::<K, D>(n.exec, p, omega, &mut self.factors);
+        let gm1 = self.gamma - 1.0;
+        if self.pressure_energy {
+            // (γ − 1) u_i/P̄_i; the pair term multiplies by (γ − 1) u_j.
+            // For a boundary row (p = (γ − 1) ρ u) that is 1/ρ.
+            let (u, pr) = (&p.internal_energy, &p.pressure);
+            n.exec.for_each(&mut self.factors, |i, f| {
+                f.pressure_term = gm1 * u[i] / pr[i]
+            });
+        }
         self.max_mu.resize(p.len(), 0.0);
         let (exec, f, kind, pairs, g) = (n.exec, &self.factors, &p.kind, n.pairs, n.geometry);
         let params = ForceParams {
@@ -193,6 +209,7 @@ impl<const D: usize> Seed<D> {
             internal_energy: &p.internal_energy,
             alpha: p.column(switch::ALPHA).unwrap_or(&[]),
             alpha_u: p.column(switch::ALPHA_U).unwrap_or(&[]),
+            gamma_minus_one: gm1,
         };
         let mu = &mut self.max_mu;
         let kappa = if self.config.compatible() {
@@ -214,12 +231,20 @@ impl<const D: usize> Seed<D> {
                 force::rates::<K, D, $($flag),*>(exec, f, kind, roles, pairs, g, &params, out, mu, kappa)
             };
         }
-        // Uniform h and the grad-h terms exclude each other (grad-h needs
-        // adaptive h): three arms, not four.
-        match (self.uniform_h, grad_h) {
-            (true, _) => dispatch!(pass; [true]; [boundary, conduction, switch], [false]),
-            (false, false) => dispatch!(pass; [false]; [boundary, conduction, switch], [false]),
-            (false, true) => dispatch!(pass; [false]; [boundary, conduction, switch], [true]),
+        // Uniform h, the grad-h terms and pressure–energy SPH exclude each
+        // other (grad-h needs adaptive h; pressure–energy has neither): four
+        // arms, not eight.
+        match (self.uniform_h, grad_h, self.pressure_energy) {
+            (true, _, _) => dispatch!(pass; [true]; [boundary, conduction, switch], [false, false]),
+            (false, true, _) => {
+                dispatch!(pass; [false]; [boundary, conduction, switch], [true, false])
+            }
+            (false, false, false) => {
+                dispatch!(pass; [false]; [boundary, conduction, switch], [false, false])
+            }
+            (false, false, true) => {
+                dispatch!(pass; [false]; [boundary, conduction, switch], [false, true])
+            }
         }
     }
 }
@@ -262,10 +287,21 @@ impl<const D: usize> Scheme<D> for Seed<D> {
         self.support() * growth
     }
 
-    fn prepare(&mut self, p: &Particles<D>) {
+    fn prepare(&mut self, p: &Particles<D>, eos: &IdealGas) {
         let h0 = p.smoothing_length[0];
         self.uniform_h = self.config.smoothing == SmoothingRule::Fixed
+            && !self.pressure_energy
             && p.smoothing_length.iter().all(|&h| h == h0);
+        self.gamma = eos.gamma;
+    }
+
+    /// With pressure–energy SPH: P̄ and its sound speed for the gas.
+    fn after_equation_of_state(&mut self, n: &Neighbourhood<D>, p: &mut Particles<D>) {
+        if !self.pressure_energy {
+            return;
+        }
+        let gamma = self.gamma;
+        with_kernel!(self.kernel, K => density::smoothed_pressure::<K, D>(n.exec, p, n.pairs, n.geometry, gamma))
     }
 
     /// With continuity density and adaptive h: h = η (m/ρ)^(1/D) from the
@@ -466,6 +502,63 @@ mod tests {
         }
     }
 
+    /// A contact in pressure equilibrium on the uniform lattice: the right
+    /// half has twice the mass per particle and half the energy (ρ 1 | 2,
+    /// p 1 | 1). The summed ρ is smooth across it and u jumps, so the
+    /// density–energy form's p = (γ − 1) ρ u has a blip and pushes; the
+    /// pressure–energy form's P̄ = (γ − 1) Σ m_j u_j W is exactly 1
+    /// everywhere (m u is the same for every particle) and nothing moves.
+    #[test]
+    fn pressure_energy_sph_keeps_a_contact_in_equilibrium() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let (mut p, pairs, geometry) = lattice(64, |_| 0.0);
+        for i in 0..p.len() {
+            if p.position[i][0] > 0.5 {
+                p.mass[i] *= 2.0;
+                p.internal_energy[i] *= 0.5;
+            }
+        }
+        let n = Neighbourhood {
+            exec: Exec::new(&pool, p.len()),
+            pairs: &pairs,
+            geometry: &geometry,
+        };
+        let gas = IdealGas { gamma: 1.4 };
+        let mut max_push = [0.0f64; 2];
+        for (k, formulation) in [Formulation::DensityEnergy, Formulation::PressureEnergy]
+            .into_iter()
+            .enumerate()
+        {
+            let mut q = p.clone();
+            let mut scheme = Seed::<1>::new(SchemeConfig {
+                formulation,
+                ..fixed_h()
+            });
+            scheme.prepare(&q, &gas);
+            scheme.density(&n, &mut q);
+            with_pressure(&mut q);
+            scheme.after_equation_of_state(&n, &mut q);
+            if formulation == Formulation::PressureEnergy {
+                for &pr in &q.pressure {
+                    assert!((pr - 1.0).abs() < 1e-12, "P̄ = {pr}");
+                }
+            }
+            let mut rates = vec![Rates::<1>::default(); q.len()];
+            scheme.forces(&n, &q, None, &mut rates);
+            max_push[k] = rates
+                .iter()
+                .map(|r| r.acceleration[0].abs())
+                .fold(0.0, f64::max);
+        }
+        println!("largest |dv/dt|: {max_push:?}");
+        // measured: 7.14 (density–energy) and 1.2e-14
+        assert!(max_push[0] > 5.0, "{max_push:?}");
+        assert!(max_push[1] < 1e-10, "{max_push:?}");
+    }
+
     #[test]
     fn a_uniform_lattice_has_its_density_and_no_forces() {
         let pool = rayon::ThreadPoolBuilder::new()
@@ -474,7 +567,7 @@ mod tests {
             .unwrap();
         let (mut p, pairs, geometry) = lattice(64, |_| 0.3);
         let mut scheme = Seed::<1>::new(fixed_h());
-        scheme.prepare(&p);
+        scheme.prepare(&p, &IdealGas { gamma: 1.4 });
         assert!(scheme.uniform_h);
         let n = Neighbourhood {
             exec: Exec::new(&pool, p.len()),
@@ -544,7 +637,7 @@ mod tests {
         // Converging flow v = −(x − ½): every pair approaches.
         let (mut p, pairs, geometry) = lattice(64, |x| -(x - 0.5));
         let mut scheme = Seed::<1>::new(fixed_h());
-        scheme.prepare(&p);
+        scheme.prepare(&p, &IdealGas { gamma: 1.4 });
         let n = Neighbourhood {
             exec: Exec::new(&pool, p.len()),
             pairs: &pairs,
@@ -624,7 +717,7 @@ mod force_tests {
             conductivity,
             ..fixed_h()
         });
-        scheme.prepare(&p);
+        scheme.prepare(&p, &IdealGas { gamma: 1.4 });
         let nb = Neighbourhood {
             exec,
             pairs: &pairs,
@@ -700,7 +793,7 @@ mod force_tests {
             pairs: &pairs,
             geometry: &geometry,
         };
-        scheme.prepare(&p);
+        scheme.prepare(&p, &IdealGas { gamma: 1.4 });
         while scheme.density(&nb, &mut p).needs_wider_lists {}
         let gas = IdealGas::new(1.4).unwrap();
         for i in 0..n {
