@@ -25,6 +25,8 @@ candidates=(
   'quintic_gradh_c005|docs/quintic_gradh_c005|kernel = "quintic_spline";eta = 1.2;grad_h = true;conductivity = 0.05'
   'conductivity_005|docs/conductivity_005|conductivity = 0.05'
   'balsara|docs/balsara|viscosity.switch = "balsara"'
+  'pressure_energy|docs/pressure_energy|formulation = "pressure_energy"'
+  'pressure_energy_c01|docs/pressure_energy_c01|formulation = "pressure_energy";conductivity = 0.1'
 )
 labels=(); dirs=(); options=()
 for c in "${candidates[@]}"; do
