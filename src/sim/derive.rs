@@ -55,17 +55,10 @@ impl<const D: usize> Sim<D> {
         if sums {
             self.check_state(exec, true)?;
         }
-        let eos = self.eos;
         let clock = Instant::now();
-        equation_of_state(exec, &eos, &mut self.particles, 0);
-        // The scheme's own pressure (Scheme::after_equation_of_state).
-        let n = Neighbourhood {
-            exec,
-            pairs: &self.pairs,
-            geometry: &self.geometry,
-        };
-        self.scheme.after_equation_of_state(&n, &mut self.particles);
+        self.gas_pressure();
         self.timings.add(Stage::Density, clock);
+        let (exec, eos) = (Exec::new(&self.pool, self.particles.len()), self.eos);
         let clock = Instant::now();
         let changed = self.boundaries.after_density(
             &mut self.particles,
@@ -90,17 +83,24 @@ impl<const D: usize> Sim<D> {
         let exec = Exec::new(&self.pool, self.particles.len());
         self.scheme.before_search(exec, &mut self.particles);
         let clock = Instant::now();
-        let eos = self.eos;
-        equation_of_state(exec, &eos, &mut self.particles, 0);
         // The positions and lists are the last force pass's.
+        self.gas_pressure();
+        self.timings.add(Stage::Density, clock);
+        Ok(())
+    }
+
+    /// The equation of state (eq. 10) for the gas rows, then the scheme's
+    /// own pressure where it has one
+    /// ([`crate::hydro::Scheme::after_equation_of_state`]).
+    fn gas_pressure(&mut self) {
+        let exec = Exec::new(&self.pool, self.particles.len());
+        equation_of_state(exec, &self.eos, &mut self.particles, 0);
         let n = Neighbourhood {
             exec,
             pairs: &self.pairs,
             geometry: &self.geometry,
         };
         self.scheme.after_equation_of_state(&n, &mut self.particles);
-        self.timings.add(Stage::Density, clock);
-        Ok(())
     }
 
     /// Rebuild the cell list and the pair lists with the reach of the last ones.

@@ -64,11 +64,16 @@ impl<const D: usize> Default for PairFactor<D> {
 }
 
 /// Fill `out` with the [`PairFactor`]s of the current state; `omega`, the
-/// grad-h Ω per row, divides the pressure term when given.
+/// grad-h Ω per row, divides the pressure term when given. With
+/// `pressure_energy` = Some(γ − 1) the pressure term is pressure–energy
+/// SPH's (γ − 1) u_i/P̄_i instead (p holds P̄ for the gas; for a boundary
+/// row, whose p = (γ − 1) ρ u, it is 1/ρ), which the pair term multiplies
+/// by (γ − 1) u_j.
 pub fn pair_factors<K: Kernel, const D: usize>(
     exec: Exec,
     p: &Particles<D>,
     omega: Option<&[f64]>,
+    pressure_energy: Option<f64>,
     out: &mut Vec<PairFactor<D>>,
 ) {
     out.resize(p.len(), PairFactor::default());
@@ -87,7 +92,10 @@ pub fn pair_factors<K: Kernel, const D: usize>(
             sound_speed: p.sound_speed[i],
             inv_h,
             grad_norm: sigma * inv_h.powi(D as i32 + 1),
-            pressure_term: p.pressure[i] / (omega * rho * rho),
+            pressure_term: match pressure_energy {
+                Some(gm1) => gm1 * p.internal_energy[i] / p.pressure[i],
+                None => p.pressure[i] / (omega * rho * rho),
+            },
         };
     });
 }

@@ -188,16 +188,9 @@ impl<const D: usize> Seed<D> {
     ) {
         let grad_h = self.grad_h;
         let omega = p.column(density::OMEGA).filter(|_| grad_h);
-        force::pair_factors::<K, D>(n.exec, p, omega, &mut self.factors);
         let gm1 = self.gamma - 1.0;
-        if self.pressure_energy {
-            // (γ − 1) u_i/P̄_i; the pair term multiplies by (γ − 1) u_j.
-            // For a boundary row (p = (γ − 1) ρ u) that is 1/ρ.
-            let (u, pr) = (&p.internal_energy, &p.pressure);
-            n.exec.for_each(&mut self.factors, |i, f| {
-                f.pressure_term = gm1 * u[i] / pr[i]
-            });
-        }
+        let pe = self.pressure_energy.then_some(gm1);
+        force::pair_factors::<K, D>(n.exec, p, omega, pe, &mut self.factors);
         self.max_mu.resize(p.len(), 0.0);
         let (exec, f, kind, pairs, g) = (n.exec, &self.factors, &p.kind, n.pairs, n.geometry);
         let params = ForceParams {
