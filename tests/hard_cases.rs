@@ -319,10 +319,16 @@ fn square() {
 #[test]
 fn pressure_energy_sph_keeps_the_squares_pressure() {
     let pe = "formulation = \"pressure_energy\"";
-    let o = outcome("square", Some(pe));
-    // measured: 0.03912, 0.8711 inside
+    // At the leapfrog's Courant number 0.3, where it was measured first:
+    // 0.03912, 0.8711 inside.
+    let o = outcome("square", Some(&format!("{pe}\ncourant = 0.3")));
     assert_between(&o, "pressure scatter σ_p / p", 0.0, 0.041);
     assert_between(&o, "square's particles still inside it", 0.85, 1.0);
+    // At the default 0.6 the scatter is a tenth larger, the square keeps
+    // more of its particles: 0.04314, 0.8945 inside.
+    let o = outcome("square", Some(pe));
+    assert_between(&o, "pressure scatter σ_p / p", 0.0, 0.0445);
+    assert_between(&o, "square's particles still inside it", 0.88, 1.0);
     let o = outcome("square", Some(&format!("{pe}\nconductivity = 0.1")));
     assert_passes(&o, &["pressure scatter σ_p / p"]);
     // measured: 0.01508, 0.9219 inside
@@ -336,8 +342,9 @@ fn lattice_at_rest() {
     // noise of the jittered hexagonal lattice (0.5359), as do the cubic
     // spline at η = 1.2 (0.5047, and to 0.0779 of it by t_end) and Wendland
     // C4 at η = 1.9 (0.4184). The cubic spline at its 2D η of 1.3, the
-    // default until the quintic replaced it, lets the noise grow 2.985×
-    // (the pairing instability; held so it is seen).
+    // default until the quintic replaced it, lets the noise grow 3.057×
+    // (2.985× at the leapfrog's earlier Courant number 0.3; the pairing
+    // instability, held so it is seen).
     let schemes = [
         None,
         Some("kernel = \"cubic_spline\"\neta = 1.2"),
@@ -357,8 +364,8 @@ fn lattice_at_rest() {
     assert_between(
         &cubic,
         "peak rms speed later / at the first output",
-        2.9,
-        3.05,
+        2.95,
+        3.15,
     );
 }
 

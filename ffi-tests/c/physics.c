@@ -194,6 +194,8 @@ int ctest_views_and_ids(void) {
     const double *view;
     CHECK_OK(sphgas_create(2, &sim));
     CHECK_OK(sphgas_set_domain(sim, lo, hi));
+    /* Steps short enough that the free lattice stays near its sites. */
+    CHECK_OK(sphgas_set_courant(sim, 0.3));
     CHECK_OK(add_lattice_2d(sim, 12, 12));
     /* Before preparation ids are the order of addition. */
     CHECK_OK(sphgas_read_ids(sim, ids, n));
@@ -274,6 +276,8 @@ int ctest_external_acceleration(void) {
     g.g[1] = -9.81;
     CHECK_OK(sphgas_create(2, &sim));
     CHECK_OK(periodic_box(sim, 2));
+    /* Steps short enough that t = 0.02 takes several. */
+    CHECK_OK(sphgas_set_courant(sim, 0.3));
     CHECK_OK(add_lattice_2d(sim, 16, 16));
     CHECK_OK(sphgas_set_external_acceleration(sim, gravity, &g));
     CHECK_OK(sphgas_advance_to(sim, 0.02, &info));
@@ -451,6 +455,8 @@ static int halo_fall(double exponent, double g_exact, double phi_exact) {
     CHECK_STATUS(sphgas_set_halo(sim, 1, -1, 1, exponent, centre), SPHGAS_ERROR_INVALID_ARGUMENT);
     CHECK_MESSAGE("central_density");
     CHECK_OK(sphgas_set_halo(sim, 1, 1, 1, exponent, centre));
+    /* The Courant number the energy error below was measured at. */
+    CHECK_OK(sphgas_set_courant(sim, 0.3));
     CHECK_OK(sphgas_add_particles(sim, 4, x, NULL, m, rho, e));
     CHECK_OK(sphgas_totals(sim, &t0));
     CHECK(t0.potential_energy > 0); /* Φ(0) = 0 and Φ grows outwards */
@@ -459,7 +465,7 @@ static int halo_fall(double exponent, double g_exact, double phi_exact) {
     CHECK_OK(sphgas_totals(sim, &t1));
     CHECK(t1.kinetic_energy > 0);
     /* Measured: 0.9e-5 (k = 1) and 1.0e-5 (k = 2) of the kinetic energy
-     * gained: the RK2 steps' error in the work of a pull that changes by
+     * gained: the steps' error in the work of a pull that changes by
      * 7e-5 of itself along the fall. */
     CHECK(fabs(t1.energy - t0.energy) < 2e-5 * t1.kinetic_energy);
     v = sphgas_field_view(sim, SPHGAS_FIELD_VELOCITY, &len);

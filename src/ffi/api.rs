@@ -84,7 +84,7 @@ pub extern "C" fn sphgas_status_string(status: SphgasStatus) -> *const c_char {
 /// scheme (the quintic spline in 1D and 2D, the cubic spline in 3D;
 /// summation density, adaptive h with the dimension's default η, the
 /// own-pressure energy equation, viscosity α = 1, β = 2, ε = 0.1, the
-/// leapfrog with the compatible energy update at Courant number 0.3; in
+/// leapfrog with the compatible energy update at Courant number 0.6; in
 /// 1D also the grad-h terms), all cores. The seed paper's scheme as
 /// written comes from a scene (sphgas_create_from_scene(), keys as in
 /// examples/scenes/sod_seed_1d_paper.toml). The domain has no default: set it with sphgas_set_domain() before

@@ -316,7 +316,7 @@ impl<const D: usize> Inner<D> {
     }
 
     pub(crate) fn set_courant(&mut self, k: f64) -> FfiResult<()> {
-        self.scheme_change("Courant number", |s| s.courant = k)
+        self.scheme_change("Courant number", |s| s.courant = Some(k))
     }
 
     pub(crate) fn set_smoothing_length(&mut self, h: f64) -> FfiResult<()> {

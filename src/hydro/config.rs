@@ -142,8 +142,9 @@ pub struct SchemeConfig {
     /// `sphgas_set_smoothing_length`). `None`: h from η.
     pub smoothing_length: Option<f64>,
     pub viscosity: Viscosity,
-    /// Courant number K of eq. 22.
-    pub courant: f64,
+    /// Courant number K of eq. 22; `None` means the integrator's default
+    /// (see [`Self::courant`]).
+    pub courant: Option<f64>,
     /// How a step advances the state (default: the leapfrog; the seed's
     /// scheme uses RK2).
     pub integrator: Integrator,
@@ -198,7 +199,7 @@ impl Default for SchemeConfig {
             eta: None,
             smoothing_length: None,
             viscosity: Viscosity::default(),
-            courant: 0.3,
+            courant: None,
             integrator: Integrator::Kdk,
             energy: EnergyEquation::Asymmetric,
             conductivity: 0.0,
@@ -223,11 +224,27 @@ impl SchemeConfig {
             smoothing: SmoothingRule::Fixed,
             eta: Some(2.0),
             integrator: Integrator::Rk2,
-            courant: 0.3,
+            courant: Some(0.3),
             energy: EnergyEquation::Symmetric,
             kernel: Some(KernelKind::CubicSpline),
             ..SchemeConfig::default()
         }
+    }
+
+    /// The Courant number K of eq. 22: the configured one, else 0.6 for
+    /// the leapfrog with summation density (the default scheme) and 0.3
+    /// otherwise (RK2, the seed's; continuity density, whose seed-scheme
+    /// wall run goes unstable at 0.6 by t = 3). At 0.6 the default scheme
+    /// measures as at 0.3 on every case of the hard-case suite (the same 9
+    /// of 16 pass, the 1D L1 errors within 2.1 %; 0.8 starts to cost:
+    /// LeBlanc's L1(v) +29 %, the square's σ_p +5 %) in half the steps
+    /// (docs/validation.md, "The leapfrog's Courant number").
+    pub fn courant(&self) -> f64 {
+        self.courant
+            .unwrap_or(match (self.integrator, self.density) {
+                (Integrator::Kdk, DensityMethod::Summation) => 0.6,
+                _ => 0.3,
+            })
     }
 
     /// Whether a step updates E compatibly (`compatible_energy`): the
@@ -314,7 +331,7 @@ impl SchemeConfig {
                 ));
             }
         }
-        let k = self.courant;
+        let k = self.courant();
         if !(k.is_finite() && k > 0.0 && k <= 1.0) {
             return Err(Error::arg("courant", format!("must be in (0, 1], got {k}")));
         }

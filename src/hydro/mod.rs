@@ -138,7 +138,7 @@ pub trait Scheme<const D: usize>: Send {
     }
     /// The Courant number K of eq. 22.
     fn courant(&self) -> f64 {
-        self.config().courant
+        self.config().courant()
     }
     /// The reach of the pair lists, in units of max(h_i, h_j).
     fn search_reach(&self) -> f64;

@@ -242,7 +242,7 @@ mod tests {
         let domain = Domain::new(Vector::<2>::new(0.0, 0.0), Vector::<2>::new(1.0, 1.0)).unwrap();
         let scheme = SchemeConfig {
             integrator: Integrator::Kdk,
-            courant: 0.6,
+            courant: Some(0.6),
             conductivity: 0.5,
             grad_h: Some(true),
             compatible_energy: Some(compatible),

@@ -45,7 +45,7 @@ impl SceneInfo {
         SceneInfo {
             dimension: scene.dimension,
             t_end: scene.t_end,
-            courant: scene.scheme.courant,
+            courant: scene.scheme.courant(),
             gamma: scene.gas.gamma,
             lo: scene.domain.lo.clone(),
             hi: scene.domain.hi.clone(),

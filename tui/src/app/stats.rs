@@ -229,12 +229,12 @@ mod tests {
         assert_eq!(s.particles, 200);
         assert!(s.walls > 0);
         assert!(s.time > 0.0 && s.t_end == 0.3);
-        assert_eq!(s.courant, 0.3);
+        assert_eq!(s.courant, 0.6); // the leapfrog's default
         assert!(s.dt.unwrap() > 0.0);
         let limiter = s.limiter.unwrap();
         let (d1, d2) = (s.dt_force.unwrap(), s.dt_courant.unwrap());
         // dt = K min(Δt1, Δt2), and the limiter names the smaller.
-        assert!((s.dt.unwrap() - 0.3 * d1.min(d2)).abs() <= 1e-12 * s.dt.unwrap());
+        assert!((s.dt.unwrap() - s.courant * d1.min(d2)).abs() <= 1e-12 * s.dt.unwrap());
         assert_eq!(
             limiter,
             if d1 < d2 {

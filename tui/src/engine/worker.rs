@@ -530,7 +530,8 @@ mod tests {
 
     #[test]
     fn steps_per_frame_caps_the_steps_between_hand_overs() {
-        let worker = tube(100, 0.3, true, None);
+        // t_end 0.6: some 230 steps, room for the 100 after the cap.
+        let worker = tube(100, 0.6, true, None);
         let mut seen = Seen::default();
         worker.send(Control::SetStepsPerFrame(Some(2)));
         worker.send(Control::SetPaused(false));

@@ -51,7 +51,7 @@ fn must_show(app: &App) -> Vec<String> {
         format!("step      {}  running", s.step),
         format!("{} {}", sig(s.dt.unwrap(), 4), s.limiter.unwrap().name()),
         format!("particles {} + {} wall", s.particles, s.walls),
-        format!("K         {}", sig(0.3, 3)),
+        format!("K         {}", sig(s.courant, 3)),
         format!("L1 ρ      {}", sig(l1.density, 3)),
         format!("L1 {} ", sig(l1.density, 3)),
         "a test warning".into(),

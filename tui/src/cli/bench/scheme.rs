@@ -85,6 +85,6 @@ mod tests {
             e.message
         );
         let s = SchemeSpec::parse("slow: courant = 0.1").unwrap();
-        assert_eq!(s.apply(scene).unwrap().scheme.courant, 0.1);
+        assert_eq!(s.apply(scene).unwrap().scheme.courant, Some(0.1));
     }
 }
