@@ -142,8 +142,8 @@ pub struct SchemeConfig {
     /// `sphgas_set_smoothing_length`). `None`: h from η.
     pub smoothing_length: Option<f64>,
     pub viscosity: Viscosity,
-    /// Courant number K of eq. 22; `None` means the integrator's default
-    /// (see [`Self::courant`]).
+    /// Courant number K of eq. 22; `None` means the default for the
+    /// integrator and density method (see [`Self::courant`]).
     pub courant: Option<f64>,
     /// How a step advances the state (default: the leapfrog; the seed's
     /// scheme uses RK2).
