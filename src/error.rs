@@ -25,12 +25,22 @@ pub enum Error {
     NotReady(String),
     #[error("i/o: {0}")]
     Io(String),
+    /// A checkpoint file that cannot be used: not one, truncated,
+    /// corrupted, of another format version or dimension (`reason` says which).
+    #[error("checkpoint {file}: {reason}")]
+    Checkpoint { file: String, reason: String },
 }
 
 impl Error {
     pub(crate) fn scene(key: impl Into<String>, reason: impl Into<String>) -> Self {
         Error::Scene {
             key: key.into(),
+            reason: reason.into(),
+        }
+    }
+    pub(crate) fn checkpoint(file: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::Checkpoint {
+            file: file.into(),
             reason: reason.into(),
         }
     }

@@ -26,6 +26,18 @@ pub enum Kind {
 }
 
 impl Kind {
+    /// Every kind, in the order of their codes (`Kind as u8`).
+    pub const ALL: [Kind; 5] = [
+        Kind::Gas,
+        Kind::MorrisWall,
+        Kind::MonaghanWall,
+        Kind::InflowBuffer,
+        Kind::OutflowBuffer,
+    ];
+    /// The kind of code `code` (`Kind as u8`), if there is one.
+    pub fn from_code(code: u8) -> Option<Kind> {
+        Kind::ALL.get(code as usize).copied()
+    }
     #[inline(always)]
     pub fn is_gas(self) -> bool {
         self == Kind::Gas

@@ -67,6 +67,19 @@ pub enum BoundaryKind {
     Outflow,
 }
 
+impl BoundaryKind {
+    /// Every kind; a kind's position here is its code in checkpoints.
+    pub const ALL: [BoundaryKind; 7] = [
+        BoundaryKind::Free,
+        BoundaryKind::Periodic,
+        BoundaryKind::MorrisWall,
+        BoundaryKind::MonaghanWall,
+        BoundaryKind::Recycle,
+        BoundaryKind::Inflow,
+        BoundaryKind::Outflow,
+    ];
+}
+
 /// The analytic state a flow-through boundary feeds in.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InflowState<const D: usize> {
@@ -266,6 +279,14 @@ fn push_copy<const D: usize>(
     *next_id += 1;
 }
 
+/// What the boundaries resolved when their particles were created.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Resolved<const D: usize> {
+    /// The Monaghan walls' repulsion, per axis and side (low, high).
+    pub monaghan: Option<[[WallForce; 2]; D]>,
+    pub inflow_depth: [f64; D],
+}
+
 /// The boundaries of a running simulation: the sides' kinds, the box, and
 /// what each kind resolved when its particles were created.
 #[derive(Clone, Debug)]
@@ -309,6 +330,22 @@ impl<const D: usize> BoundarySet<D> {
     /// Axes on which pairs interact through the boundary.
     pub fn wrapping(&self) -> [bool; D] {
         self.wrapping
+    }
+
+    /// What [`BoundarySet::create`] resolved from the first particles (the
+    /// Monaghan walls' forces, the inflow buffers' depth), for a checkpoint.
+    pub fn resolved(&self) -> Resolved<D> {
+        Resolved {
+            monaghan: self.monaghan.as_ref().map(|m| m.forces),
+            inflow_depth: self.flow.inflow_depth,
+        }
+    }
+
+    /// Put back what [`BoundarySet::resolved`] gave (a resumed run creates
+    /// no boundary particles: they are in its checkpoint).
+    pub fn set_resolved(&mut self, r: Resolved<D>) {
+        self.monaghan = r.monaghan.map(|forces| MonaghanWalls { forces });
+        self.flow.inflow_depth = r.inflow_depth;
     }
 
     /// Create the boundary particles the sides need, in this order: Morris

@@ -37,7 +37,9 @@ impl From<Error> for Failure {
             Error::InvalidArgument { .. } => SPHGAS_ERROR_INVALID_ARGUMENT,
             Error::Unstable { .. } => SPHGAS_ERROR_UNSTABLE,
             Error::NotReady(_) => SPHGAS_ERROR_NOT_READY,
-            Error::Io(_) => SPHGAS_ERROR_IO,
+            // A checkpoint the C API cannot use is a file problem until the
+            // checkpoint calls get a status of their own.
+            Error::Io(_) | Error::Checkpoint { .. } => SPHGAS_ERROR_IO,
         };
         Failure {
             status,

@@ -217,6 +217,17 @@ pub trait Scheme<const D: usize>: Send {
         particles: &Particles<D>,
         rates: &[Rates<D>],
     ) -> TimestepCriteria;
+    /// What the scheme keeps from one step to the next outside the particle
+    /// columns (by row where it is per particle), named, for a checkpoint;
+    /// [`Scheme::set_state`] takes each back after [`Scheme::prepare`].
+    fn state(&self) -> Vec<(&'static str, Vec<f64>)> {
+        Vec::new()
+    }
+    /// Put back one entry of [`Scheme::state`]; an unknown name or a wrong
+    /// length is refused with the reason.
+    fn set_state(&mut self, name: &str, _values: &[f64]) -> std::result::Result<(), String> {
+        Err(format!("the scheme keeps no state called `{name}`"))
+    }
 }
 
 /// The scheme a configuration names (validated by the caller).

@@ -128,10 +128,12 @@ use crate::domain::Domain;
 use crate::eos::IdealGas;
 use crate::exact::{GreshoVortex, Noh, RiemannProblem, SedovTaylor, ShearLayer, State};
 use crate::hydro::SchemeConfig;
+use crate::io::checkpoint::CheckpointFile;
 use crate::io::{self, ParticleTable};
 use crate::math::{point_or_origin, Vector, AXIS_NAMES};
 use crate::potential::{
-    plummer, CentralPull, PointMass, Potential, PotentialComponent, QuasiIsothermalHalo,
+    plummer, CentralPull, ExternalAcceleration, PointMass, Potential, PotentialComponent,
+    QuasiIsothermalHalo,
 };
 use crate::sim::{Sim, Simulation};
 use crate::{Error, Result};
@@ -952,6 +954,37 @@ impl Scene {
                 ))
             }
         })
+    }
+
+    /// The simulation saved in a checkpoint written from this scene,
+    /// with the scene's external potential attached again (a checkpoint
+    /// does not hold it): see [`Sim::from_checkpoint`]. Returns the
+    /// simulation and the host text saved with it.
+    pub fn resume(&self, file: &CheckpointFile) -> Result<(Box<dyn Simulation>, String)> {
+        fn resume_in<const D: usize>(
+            scene: &Scene,
+            file: &CheckpointFile,
+        ) -> Result<(Box<dyn Simulation>, String)> {
+            let external = scene
+                .potential::<D>()?
+                .map(|p| Box::new(p) as Box<dyn ExternalAcceleration<D>>);
+            let resumed = Sim::<D>::from_checkpoint(file, external)?;
+            Ok((Box::new(resumed.sim), resumed.host))
+        }
+        if file.dimension != self.dimension {
+            return Err(Error::checkpoint(
+                "checkpoint",
+                format!(
+                    "it holds a {}D simulation, the scene is {}D",
+                    file.dimension, self.dimension
+                ),
+            ));
+        }
+        match self.dimension {
+            1 => resume_in::<1>(self, file),
+            2 => resume_in::<2>(self, file),
+            _ => resume_in::<3>(self, file),
+        }
     }
 
     /// Build the simulation in a dimension known at compile time.

@@ -110,7 +110,7 @@ impl<const D: usize> Sim<D> {
     }
 
     /// The cell list and, from it, the pair lists within `reach`·max(h_i, h_j).
-    fn rebuild_lists(&mut self, reach: f64) -> Result<()> {
+    pub(super) fn rebuild_lists(&mut self, reach: f64) -> Result<()> {
         let clock = Instant::now();
         rebuild(
             &mut self.cells,
@@ -127,6 +127,7 @@ impl<const D: usize> Sim<D> {
         self.scheme
             .build_pairs(exec, &self.cells, &self.particles, &mut self.pairs, reach);
         self.timings.add(Stage::Pairs, clock);
+        self.list_h.clone_from(&self.particles.smoothing_length);
         self.timings.pair_builds += 1;
         self.timings.pair_entries += self.pairs.total() as u64;
         Ok(())

@@ -47,6 +47,25 @@ pub(super) struct KickScratch<const D: usize> {
     carried: Option<f64>,
 }
 
+impl<const D: usize> KickScratch<D> {
+    /// The work rates that the last closing half kick left for the next
+    /// opening one, with its Δt (`None`: the next step computes its own).
+    pub(super) fn carried(&self) -> Option<(f64, &[[f64; 2]])> {
+        self.carried.map(|dt| (dt, self.work.as_slice()))
+    }
+
+    /// Put back what [`KickScratch::carried`] gave.
+    pub(super) fn set_carried(&mut self, carried: Option<(f64, Vec<[f64; 2]>)>) {
+        match carried {
+            Some((dt, work)) => {
+                self.carried = Some(dt);
+                self.work = work;
+            }
+            None => self.carried = None,
+        }
+    }
+}
+
 /// The two half kicks of a step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum HalfKick {

@@ -12,6 +12,7 @@
 //! - `leapfrog`: the kick–drift–kick alternative, one force evaluation a step;
 //! - [`timestep`]: Δt of eqs. 22–24 and what limited it.
 
+mod checkpoint;
 mod derive;
 mod integrate;
 mod leapfrog;
@@ -19,6 +20,7 @@ mod setup;
 pub mod timestep;
 mod timings;
 
+pub use checkpoint::Resumed;
 pub use timestep::TimestepLimiter;
 pub use timings::{Stage, Timings};
 
@@ -76,6 +78,9 @@ pub struct Sim<const D: usize> {
     /// Scratch for the choice of the cell edge.
     cell_scratch: Vec<f64>,
     pairs: PairList,
+    /// h by row when the lists were last built (a checkpoint rebuilds them
+    /// from it: the density pass moves h after the build).
+    list_h: Vec<f64>,
     geometry: Geometry<D>,
     /// Rates of the current stage, and of the first stage (RK2).
     rates: Vec<Rates<D>>,
@@ -203,6 +208,8 @@ pub trait Simulation: Send {
     fn set_threads(&mut self, threads: usize) -> Result<()>;
     /// See [`Sim::timings`].
     fn timings(&self) -> Timings;
+    /// See [`Sim::checkpoint`].
+    fn checkpoint(&mut self, host: &str) -> Result<crate::io::checkpoint::CheckpointFile>;
 }
 
 impl<const D: usize> Simulation for Sim<D> {
@@ -241,5 +248,8 @@ impl<const D: usize> Simulation for Sim<D> {
     }
     fn timings(&self) -> Timings {
         Sim::timings(self)
+    }
+    fn checkpoint(&mut self, host: &str) -> Result<crate::io::checkpoint::CheckpointFile> {
+        Sim::checkpoint(self, host)
     }
 }

@@ -41,6 +41,7 @@ impl<const D: usize> Sim<D> {
             cells: CellList::new(),
             cell_scratch: Vec::new(),
             pairs: PairList::default(),
+            list_h: Vec::new(),
             rates: Vec::new(),
             k1: Vec::new(),
             roles: Vec::new(),

@@ -31,6 +31,7 @@ impl From<sphgas::Error> for Failure {
             sphgas::Error::Scene { .. }
                 | sphgas::Error::InvalidArgument { .. }
                 | sphgas::Error::Io(_)
+                | sphgas::Error::Checkpoint { .. }
         );
         Failure {
             message: e.to_string(),

@@ -34,6 +34,21 @@ impl SceneSource {
         }
     }
 
+    /// The scene's text and the directory its relative paths start from.
+    pub fn text(&self) -> Result<(String, PathBuf), Failure> {
+        match self {
+            SceneSource::File(path) => {
+                let text = std::fs::read_to_string(path).map_err(|e| Failure {
+                    message: format!("{}: {e}", path.display()),
+                    bad_input: true,
+                })?;
+                let dir = path.parent().map_or(PathBuf::from("."), Path::to_path_buf);
+                Ok((text, dir))
+            }
+            SceneSource::Builtin => Ok((BUILTIN_SCENE.into(), PathBuf::from("."))),
+        }
+    }
+
     /// Load the scene and apply the command-line overrides.
     pub fn load(&self, particles: Option<usize>, t_end: Option<f64>) -> Result<Scene, Failure> {
         let mut scene = match self {

@@ -372,6 +372,74 @@ impl<const D: usize> Scheme<D> for Seed<D> {
     /// support S h it is (S/2) h (the quintic spline's 1.5 h), so that the
     /// Courant number measures the step against the same length, the
     /// support, whatever the kernel.
+    /// max_j |μ_ij| of the last force pass (the next Δt), its packed rows
+    /// (the viscosity switch's next update reads them), the last Δt (the
+    /// Cullen–Dehnen switch), whether h is uniform (the force pass's arm)
+    /// and γ.
+    fn state(&self) -> Vec<(&'static str, Vec<f64>)> {
+        let factors = self.factors.iter().flat_map(|f| {
+            let scalars = [
+                f.mass,
+                f.density,
+                f.smoothing_length,
+                f.sound_speed,
+                f.inv_h,
+                f.grad_norm,
+                f.pressure_term,
+            ];
+            f.position
+                .iter()
+                .chain(f.velocity.iter())
+                .copied()
+                .chain(scalars)
+        });
+        vec![
+            ("max_mu", self.max_mu.clone()),
+            ("factors", factors.collect()),
+            ("last_dt", vec![self.last_dt]),
+            ("uniform_h", vec![self.uniform_h as u8 as f64]),
+            ("gamma", vec![self.gamma]),
+        ]
+    }
+
+    fn set_state(&mut self, name: &str, values: &[f64]) -> std::result::Result<(), String> {
+        let one = || match values {
+            [v] => Ok(*v),
+            _ => Err(format!("`{name}` has {} values, expected 1", values.len())),
+        };
+        match name {
+            "max_mu" => self.max_mu = values.to_vec(),
+            "factors" => {
+                let width = 2 * D + 7;
+                if values.len() % width != 0 {
+                    return Err(format!(
+                        "`factors` has {} values, not rows of {width}",
+                        values.len()
+                    ));
+                }
+                self.factors = values
+                    .chunks_exact(width)
+                    .map(|r| PairFactor {
+                        position: Vector::<D>::from_fn(|a, _| r[a]),
+                        velocity: Vector::<D>::from_fn(|a, _| r[D + a]),
+                        mass: r[2 * D],
+                        density: r[2 * D + 1],
+                        smoothing_length: r[2 * D + 2],
+                        sound_speed: r[2 * D + 3],
+                        inv_h: r[2 * D + 4],
+                        grad_norm: r[2 * D + 5],
+                        pressure_term: r[2 * D + 6],
+                    })
+                    .collect();
+            }
+            "last_dt" => self.last_dt = one()?,
+            "uniform_h" => self.uniform_h = one()? != 0.0,
+            "gamma" => self.gamma = one()?,
+            _ => return Err(format!("the scheme keeps no state called `{name}`")),
+        }
+        Ok(())
+    }
+
     fn timestep(&self, exec: Exec, p: &Particles<D>, rates: &[Rates<D>]) -> TimestepCriteria {
         let (alpha, beta) = (self.config.viscosity.alpha, self.config.viscosity.beta);
         let length = 0.5 * self.kernel.support();

@@ -5,6 +5,7 @@
 //! peer's code, and `measure` ([`measure`]), a snapshot's error measures.
 
 pub mod bench;
+pub mod checkpoint;
 pub mod measure;
 pub mod plot;
 pub mod run;

@@ -1,6 +1,7 @@
 //! `sphgas run`: headless run with a progress bar, CSV snapshots and the
 //! summary (also what `sphgas watch` does without a terminal).
 
+use super::checkpoint::{self, Interval, RunRecord, Schedule};
 use super::summary::{write_summary, write_timings};
 use super::RunOptions;
 use crate::failure::Failure;
@@ -9,14 +10,15 @@ use crate::metrics::{riemann, RunStats};
 use crate::scene::{build_sim, SceneSource};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use sphgas::{io, Simulation};
+use sphgas::{io, Scene, Simulation};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 #[derive(Args, Debug)]
 pub struct RunArgs {
-    /// Scene file (TOML).
-    pub scene: PathBuf,
+    /// Scene file (TOML). Not with --restart: a checkpoint brings its own.
+    #[arg(required_unless_present = "restart", conflicts_with = "restart")]
+    pub scene: Option<PathBuf>,
     #[command(flatten)]
     pub options: RunOptions,
     /// Print where the time went: seconds per stage of the step (cell
@@ -24,6 +26,31 @@ pub struct RunArgs {
     /// work counted (force evaluations, Newton iterations on h).
     #[arg(long)]
     pub timings: bool,
+    /// Write a checkpoint every INTERVAL, and one at the end: wall-clock
+    /// time with a unit (`90s`, `10m`, `2h`; the run's steps are not
+    /// changed) or simulation time as a bare number (`0.5`; the steps land
+    /// on its multiples, as on snapshot times). The file,
+    /// checkpoint.ckpt, is replaced atomically each time.
+    #[arg(long, value_name = "INTERVAL", value_parser = checkpoint::parse_interval)]
+    pub checkpoint_every: Option<Interval>,
+    /// Directory for checkpoint.ckpt (default: the output directory).
+    #[arg(long, value_name = "DIR", requires = "checkpoint_every")]
+    pub checkpoint_dir: Option<PathBuf>,
+    /// Resume the run saved in a checkpoint: its scene, overrides and
+    /// output directory come with it (--t-end moves the end, --output the
+    /// snapshots). It continues bit for bit as the run would have.
+    #[arg(long, value_name = "FILE", conflicts_with = "particles")]
+    pub restart: Option<PathBuf>,
+}
+
+/// What a run does besides stepping: timings printed, checkpoints written,
+/// a checkpoint resumed.
+#[derive(Clone, Debug, Default)]
+pub struct RunControl {
+    pub timings: bool,
+    pub checkpoint_every: Option<Interval>,
+    pub checkpoint_dir: Option<PathBuf>,
+    pub restart: Option<PathBuf>,
 }
 
 /// Create the output directory if it is missing.
@@ -35,33 +62,106 @@ fn create_output_dir(dir: &Path) -> Result<(), Failure> {
 }
 
 pub fn run(args: &RunArgs) -> Result<(), Failure> {
-    run_source(
-        &SceneSource::File(args.scene.clone()),
-        &args.options,
-        args.timings,
-    )
+    let control = RunControl {
+        timings: args.timings,
+        checkpoint_every: args.checkpoint_every,
+        checkpoint_dir: args.checkpoint_dir.clone(),
+        restart: args.restart.clone(),
+    };
+    let source = args
+        .scene
+        .clone()
+        .map_or(SceneSource::Builtin, SceneSource::File);
+    run_source(&source, &args.options, &control)
 }
 
-/// Run a scene headless to its t_end.
+/// The scene, the prepared simulation and the record a checkpoint keeps:
+/// built from `source`, or resumed from `control.restart`.
+fn start(
+    source: &SceneSource,
+    options: &RunOptions,
+    control: &RunControl,
+) -> Result<(Scene, Box<dyn Simulation>, RunRecord), Failure> {
+    if let Some(path) = &control.restart {
+        let (scene, mut sim, mut record) = checkpoint::load(path, options.t_end)?;
+        sim.set_threads(options.threads)?;
+        record.t_end = scene.t_end;
+        if let Some(every) = control.checkpoint_every {
+            record.checkpoint_every = Some(every.to_string());
+            record.checkpoint_dir = control.checkpoint_dir.clone();
+        }
+        if options.no_output {
+            record.output = None;
+        } else if let Some(dir) = &options.output {
+            record.output = Some(dir.clone());
+        }
+        return Ok((scene, sim, record));
+    }
+    let scene = source.load(options.particles, options.t_end)?;
+    let sim = build_sim(&scene, options.threads)?;
+    let (text, scene_dir) = source.text()?;
+    let disk_start = DiskReference::of(&scene).map(|d| {
+        let t = d.totals(&sim.snapshot());
+        [t.angular_momentum, t.mass_within]
+    });
+    let record = RunRecord {
+        scene: text,
+        scene_dir,
+        stem: source.stem(),
+        particles: options.particles,
+        t_end: scene.t_end,
+        output: options.output_dir(source),
+        disk_start,
+        checkpoint_every: control.checkpoint_every.map(|e| e.to_string()),
+        checkpoint_dir: control.checkpoint_dir.clone(),
+    };
+    Ok((scene, sim, record))
+}
+
+/// Run a scene headless to its t_end (or resume one, see [`RunControl`]).
 pub fn run_source(
     source: &SceneSource,
     options: &RunOptions,
-    timings: bool,
+    control: &RunControl,
 ) -> Result<(), Failure> {
-    let scene = source.load(options.particles, options.t_end)?;
+    let (scene, mut sim, record) = start(source, options, control)?;
     let exact = riemann::exact_solution(&scene)?;
-    let mut sim = build_sim(&scene, options.threads)?;
-    let output = options.output_dir(source);
+    let output = record.output.clone();
     if let Some(dir) = &output {
         create_output_dir(dir)?;
     }
+    let every = match &record.checkpoint_every {
+        Some(text) => Some(checkpoint::parse_interval(text).map_err(|e| Failure {
+            message: format!("the checkpoint's --checkpoint-every: {e}"),
+            bad_input: true,
+        })?),
+        None => None,
+    };
+    let mut schedule = match every {
+        None => None,
+        Some(every) => {
+            let dir = record
+                .checkpoint_dir
+                .clone()
+                .or_else(|| output.clone())
+                .ok_or_else(|| Failure {
+                    message: "--checkpoint-every with --no-output needs --checkpoint-dir".into(),
+                    bad_input: true,
+                })?;
+            create_output_dir(&dir)?;
+            Some(Schedule::new(every, &dir, sim.time()))
+        }
+    };
     let write = |name: String, sim: &dyn Simulation| -> Result<(), Failure> {
         if let Some(dir) = &output {
             io::write_csv_file(&dir.join(name), &sim.snapshot())?;
         }
         Ok(())
     };
-    write("snapshot_0000.csv".into(), sim.as_ref())?;
+    let resumed_at = control.restart.as_ref().map(|_| sim.time());
+    if resumed_at.is_none() {
+        write("snapshot_0000.csv".into(), sim.as_ref())?;
+    }
 
     let bar = if options.quiet {
         ProgressBar::hidden()
@@ -73,6 +173,13 @@ pub fn run_source(
         );
         bar
     };
+    if let (Some(t), false) = (resumed_at, options.quiet) {
+        eprintln!(
+            "resumed at t = {t}, step {} ({} gas particles)",
+            sim.steps(),
+            sim.gas_count()
+        );
+    }
     let t_end = scene.t_end;
     let mut outputs: Vec<f64> = scene
         .output_times
@@ -82,17 +189,28 @@ pub fn run_source(
         .collect();
     outputs.push(t_end);
     let mut stats = RunStats {
-        disk_start: DiskReference::of(&scene).map(|d| d.totals(&sim.snapshot())),
+        disk_start: record.disk_totals(),
         ..RunStats::default()
     };
     let started = Instant::now();
     for (k, &t_out) in outputs.iter().enumerate() {
+        if t_out < sim.time() {
+            // Passed before the checkpoint this run resumed (one at its
+            // time is written again: the run may have ended there).
+            continue;
+        }
         while sim.time() < t_out {
-            let info = sim.step_until(t_out).map_err(|e| {
+            let limit = schedule.as_ref().map_or(t_out, |s| s.limit(t_out));
+            let info = sim.step_until(limit).map_err(|e| {
                 bar.abandon();
                 Failure::from(e)
             })?;
             stats.record(&info);
+            if let Some(s) = schedule.as_mut() {
+                if s.due(info.time) && info.time < t_end {
+                    checkpoint::save(sim.as_mut(), &record, &s.path)?;
+                }
+            }
             if info.step % 16 == 0 {
                 bar.set_position((1000.0 * info.time / t_end) as u64);
                 bar.set_message(format!(
@@ -104,6 +222,9 @@ pub fn run_source(
         if k + 1 < outputs.len() {
             write(format!("snapshot_{:04}.csv", k + 1), sim.as_ref())?;
         }
+    }
+    if let Some(s) = &schedule {
+        checkpoint::save(sim.as_mut(), &record, &s.path)?;
     }
     stats.wall = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
@@ -120,7 +241,7 @@ pub fn run_source(
         exact.as_ref(),
     )
     .and_then(|()| {
-        if timings {
+        if control.timings {
             write_timings(out, &sim.timings(), sim.steps())
         } else {
             Ok(())

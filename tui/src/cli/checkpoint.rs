@@ -1,0 +1,242 @@
+//! `run --checkpoint-every`, `--checkpoint-dir` and `--restart`: when
+//! checkpoints are due, what the CLI stores beside the engine's state (the
+//! scene's text and the run's overrides, so that a checkpoint alone
+//! resumes the run), and a run rebuilt from one.
+
+use crate::failure::Failure;
+use serde::{Deserialize, Serialize};
+use sphgas::io::checkpoint::CheckpointFile;
+use sphgas::problem::DiskTotals;
+use sphgas::{Scene, Simulation};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// The file name a run's checkpoints go to (replaced atomically each time).
+pub const CHECKPOINT_FILE: &str = "checkpoint.ckpt";
+
+/// How often a checkpoint is written.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Interval {
+    /// Wall-clock time: taken after the step that reaches it, the run's
+    /// steps unchanged.
+    Wall(Duration),
+    /// Simulation time: the steps land on every multiple, as on snapshot times.
+    Sim(f64),
+}
+
+/// As [`parse_interval`] reads it (wall clock in seconds).
+impl std::fmt::Display for Interval {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Interval::Wall(d) => write!(f, "{}s", d.as_secs_f64()),
+            Interval::Sim(dt) => write!(f, "{dt}"),
+        }
+    }
+}
+
+/// `90s`, `10m`, `2h` (wall clock) or a bare number (simulation time).
+pub fn parse_interval(text: &str) -> Result<Interval, String> {
+    let text = text.trim();
+    let (number, unit) = match text.char_indices().last() {
+        Some((i, c @ ('s' | 'm' | 'h'))) => (&text[..i], Some(c)),
+        _ => (text, None),
+    };
+    let value: f64 = number
+        .parse()
+        .map_err(|_| format!("`{text}` is not a number, nor one with a unit s, m or h"))?;
+    if !(value.is_finite() && value > 0.0) {
+        return Err(format!("`{text}` must be positive"));
+    }
+    Ok(match unit {
+        None => Interval::Sim(value),
+        Some(u) => {
+            let scale = match u {
+                's' => 1.0,
+                'm' => 60.0,
+                _ => 3600.0,
+            };
+            Interval::Wall(Duration::from_secs_f64(value * scale))
+        }
+    })
+}
+
+/// What the CLI keeps in a checkpoint beside the engine's state (TOML).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct RunRecord {
+    /// The scene file's text, and where its relative paths start.
+    pub scene: String,
+    pub scene_dir: PathBuf,
+    /// The scene file's stem (the default output directory's name).
+    pub stem: String,
+    /// `--particles` of the original run, if given.
+    pub particles: Option<usize>,
+    /// The run's t_end.
+    pub t_end: f64,
+    /// Where its snapshots went (`None`: `--no-output`).
+    pub output: Option<PathBuf>,
+    /// L_z and mass within R_max of the disk at t = 0 (the summary's drift).
+    pub disk_start: Option<[f64; 2]>,
+    /// `--checkpoint-every` and the checkpoints' directory: a resumed run
+    /// goes on writing them as the original did (unless told otherwise).
+    pub checkpoint_every: Option<String>,
+    pub checkpoint_dir: Option<PathBuf>,
+}
+
+impl RunRecord {
+    pub fn disk_totals(&self) -> Option<DiskTotals> {
+        self.disk_start.map(|[l, m]| DiskTotals {
+            angular_momentum: l,
+            mass_within: m,
+        })
+    }
+}
+
+/// When the next checkpoint is due, and where it goes.
+#[derive(Debug)]
+pub struct Schedule {
+    every: Interval,
+    pub path: PathBuf,
+    next_time: f64,
+    last_wall: Instant,
+}
+
+impl Schedule {
+    /// Checkpoints `every` into `dir`, the first one due after `time`.
+    pub fn new(every: Interval, dir: &Path, time: f64) -> Self {
+        let next_time = match every {
+            Interval::Sim(dt) => next_multiple(dt, time),
+            Interval::Wall(_) => f64::INFINITY,
+        };
+        Schedule {
+            every,
+            path: dir.join(CHECKPOINT_FILE),
+            next_time,
+            last_wall: Instant::now(),
+        }
+    }
+
+    /// The step limit before `t_out`: the next simulation-time checkpoint if earlier.
+    pub fn limit(&self, t_out: f64) -> f64 {
+        t_out.min(self.next_time)
+    }
+
+    /// After a step that reached `time`: whether a checkpoint is due now
+    /// (and the next one scheduled).
+    pub fn due(&mut self, time: f64) -> bool {
+        match self.every {
+            Interval::Sim(dt) => {
+                if time < self.next_time {
+                    return false;
+                }
+                self.next_time = next_multiple(dt, time);
+                true
+            }
+            Interval::Wall(every) => {
+                if self.last_wall.elapsed() < every {
+                    return false;
+                }
+                self.last_wall = Instant::now();
+                true
+            }
+        }
+    }
+}
+
+/// The first k·dt after `time` (k a whole number; round-off at `time`
+/// itself does not count as after).
+fn next_multiple(dt: f64, time: f64) -> f64 {
+    let mut k = (time / dt).floor() + 1.0;
+    while k * dt <= time * (1.0 + 1e-12) {
+        k += 1.0;
+    }
+    k * dt
+}
+
+/// Write the checkpoint of `sim` with `record` to `path`.
+pub fn save(sim: &mut dyn Simulation, record: &RunRecord, path: &Path) -> Result<(), Failure> {
+    let host = toml::to_string(record).expect("a run record is TOML");
+    sim.checkpoint(&host)?.write(path).map_err(|e| Failure {
+        message: format!("checkpoint not written: {e}"),
+        bad_input: false,
+    })
+}
+
+/// A run resumed from the checkpoint at `path`: its scene (overrides of
+/// the original run applied, `t_end` replaced by the given one), the
+/// simulation and the record.
+pub fn load(
+    path: &Path,
+    t_end: Option<f64>,
+) -> Result<(Scene, Box<dyn Simulation>, RunRecord), Failure> {
+    let file = CheckpointFile::read(path)?;
+    // The host text first: the scene it holds resumes the simulation.
+    let record = host_record(&file, path)?;
+    let mut scene = Scene::from_toml_in(&record.scene, &record.scene_dir)?;
+    if let Some(n) = record.particles {
+        scene.set_particle_count(n)?;
+    }
+    scene.set_t_end(t_end.unwrap_or(record.t_end))?;
+    let (sim, _) = scene.resume(&file).map_err(|e| match e {
+        sphgas::Error::Checkpoint { reason, .. } => sphgas::Error::Checkpoint {
+            file: path.display().to_string(),
+            reason,
+        },
+        e => e,
+    })?;
+    Ok((scene, sim, record))
+}
+
+/// The record a checkpoint's host text holds: the payload opens with it.
+fn host_record(file: &CheckpointFile, path: &Path) -> Result<RunRecord, Failure> {
+    let mut d = sphgas::io::checkpoint::Decoder::new(&file.payload);
+    let bad = |reason: String| Failure {
+        message: format!("checkpoint {}: {reason}", path.display()),
+        bad_input: true,
+    };
+    d.section("host").map_err(bad)?;
+    let host = d.str().map_err(bad)?;
+    toml::from_str(&host).map_err(|e| {
+        bad(format!(
+            "it was not written by `sphgas run` (no run record: {e})"
+        ))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn intervals_read_as_wall_clock_with_a_unit_and_simulation_time_without() {
+        assert_eq!(parse_interval("0.25").unwrap(), Interval::Sim(0.25));
+        assert_eq!(
+            parse_interval("90s").unwrap(),
+            Interval::Wall(Duration::from_secs(90))
+        );
+        assert_eq!(
+            parse_interval("2m").unwrap(),
+            Interval::Wall(Duration::from_secs(120))
+        );
+        assert_eq!(
+            parse_interval("1.5h").unwrap(),
+            Interval::Wall(Duration::from_secs(5400))
+        );
+        for text in ["0.25", "90s", "5400s"] {
+            assert_eq!(parse_interval(text).unwrap().to_string(), text);
+        }
+        assert!(parse_interval("-1").unwrap_err().contains("positive"));
+        assert!(parse_interval("soon").unwrap_err().contains("not a number"));
+    }
+
+    #[test]
+    fn simulation_time_checkpoints_fall_on_the_multiples() {
+        let mut s = Schedule::new(Interval::Sim(0.1), Path::new("."), 0.0);
+        assert_eq!(s.limit(1.0), 0.1);
+        assert!(!s.due(0.05));
+        assert!(s.due(0.1));
+        assert!((s.limit(1.0) - 0.2).abs() < 1e-15);
+        // Resumed at a checkpoint's time: the next one is the next multiple.
+        let s = Schedule::new(Interval::Sim(0.1), Path::new("."), 0.30000000000000004);
+        assert!((s.limit(1.0) - 0.4).abs() < 1e-15);
+    }
+}
