@@ -58,7 +58,7 @@ fn main() -> ExitCode {
         }
     };
     let result = match cli.command {
-        Command::Run(args) => run::run(&args).map(|()| 0),
+        Command::Run(args) => run::run(&args),
         Command::Watch(args) => watch::watch(&args),
         Command::Suite(args) => suite::suite(&args),
         Command::Bench(args) => bench::bench(&args),

@@ -279,3 +279,76 @@ fn bad_checkpoints_are_refused_with_the_reason() {
         .unwrap();
     assert_eq!(both.status.code(), Some(2));
 }
+
+/// SIGINT and SIGTERM sent to a running `run`: it finishes the step,
+/// writes a checkpoint and interrupted.csv, says where, and exits with 128
+/// + the signal; resumed from that checkpoint it ends with the final.csv
+/// bytes of a run never stopped.
+#[test]
+fn a_signal_stops_the_run_with_a_checkpoint_that_resumes_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let tube = scene("sod_seed_1d.toml");
+    let args = |out: &Path| -> Vec<String> {
+        [
+            "run",
+            tube.to_str().unwrap(),
+            "--quiet",
+            "--t-end",
+            "0.3",
+            "--particles",
+            "3000",
+            "--output",
+            out.to_str().unwrap(),
+        ]
+        .map(String::from)
+        .to_vec()
+    };
+    let straight = dir.path().join("straight");
+    run(&args(&straight)
+        .iter()
+        .map(String::as_str)
+        .collect::<Vec<_>>());
+    let expected = bytes(&straight.join("final.csv"));
+    for (signal, name) in [(libc::SIGINT, "SIGINT"), (libc::SIGTERM, "SIGTERM")] {
+        let out = dir.path().join(name);
+        let child = bin()
+            .args(args(&out))
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Once it is stepping (its first snapshot written), a moment later.
+        for _ in 0..2000 {
+            if out.join("snapshot_0000.csv").exists() {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        std::thread::sleep(Duration::from_millis(300));
+        // SAFETY: a signal to our own child, which has not been waited for.
+        assert_eq!(unsafe { libc::kill(child.id() as i32, signal) }, 0);
+        let done = child.wait_with_output().unwrap();
+        let said = String::from_utf8_lossy(&done.stderr);
+        assert_eq!(done.status.code(), Some(128 + signal), "{name}: {said}");
+        assert!(
+            said.contains(&format!("stopped by {name} at t = ")),
+            "{said}"
+        );
+        assert!(
+            said.contains("--restart") && said.contains("interrupted.csv"),
+            "{said}"
+        );
+        assert!(
+            !out.join("final.csv").exists(),
+            "{name}: the run ended before the signal"
+        );
+        let checkpoint = out.join("checkpoint.ckpt");
+        assert!(out.join("interrupted.csv").exists());
+        println!("{name}: {}", said.lines().next().unwrap_or(""));
+        run(&["run", "--restart", checkpoint.to_str().unwrap(), "--quiet"]);
+        assert!(
+            bytes(&out.join("final.csv")) == expected,
+            "{name}: the resumed final.csv differs"
+        );
+    }
+}

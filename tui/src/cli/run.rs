@@ -8,9 +8,11 @@ use crate::failure::Failure;
 use crate::metrics::disk::DiskReference;
 use crate::metrics::{riemann, RunStats};
 use crate::scene::{build_sim, SceneSource};
+use crate::terminal::Signals;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use sphgas::{io, Scene, Simulation};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -61,7 +63,9 @@ fn create_output_dir(dir: &Path) -> Result<(), Failure> {
     })
 }
 
-pub fn run(args: &RunArgs) -> Result<(), Failure> {
+/// Run a scene; returns the exit code (0, or 128 + the signal that
+/// interrupted it).
+pub fn run(args: &RunArgs) -> Result<u8, Failure> {
     let control = RunControl {
         timings: args.timings,
         checkpoint_every: args.checkpoint_every,
@@ -118,12 +122,20 @@ fn start(
     Ok((scene, sim, record))
 }
 
-/// Run a scene headless to its t_end (or resume one, see [`RunControl`]).
+/// Run a scene headless to its t_end (or resume one, see [`RunControl`]);
+/// returns the exit code. SIGINT, SIGTERM or SIGHUP end the run after the
+/// current step with a checkpoint and a snapshot (`interrupted.csv`) in
+/// the output directory, and the code 128 + the signal; a second signal
+/// meanwhile ends the process at once.
 pub fn run_source(
     source: &SceneSource,
     options: &RunOptions,
     control: &RunControl,
-) -> Result<(), Failure> {
+) -> Result<u8, Failure> {
+    let signals = Signals::register().map_err(|e| Failure {
+        message: format!("cannot catch signals: {e}"),
+        bad_input: false,
+    })?;
     let (scene, mut sim, record) = start(source, options, control)?;
     let exact = riemann::exact_solution(&scene)?;
     let output = record.output.clone();
@@ -193,7 +205,8 @@ pub fn run_source(
         ..RunStats::default()
     };
     let started = Instant::now();
-    for (k, &t_out) in outputs.iter().enumerate() {
+    let mut interrupted = None;
+    'outputs: for (k, &t_out) in outputs.iter().enumerate() {
         if t_out < sim.time() {
             // Passed before the checkpoint this run resumed (one at its
             // time is written again: the run may have ended there).
@@ -206,6 +219,10 @@ pub fn run_source(
                 Failure::from(e)
             })?;
             stats.record(&info);
+            if let Some(signal) = signals.received() {
+                interrupted = Some(signal);
+                break 'outputs;
+            }
             if let Some(s) = schedule.as_mut() {
                 if s.due(info.time) && info.time < t_end {
                     checkpoint::save(sim.as_mut(), &record, &s.path)?;
@@ -222,6 +239,20 @@ pub fn run_source(
         if k + 1 < outputs.len() {
             write(format!("snapshot_{:04}.csv", k + 1), sim.as_ref())?;
         }
+    }
+    if let Some(signal) = interrupted {
+        bar.abandon();
+        let dir = schedule
+            .as_ref()
+            .map(|s| s.path.clone())
+            .or_else(|| output.as_ref().map(|d| d.join(checkpoint::CHECKPOINT_FILE)));
+        return stopped_by(
+            signal,
+            sim.as_mut(),
+            &record,
+            dir.as_deref(),
+            output.as_deref(),
+        );
     }
     if let Some(s) = &schedule {
         checkpoint::save(sim.as_mut(), &record, &s.path)?;
@@ -250,5 +281,48 @@ pub fn run_source(
     .map_err(|e| Failure {
         message: format!("stdout: {e}"),
         bad_input: false,
-    })
+    })?;
+    Ok(0)
+}
+
+/// A run stopped by `signal` between two steps: its checkpoint (to
+/// `checkpoint`) and snapshot (`interrupted.csv` in `output`) written, where
+/// they are printed; the exit code 128 + signal.
+fn stopped_by(
+    signal: i32,
+    sim: &mut dyn Simulation,
+    record: &RunRecord,
+    checkpoint: Option<&Path>,
+    output: Option<&Path>,
+) -> Result<u8, Failure> {
+    let name = match signal {
+        signal_hook::consts::SIGINT => "SIGINT",
+        signal_hook::consts::SIGTERM => "SIGTERM",
+        signal_hook::consts::SIGHUP => "SIGHUP",
+        _ => "a signal",
+    };
+    let mut said = format!(
+        "sphgas: stopped by {name} at t = {}, step {}",
+        sim.time(),
+        sim.steps()
+    );
+    if let Some(path) = checkpoint {
+        checkpoint::save(sim, record, path)?;
+        said += &format!(
+            "\ncheckpoint {} (resume: sphgas run --restart {})",
+            path.display(),
+            path.display()
+        );
+    }
+    if let Some(dir) = output {
+        let path = dir.join("interrupted.csv");
+        io::write_csv_file(&path, &sim.snapshot())?;
+        said += &format!("\nsnapshot   {}", path.display());
+    }
+    if checkpoint.is_none() && output.is_none() {
+        said += " (--no-output: nothing written)";
+    }
+    // Not eprintln!: stderr may be gone with the terminal (SIGHUP).
+    let _ = writeln!(std::io::stderr(), "{said}");
+    Ok((128 + signal) as u8)
 }

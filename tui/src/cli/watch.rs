@@ -74,8 +74,7 @@ fn io_failure(what: &str) -> impl Fn(std::io::Error) -> Failure + '_ {
 pub fn watch(args: &WatchArgs) -> Result<u8, Failure> {
     let source = SceneSource::from_arg(args.scene.as_deref());
     if args.headless || !std::io::stdout().is_terminal() {
-        run_source(&source, &args.options, &Default::default())?;
-        return Ok(0);
+        return run_source(&source, &args.options, &Default::default());
     }
     // Everything that can be bad input fails here, before the screen changes.
     let options = &args.options;
