@@ -198,6 +198,21 @@ module sphgas
             type(c_ptr), value :: sim
         end subroutine
 
+        ! Checkpoints: path is a NUL-terminated string (path // c_null_char).
+        function sphgas_checkpoint_save(sim, path) bind(C, name="sphgas_checkpoint_save")
+            import :: c_ptr, c_int32_t, c_char
+            type(c_ptr), value :: sim
+            character(kind=c_char), intent(in) :: path(*)
+            integer(c_int32_t) :: sphgas_checkpoint_save
+        end function
+
+        function sphgas_checkpoint_restore(path, out) bind(C, name="sphgas_checkpoint_restore")
+            import :: c_ptr, c_int32_t, c_char
+            character(kind=c_char), intent(in) :: path(*)
+            type(c_ptr), intent(out) :: out
+            integer(c_int32_t) :: sphgas_checkpoint_restore
+        end function
+
         function sphgas_set_domain(sim, lo, hi) bind(C, name="sphgas_set_domain")
             import :: c_ptr, c_int32_t, c_double
             type(c_ptr), value :: sim

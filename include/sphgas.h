@@ -580,6 +580,33 @@ SphgasStatus sphgas_create_from_scene(const char *scene_toml, struct SphgasSim *
 SphgasStatus sphgas_create_from_scene_file(const char *path, struct SphgasSim **out);
 
 /**
+ * Write everything the simulation needs to continue to a checkpoint file
+ * at `path` (NUL-terminated UTF-8), preparing it first if needed: the
+ * configuration, every particle, the time, the step count and the
+ * integrator's state. The file is written atomically (a temporary file
+ * beside it, synced, then renamed): if the call fails or the process dies
+ * during it, a checkpoint already at `path` is left intact. The external
+ * acceleration (sphgas_set_external_acceleration(), sphgas_set_halo(), a
+ * scene's potential) is not stored, only that there was one. Fails with
+ * ::SPHGAS_ERROR_IO when the file cannot be written.
+ */
+SphgasStatus sphgas_checkpoint_save(struct SphgasSim *sim, const char *path);
+
+/**
+ * Create a simulation from the checkpoint file at `path` (written by
+ * sphgas_checkpoint_save() or `sphgas run --checkpoint-every`) and store it
+ * in `*out` (written only on success). It continues bit for bit as the
+ * saved one would have, whatever the number of threads. It is prepared:
+ * its configuration is frozen. If the saved simulation had an external
+ * acceleration, set the same one again (sphgas_set_external_acceleration()
+ * or sphgas_set_halo()) before stepping: until then a step fails with
+ * ::SPHGAS_ERROR_NOT_READY. A file that cannot be read, is not a
+ * checkpoint, is truncated or corrupted (CRC-32), or was written by another
+ * format version gives ::SPHGAS_ERROR_IO with the reason in the message.
+ */
+SphgasStatus sphgas_checkpoint_restore(const char *path, struct SphgasSim **out);
+
+/**
  * Free a simulation and everything it owns (its thread pool, its buffers;
  * views into it become invalid). NULL is a no-op. Do not use `sim` after.
  */

@@ -34,6 +34,14 @@ extern "C" {
     pub fn ctest_poisoned(sim: *mut SphgasSim) -> c_int;
     pub fn ctest_last_error_is_per_thread() -> c_int;
     pub fn cpptest_header() -> c_int;
+    pub fn ctest_checkpoint_round_trip(
+        scene_path: *const c_char,
+        path: *const c_char,
+        t1: f64,
+        t2: f64,
+        halo: c_int,
+    ) -> c_int;
+    pub fn ctest_checkpoint_refusals(scene_path: *const c_char, path: *const c_char) -> c_int;
 }
 
 /// The repository root.

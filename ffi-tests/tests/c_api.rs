@@ -91,3 +91,53 @@ fn ctest_poisoned_after_a_panic() {
         assert_eq!(line, 0, "C check failed at line {line} (see stderr)");
     }
 }
+
+/// A checkpoint file in a fresh temporary directory (removed by the caller).
+fn checkpoint_path(name: &str) -> (std::path::PathBuf, CString) {
+    let dir = std::env::temp_dir().join(format!("sphgas-c-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = CString::new(dir.join("c.ckpt").to_str().unwrap()).unwrap();
+    (dir, path)
+}
+
+/// sphgas_checkpoint_save / _restore continue bit for bit: the seed tube
+/// (leapfrog), the paper's scheme (RK2), Monaghan walls, and gas falling
+/// in the halo of sphgas_set_halo (set again after the restore).
+#[test]
+fn ctest_checkpoint_round_trip() {
+    for (scene, t1, t2, halo) in [
+        (Some("sod_seed_1d.toml"), 0.02, 0.04, 0),
+        (Some("sod_seed_1d_paper.toml"), 0.02, 0.04, 0),
+        (Some("walls_monaghan_1d.toml"), 0.02, 0.04, 0),
+        (None, 0.3, 0.6, 1),
+    ] {
+        let (dir, path) = checkpoint_path(scene.unwrap_or("halo"));
+        let scene_path = scene.map(scene_path);
+        // SAFETY: NUL-terminated paths (or NULL for the halo lattice).
+        let line = unsafe {
+            sphgas_ffi_tests::ctest_checkpoint_round_trip(
+                scene_path.as_ref().map_or(std::ptr::null(), |p| p.as_ptr()),
+                path.as_ptr(),
+                t1,
+                t2,
+                halo,
+            )
+        };
+        std::fs::remove_dir_all(dir).unwrap();
+        assert_eq!(
+            line, 0,
+            "{scene:?}: C check failed at line {line} (see stderr)"
+        );
+    }
+}
+
+#[test]
+fn ctest_checkpoint_refusals() {
+    let (dir, path) = checkpoint_path("refusals");
+    // SAFETY: NUL-terminated paths.
+    let line = unsafe {
+        sphgas_ffi_tests::ctest_checkpoint_refusals(sod_scene_path().as_ptr(), path.as_ptr())
+    };
+    std::fs::remove_dir_all(dir).unwrap();
+    assert_eq!(line, 0, "C check failed at line {line} (see stderr)");
+}

@@ -178,6 +178,32 @@ fn fortran_example_matches_the_c_example() {
     assert_eq!(fortran, c);
 }
 
+/// A Fortran host saves a checkpoint, restores it and continues to the
+/// same bits (examples/fortran/restart.f90).
+#[test]
+fn fortran_host_checkpoints_and_restores() {
+    if !have("pkg-config") || !have("cc") || !have("gfortran") {
+        return;
+    }
+    let exe = work_dir().join("restart_fortran");
+    run(Command::new("gfortran")
+        .args(["-std=f2003", "-Wall", "-Werror"])
+        .arg(root().join("examples/fortran/restart.f90"))
+        .args(pkg_config(&["--cflags", "--libs", "sphgas-fortran"]))
+        .arg("-o")
+        .arg(&exe));
+    let file = work_dir().join("fortran.ckpt");
+    let out = run(Command::new(&exe)
+        .arg(root().join("examples/scenes/sod_seed_1d.toml"))
+        .arg(&file)
+        .env("LD_LIBRARY_PATH", prefix().join("lib")));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("restart: identical after") && text.contains(" 1000 particles"),
+        "{text}"
+    );
+}
+
 /// The C host under valgrind's memcheck: no invalid access, no definite leak.
 #[test]
 fn c_example_is_valgrind_clean() {

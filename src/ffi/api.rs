@@ -157,6 +157,66 @@ pub unsafe extern "C" fn sphgas_create_from_scene_file(
     })
 }
 
+/// Write everything the simulation needs to continue to a checkpoint file
+/// at `path` (NUL-terminated UTF-8), preparing it first if needed: the
+/// configuration, every particle, the time, the step count and the
+/// integrator's state. The file is written atomically (a temporary file
+/// beside it, synced, then renamed): if the call fails or the process dies
+/// during it, a checkpoint already at `path` is left intact. The external
+/// acceleration (sphgas_set_external_acceleration(), sphgas_set_halo(), a
+/// scene's potential) is not stored, only that there was one. Fails with
+/// ::SPHGAS_ERROR_IO when the file cannot be written.
+#[no_mangle]
+pub unsafe extern "C" fn sphgas_checkpoint_save(
+    sim: *mut SphgasSim,
+    path: *const c_char,
+) -> SphgasStatus {
+    with_sim_mut(sim, |s| {
+        let path = unsafe { c_path(path, "path")? };
+        dispatch!(&mut s.inner, i => i.save_checkpoint(path.as_ref()))
+    })
+}
+
+/// Create a simulation from the checkpoint file at `path` (written by
+/// sphgas_checkpoint_save() or `sphgas run --checkpoint-every`) and store it
+/// in `*out` (written only on success). It continues bit for bit as the
+/// saved one would have, whatever the number of threads. It is prepared:
+/// its configuration is frozen. If the saved simulation had an external
+/// acceleration, set the same one again (sphgas_set_external_acceleration()
+/// or sphgas_set_halo()) before stepping: until then a step fails with
+/// ::SPHGAS_ERROR_NOT_READY. A file that cannot be read, is not a
+/// checkpoint, is truncated or corrupted (CRC-32), or was written by another
+/// format version gives ::SPHGAS_ERROR_IO with the reason in the message.
+#[no_mangle]
+pub unsafe extern "C" fn sphgas_checkpoint_restore(
+    path: *const c_char,
+    out: *mut *mut SphgasSim,
+) -> SphgasStatus {
+    run(|| {
+        let path = unsafe { c_path(path, "path")? };
+        if out.is_null() {
+            return Err(Failure::null("out"));
+        }
+        let sim = Box::new(SphgasSim::restore(path.as_ref())?);
+        // SAFETY: checked non-NULL above.
+        unsafe { write(out, Box::into_raw(sim), "out") }
+    })
+}
+
+/// A NUL-terminated UTF-8 path argument called `name`.
+///
+/// # Safety
+/// `path` is NULL or points to a NUL-terminated string that outlives the result.
+unsafe fn c_path<'a>(path: *const c_char, name: &str) -> FfiResult<&'a str> {
+    if path.is_null() {
+        return Err(Failure::null(name));
+    }
+    // SAFETY: non-NULL, and the caller promises a NUL-terminated string.
+    unsafe { CStr::from_ptr(path) }
+        .to_str()
+        .map_err(|e| Failure::arg(format!("{name} is not UTF-8: {e}")))
+}
+
 /// Free a simulation and everything it owns (its thread pool, its buffers;
 /// views into it become invalid). NULL is a no-op. Do not use `sim` after.
 #[no_mangle]
@@ -326,9 +386,10 @@ pub unsafe extern "C" fn sphgas_set_viscosity_switch(
     sigma: f64,
     balsara: u32,
 ) -> SphgasStatus {
-    with_sim_mut(sim, |s| {
-        dispatch!(&mut s.inner, i => i.set_viscosity_switch(switch, alpha_min, sigma, balsara))
-    })
+    with_sim_mut(
+        sim,
+        |s| dispatch!(&mut s.inner, i => i.set_viscosity_switch(switch, alpha_min, sigma, balsara)),
+    )
 }
 
 /// Set Price's (2008) artificial conductivity: α_u ≥ 0 (0, the default: off)

@@ -18,6 +18,7 @@ use crate::hydro::{
     ConductivitySignal, DensityMethod, EnergyEquation, Integrator, SchemeConfig, SmoothingRule,
     ViscositySwitch,
 };
+use crate::io::checkpoint::CheckpointFile;
 use crate::math::{Vector, AXIS_NAMES};
 use crate::potential::{
     CentralPull, ExternalAcceleration, Potential, PotentialComponent, QuasiIsothermalHalo,
@@ -79,6 +80,29 @@ impl SphgasSim {
             d => {
                 return Err(Error::scene("dimension", format!("must be 1, 2 or 3, got {d}")).into())
             }
+        };
+        Ok(SphgasSim {
+            inner,
+            poisoned: None,
+        })
+    }
+
+    /// The simulation saved in the checkpoint file at `path` (see
+    /// [`Inner::resumed`]).
+    pub(crate) fn restore(path: &std::path::Path) -> FfiResult<Self> {
+        let file = CheckpointFile::read(path)?;
+        let resumed = |e: Error| -> Failure {
+            match e {
+                Error::Checkpoint { reason, .. } => {
+                    Error::checkpoint(path.display().to_string(), reason).into()
+                }
+                e => e.into(),
+            }
+        };
+        let inner = match file.dimension {
+            1 => AnySim::D1(Box::new(Inner::resumed(&file).map_err(resumed)?)),
+            2 => AnySim::D2(Box::new(Inner::resumed(&file).map_err(resumed)?)),
+            _ => AnySim::D3(Box::new(Inner::resumed(&file).map_err(resumed)?)),
         };
         Ok(SphgasSim {
             inner,
@@ -261,6 +285,31 @@ impl<const D: usize> Inner<D> {
             sim: None,
             prepared: false,
         })
+    }
+
+    /// A simulation resumed from a checkpoint: built and prepared (its
+    /// configuration frozen), the body force to be set again by the host
+    /// if it had one (stepping is refused until then).
+    fn resumed(file: &CheckpointFile) -> crate::Result<Self> {
+        let sim = Sim::<D>::from_checkpoint_awaiting_external(file)?.sim;
+        Ok(Inner {
+            gas: IdealGas { gamma: sim.gamma() },
+            domain: Some(*sim.domain()),
+            boundaries: *sim.boundaries(),
+            scheme: *sim.scheme(),
+            threads: 0,
+            external: None,
+            pending: PendingGas::default(),
+            sim: Some(sim),
+            prepared: true,
+        })
+    }
+
+    /// Write the checkpoint of the simulation (prepared first) to `path`.
+    pub(crate) fn save_checkpoint(&mut self, path: &std::path::Path) -> FfiResult<()> {
+        let sim = self.prepare()?;
+        sim.save_checkpoint(path, "written through the C API")?;
+        Ok(())
     }
 
     /// Refuse a configuration change once the engine simulation exists.

@@ -33,6 +33,8 @@ pub struct Resumed<const D: usize> {
     pub sim: Sim<D>,
     /// The text the host stored with [`Sim::save_checkpoint`].
     pub host: String,
+    /// The saved simulation had an external acceleration.
+    pub had_external: bool,
 }
 
 impl<const D: usize> Sim<D> {
@@ -176,6 +178,16 @@ impl<const D: usize> Sim<D> {
         file: &CheckpointFile,
         external: Option<Box<dyn ExternalAcceleration<D>>>,
     ) -> Result<Resumed<D>> {
+        Self::from_checkpoint_with(file, external, false)
+    }
+
+    /// [`Sim::from_checkpoint`]; with `awaiting`, a missing external
+    /// acceleration is not refused.
+    fn from_checkpoint_with(
+        file: &CheckpointFile,
+        external: Option<Box<dyn ExternalAcceleration<D>>>,
+        awaiting: bool,
+    ) -> Result<Resumed<D>> {
         let what = "checkpoint";
         if file.dimension != D {
             return Err(Error::checkpoint(
@@ -183,10 +195,21 @@ impl<const D: usize> Sim<D> {
                 format!("it holds a {}D simulation, not {D}D", file.dimension),
             ));
         }
-        Self::decode(file, external).map_err(|reason| match reason {
+        Self::decode(file, external, awaiting).map_err(|reason| match reason {
             Decoded::Bad(reason) => Error::checkpoint(what, reason),
             Decoded::Engine(e) => e,
         })
+    }
+
+    /// As [`Sim::from_checkpoint`] for a host that sets the external
+    /// acceleration again after the simulation exists (the C API): if the
+    /// checkpoint had one, the simulation refuses to step until
+    /// [`Sim::set_external_acceleration`] gives it, which then keeps the
+    /// saved rates (the same body force, by the caller's promise).
+    pub fn from_checkpoint_awaiting_external(file: &CheckpointFile) -> Result<Resumed<D>> {
+        let mut resumed = Self::from_checkpoint_with(file, None, true)?;
+        resumed.sim.external_expected = resumed.had_external;
+        Ok(resumed)
     }
 
     /// [`Sim::from_checkpoint`] of the file at `path`.
@@ -206,6 +229,7 @@ impl<const D: usize> Sim<D> {
     fn decode(
         file: &CheckpointFile,
         external: Option<Box<dyn ExternalAcceleration<D>>>,
+        awaiting: bool,
     ) -> std::result::Result<Resumed<D>, Decoded> {
         let mut d = Decoder::new(&file.payload);
         d.section("host")?;
@@ -224,7 +248,7 @@ impl<const D: usize> Sim<D> {
         let rates_valid = d.bool()?;
         let had_external = d.bool()?;
         match (had_external, external.is_some()) {
-            (true, false) => {
+            (true, false) if !awaiting => {
                 return Err(Decoded::Bad(
                     "it was written with an external acceleration: pass it again".into(),
                 ))
@@ -347,7 +371,11 @@ impl<const D: usize> Sim<D> {
         sim.particles.smoothing_length = h;
         sim.rates_valid = rates_valid;
         sim.prepared = true;
-        Ok(Resumed { sim, host })
+        Ok(Resumed {
+            sim,
+            host,
+            had_external,
+        })
     }
 }
 

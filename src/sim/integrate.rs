@@ -22,6 +22,13 @@ impl<const D: usize> Sim<D> {
 
     /// One step, shortened if needed so as not to pass `t_limit`.
     pub fn step_until(&mut self, t_limit: f64) -> Result<StepInfo> {
+        if self.external_expected {
+            return Err(Error::NotReady(
+                "resumed from a checkpoint written with an external acceleration: \
+                 set it again before stepping"
+                    .into(),
+            ));
+        }
         // Preparing times itself (it may also be called on its own).
         self.prepare()?;
         let clock = Instant::now();

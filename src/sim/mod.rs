@@ -101,6 +101,9 @@ pub struct Sim<const D: usize> {
     /// Body force on the gas and its output buffer (kept: no allocation per step).
     external: Option<Box<dyn ExternalAcceleration<D>>>,
     external_out: Vec<Vector<D>>,
+    /// Resumed from a checkpoint that had an external acceleration which
+    /// the host has not given again yet: stepping is refused until it does.
+    external_expected: bool,
     /// Where the time has gone since the simulation was built.
     timings: Timings,
     /// `rates` hold the rates of the current rows at the current state (the

@@ -55,6 +55,7 @@ impl<const D: usize> Sim<D> {
             reflections: Reflections::default(),
             external: None,
             external_out: Vec::new(),
+            external_expected: false,
             timings: Timings::default(),
             rates_valid: false,
             kick: Default::default(),
@@ -117,12 +118,18 @@ impl<const D: usize> Sim<D> {
     }
 
     /// Add a body force on the gas (`None` removes it); see [`ExternalAcceleration`].
+    /// A simulation resumed by [`Sim::from_checkpoint_awaiting_external`]
+    /// takes its body force back without re-evaluating the saved rates.
     pub fn set_external_acceleration(
         &mut self,
         external: Option<Box<dyn ExternalAcceleration<D>>>,
     ) {
+        let resumed = self.external_expected && external.is_some();
+        self.external_expected = false;
         self.external = external;
-        self.rates_valid = false;
+        if !resumed {
+            self.rates_valid = false;
+        }
     }
 
     /// Create boundary particles, add the scheme's columns, and compute
