@@ -39,6 +39,59 @@ pub struct RunOptions {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Snapshot formats, any of `csv` (the default) and `vtk` (legacy
+    /// binary, for ParaView, splash and sarracen), comma-separated.
+    #[arg(long, value_delimiter = ',', value_name = "LIST")]
+    pub format: Vec<Format>,
+}
+
+/// A snapshot file format.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    Csv,
+    Vtk,
+}
+
+impl Format {
+    /// The file name extension.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::Csv => "csv",
+            Format::Vtk => "vtk",
+        }
+    }
+}
+
+impl RunOptions {
+    /// The formats to write (csv when none is named).
+    pub fn formats(&self) -> Vec<Format> {
+        if self.format.is_empty() {
+            vec![Format::Csv]
+        } else {
+            let mut f = self.format.clone();
+            f.dedup();
+            f
+        }
+    }
+}
+
+/// Write `snapshot` as `dir/stem.<ext>` in each of `formats`; `title` goes
+/// where a format keeps one.
+pub fn write_snapshot(
+    dir: &std::path::Path,
+    stem: &str,
+    snapshot: &sphgas::Snapshot,
+    formats: &[Format],
+    title: &str,
+) -> sphgas::Result<()> {
+    for &f in formats {
+        let path = dir.join(format!("{stem}.{}", f.extension()));
+        match f {
+            Format::Csv => sphgas::io::write_csv_file(&path, snapshot)?,
+            Format::Vtk => sphgas::io::write_vtk_file(&path, snapshot, title)?,
+        }
+    }
+    Ok(())
 }
 
 impl RunOptions {

@@ -3,7 +3,7 @@
 
 use super::checkpoint::{self, Interval, RunRecord, Schedule};
 use super::summary::{write_summary, write_timings};
-use super::RunOptions;
+use super::{write_snapshot, RunOptions};
 use crate::failure::Failure;
 use crate::metrics::disk::DiskReference;
 use crate::metrics::{riemann, RunStats};
@@ -11,7 +11,7 @@ use crate::scene::{build_sim, SceneSource};
 use crate::terminal::Signals;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use sphgas::{io, Scene, Simulation};
+use sphgas::{Scene, Simulation};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -164,15 +164,17 @@ pub fn run_source(
             Some(Schedule::new(every, &dir, sim.time()))
         }
     };
-    let write = |name: String, sim: &dyn Simulation| -> Result<(), Failure> {
+    let formats = options.formats();
+    let title = scene.name.clone().unwrap_or_default();
+    let write = |stem: String, sim: &dyn Simulation| -> Result<(), Failure> {
         if let Some(dir) = &output {
-            io::write_csv_file(&dir.join(name), &sim.snapshot())?;
+            write_snapshot(dir, &stem, &sim.snapshot(), &formats, &title)?;
         }
         Ok(())
     };
     let resumed_at = control.restart.as_ref().map(|_| sim.time());
     if resumed_at.is_none() {
-        write("snapshot_0000.csv".into(), sim.as_ref())?;
+        write("snapshot_0000".into(), sim.as_ref())?;
     }
 
     let bar = if options.quiet {
@@ -237,7 +239,7 @@ pub fn run_source(
             }
         }
         if k + 1 < outputs.len() {
-            write(format!("snapshot_{:04}.csv", k + 1), sim.as_ref())?;
+            write(format!("snapshot_{:04}", k + 1), sim.as_ref())?;
         }
     }
     if let Some(signal) = interrupted {
@@ -246,20 +248,27 @@ pub fn run_source(
             .as_ref()
             .map(|s| s.path.clone())
             .or_else(|| output.as_ref().map(|d| d.join(checkpoint::CHECKPOINT_FILE)));
-        return stopped_by(
-            signal,
-            sim.as_mut(),
-            &record,
-            dir.as_deref(),
-            output.as_deref(),
-        );
+        let snapshot = |dir: &Path, sim: &dyn Simulation| -> Result<String, Failure> {
+            write_snapshot(dir, "interrupted", &sim.snapshot(), &formats, &title)?;
+            let files: Vec<String> = formats
+                .iter()
+                .map(|f| {
+                    dir.join(format!("interrupted.{}", f.extension()))
+                        .display()
+                        .to_string()
+                })
+                .collect();
+            Ok(files.join(", "))
+        };
+        let (checkpoint, output) = (dir.as_deref(), output.as_deref());
+        return stopped_by(signal, sim.as_mut(), &record, checkpoint, output, snapshot);
     }
     if let Some(s) = &schedule {
         checkpoint::save(sim.as_mut(), &record, &s.path)?;
     }
     stats.wall = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
-    write("final.csv".into(), sim.as_ref())?;
+    write("final".into(), sim.as_ref())?;
 
     let out = &mut std::io::stdout().lock();
     write_summary(
@@ -294,6 +303,7 @@ fn stopped_by(
     record: &RunRecord,
     checkpoint: Option<&Path>,
     output: Option<&Path>,
+    snapshot: impl Fn(&Path, &dyn Simulation) -> Result<String, Failure>,
 ) -> Result<u8, Failure> {
     let name = match signal {
         signal_hook::consts::SIGINT => "SIGINT",
@@ -315,9 +325,7 @@ fn stopped_by(
         );
     }
     if let Some(dir) = output {
-        let path = dir.join("interrupted.csv");
-        io::write_csv_file(&path, &sim.snapshot())?;
-        said += &format!("\nsnapshot   {}", path.display());
+        said += &format!("\nsnapshot   {}", snapshot(dir, sim)?);
     }
     if checkpoint.is_none() && output.is_none() {
         said += " (--no-output: nothing written)";
