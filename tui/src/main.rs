@@ -7,6 +7,7 @@ mod app;
 mod cli;
 mod engine;
 mod failure;
+mod formats;
 mod metrics;
 mod scene;
 mod terminal;

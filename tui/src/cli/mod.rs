@@ -13,6 +13,7 @@ pub mod suite;
 pub mod summary;
 pub mod watch;
 
+pub use crate::formats::{write_snapshot, Format};
 use crate::scene::SceneSource;
 use clap::Args;
 use std::path::PathBuf;
@@ -45,23 +46,6 @@ pub struct RunOptions {
     pub format: Vec<Format>,
 }
 
-/// A snapshot file format.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Format {
-    Csv,
-    Vtk,
-}
-
-impl Format {
-    /// The file name extension.
-    pub fn extension(self) -> &'static str {
-        match self {
-            Format::Csv => "csv",
-            Format::Vtk => "vtk",
-        }
-    }
-}
-
 impl RunOptions {
     /// The formats to write (csv when none is named).
     pub fn formats(&self) -> Vec<Format> {
@@ -73,25 +57,6 @@ impl RunOptions {
             f
         }
     }
-}
-
-/// Write `snapshot` as `dir/stem.<ext>` in each of `formats`; `title` goes
-/// where a format keeps one.
-pub fn write_snapshot(
-    dir: &std::path::Path,
-    stem: &str,
-    snapshot: &sphgas::Snapshot,
-    formats: &[Format],
-    title: &str,
-) -> sphgas::Result<()> {
-    for &f in formats {
-        let path = dir.join(format!("{stem}.{}", f.extension()));
-        match f {
-            Format::Csv => sphgas::io::write_csv_file(&path, snapshot)?,
-            Format::Vtk => sphgas::io::write_vtk_file(&path, snapshot, title)?,
-        }
-    }
-    Ok(())
 }
 
 impl RunOptions {

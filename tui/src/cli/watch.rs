@@ -92,6 +92,7 @@ pub fn watch(args: &WatchArgs) -> Result<u8, Failure> {
         build: Box::new(move || build_sim(&rebuild, threads)),
         t_end: scene.t_end,
         output_dir: options.output_dir(&source),
+        formats: options.formats(),
         interval: HANDOVER,
         start_paused: args.paused,
     };

@@ -2,8 +2,9 @@
 //! [`Frame`]s; [`Worker`] is the screen's handle on it.
 
 use super::messages::{Control, EngineState, Frame, Level, Message, Outbox, DT_KEEP};
+use crate::formats::{write_snapshot, Format};
 use crate::metrics::RunStats;
-use sphgas::{io, Simulation, StepInfo};
+use sphgas::{Simulation, StepInfo};
 use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, TryRecvError};
 use std::sync::{Arc, Mutex};
@@ -15,6 +16,8 @@ pub struct EngineConfig {
     pub build: Box<dyn Fn() -> Result<Box<dyn Simulation>, sphgas::Error> + Send>,
     pub t_end: f64,
     pub output_dir: Option<PathBuf>,
+    /// The formats of the snapshots the `s` key writes.
+    pub formats: Vec<Format>,
     /// Shortest time between two hand-overs while running.
     pub interval: Duration,
     pub start_paused: bool,
@@ -294,16 +297,26 @@ impl Engine {
             );
             return;
         };
-        let path = dir.join(format!("watch_step{:07}.csv", self.sim.steps()));
+        let stem = format!("watch_step{:07}", self.sim.steps());
+        let formats = &self.config.formats;
         let result = std::fs::create_dir_all(&dir)
             .map_err(|e| format!("{}: {e}", dir.display()))
             .and_then(|()| {
-                io::write_csv_file(&path, &self.sim.snapshot()).map_err(|e| e.to_string())
+                write_snapshot(&dir, &stem, &self.sim.snapshot(), formats, "watch")
+                    .map_err(|e| e.to_string())
             });
+        let files: Vec<String> = formats
+            .iter()
+            .map(|f| {
+                dir.join(format!("{stem}.{}", f.extension()))
+                    .display()
+                    .to_string()
+            })
+            .collect();
         match result {
             Ok(()) => {
                 self.wrote_snapshot = true;
-                self.message(Level::Info, format!("wrote {}", path.display()));
+                self.message(Level::Info, format!("wrote {}", files.join(", ")));
             }
             Err(e) => self.message(Level::Error, format!("snapshot not written: {e}")),
         }
@@ -410,6 +423,17 @@ mod tests {
 
     /// A worker on the built-in 1D tube with `n` particles up to `t_end`.
     fn tube(n: usize, t_end: f64, paused: bool, output_dir: Option<PathBuf>) -> Worker {
+        tube_in(n, t_end, paused, output_dir, vec![Format::Csv])
+    }
+
+    /// [`tube`] whose `s` key writes `formats`.
+    fn tube_in(
+        n: usize,
+        t_end: f64,
+        paused: bool,
+        output_dir: Option<PathBuf>,
+        formats: Vec<Format>,
+    ) -> Worker {
         let scene = SceneSource::Builtin.load(Some(n), Some(t_end)).unwrap();
         let sim = build_sim(&scene, 1).unwrap();
         Worker::spawn(
@@ -418,6 +442,7 @@ mod tests {
                 build: Box::new(move || build_sim(&scene, 1)),
                 t_end,
                 output_dir,
+                formats,
                 interval: Duration::from_millis(20),
                 start_paused: paused,
             },
@@ -593,6 +618,35 @@ mod tests {
             s.messages.iter().any(|m| m.text.contains("--no-output"))
         });
         assert!(!quit(worker).wrote_snapshot);
+
+        // --format csv,vtk: both files, both named.
+        let both = dir.path().join("both");
+        let worker = tube_in(
+            100,
+            0.3,
+            true,
+            Some(both.clone()),
+            vec![Format::Csv, Format::Vtk],
+        );
+        let mut seen = Seen::default();
+        worker.send(Control::WriteSnapshot);
+        wait(&worker, &mut seen, |s| {
+            s.messages.iter().any(|m| m.text.starts_with("wrote "))
+        });
+        let said = &seen
+            .messages
+            .iter()
+            .find(|m| m.text.starts_with("wrote "))
+            .unwrap()
+            .text;
+        assert!(
+            said.contains("watch_step0000000.csv, ") && said.ends_with(".vtk"),
+            "{said}"
+        );
+        let vtk = std::fs::read(both.join("watch_step0000000.vtk")).unwrap();
+        assert_eq!(sphgas::io::read_vtk(&vtk).unwrap().points.len(), 300);
+        assert!(both.join("watch_step0000000.csv").exists());
+        assert!(quit(worker).wrote_snapshot);
     }
 
     /// The library's unstable case (tests/unstable.rs): a cold gas in fast
@@ -630,6 +684,7 @@ mod tests {
                 build: Box::new(expanding_cold_gas),
                 t_end: 1.0,
                 output_dir: None,
+                formats: vec![Format::Csv],
                 interval: Duration::from_millis(20),
                 start_paused: false,
             },
