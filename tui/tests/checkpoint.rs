@@ -155,7 +155,7 @@ velocity = [1.0, 0.0]
     }
 }
 
-/// A run writing a checkpoint every few milliseconds of wall clock is
+/// A run writing a checkpoint every 20 ms of wall clock is
 /// killed (SIGKILL: no chance to tidy up) at three moments; each time the
 /// checkpoint left behind resumes to exactly the final.csv of a run that
 /// was never stopped (wall-clock checkpoints do not change the steps).
@@ -171,7 +171,7 @@ fn a_run_killed_while_it_writes_checkpoints_resumes_to_the_same_bytes() {
         "--t-end",
         "0.3",
         "--particles",
-        "2000",
+        "3000",
         "--output",
         straight.to_str().unwrap(),
     ]);
@@ -186,9 +186,9 @@ fn a_run_killed_while_it_writes_checkpoints_resumes_to_the_same_bytes() {
                 "--t-end",
                 "0.3",
                 "--particles",
-                "2000",
+                "3000",
                 "--checkpoint-every",
-                "0.005s",
+                "0.02s",
                 "--output",
                 out.to_str().unwrap(),
             ])
