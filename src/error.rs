@@ -44,6 +44,15 @@ impl Error {
             reason: reason.into(),
         }
     }
+    /// A checkpoint error as one of the file at `path` (other errors unchanged).
+    pub fn in_checkpoint_file(self, path: &std::path::Path) -> Self {
+        match self {
+            Error::Checkpoint { reason, .. } => {
+                Error::checkpoint(path.display().to_string(), reason)
+            }
+            e => e,
+        }
+    }
     pub(crate) fn arg(name: impl Into<String>, reason: impl Into<String>) -> Self {
         Error::InvalidArgument {
             name: name.into(),

@@ -91,14 +91,7 @@ impl SphgasSim {
     /// [`Inner::resumed`]).
     pub(crate) fn restore(path: &std::path::Path) -> FfiResult<Self> {
         let file = CheckpointFile::read(path)?;
-        let resumed = |e: Error| -> Failure {
-            match e {
-                Error::Checkpoint { reason, .. } => {
-                    Error::checkpoint(path.display().to_string(), reason).into()
-                }
-                e => e.into(),
-            }
-        };
+        let resumed = |e: Error| -> Failure { e.in_checkpoint_file(path).into() };
         let inner = match file.dimension {
             1 => AnySim::D1(Box::new(Inner::resumed(&file).map_err(resumed)?)),
             2 => AnySim::D2(Box::new(Inner::resumed(&file).map_err(resumed)?)),

@@ -218,12 +218,7 @@ impl<const D: usize> Sim<D> {
         external: Option<Box<dyn ExternalAcceleration<D>>>,
     ) -> Result<Resumed<D>> {
         let file = CheckpointFile::read(path)?;
-        Self::from_checkpoint(&file, external).map_err(|e| match e {
-            Error::Checkpoint { reason, .. } => {
-                Error::checkpoint(path.display().to_string(), reason)
-            }
-            e => e,
-        })
+        Self::from_checkpoint(&file, external).map_err(|e| e.in_checkpoint_file(path))
     }
 
     fn decode(

@@ -176,13 +176,9 @@ pub fn load(
         scene.set_particle_count(n)?;
     }
     scene.set_t_end(t_end.unwrap_or(record.t_end))?;
-    let (sim, _) = scene.resume(&file).map_err(|e| match e {
-        sphgas::Error::Checkpoint { reason, .. } => sphgas::Error::Checkpoint {
-            file: path.display().to_string(),
-            reason,
-        },
-        e => e,
-    })?;
+    let (sim, _) = scene
+        .resume(&file)
+        .map_err(|e| e.in_checkpoint_file(path))?;
     Ok((scene, sim, record))
 }
 

@@ -249,16 +249,13 @@ pub fn run_source(
             .map(|s| s.path.clone())
             .or_else(|| output.as_ref().map(|d| d.join(checkpoint::CHECKPOINT_FILE)));
         let snapshot = |dir: &Path, sim: &dyn Simulation| -> Result<String, Failure> {
-            write_snapshot(dir, "interrupted", &sim.snapshot(), &formats, &title)?;
-            let files: Vec<String> = formats
-                .iter()
-                .map(|f| {
-                    dir.join(format!("interrupted.{}", f.extension()))
-                        .display()
-                        .to_string()
-                })
-                .collect();
-            Ok(files.join(", "))
+            Ok(write_snapshot(
+                dir,
+                "interrupted",
+                &sim.snapshot(),
+                &formats,
+                &title,
+            )?)
         };
         let (checkpoint, output) = (dir.as_deref(), output.as_deref());
         return stopped_by(signal, sim.as_mut(), &record, checkpoint, output, snapshot);

@@ -305,18 +305,10 @@ impl Engine {
                 write_snapshot(&dir, &stem, &self.sim.snapshot(), formats, "watch")
                     .map_err(|e| e.to_string())
             });
-        let files: Vec<String> = formats
-            .iter()
-            .map(|f| {
-                dir.join(format!("{stem}.{}", f.extension()))
-                    .display()
-                    .to_string()
-            })
-            .collect();
         match result {
-            Ok(()) => {
+            Ok(files) => {
                 self.wrote_snapshot = true;
-                self.message(Level::Info, format!("wrote {}", files.join(", ")));
+                self.message(Level::Info, format!("wrote {files}"));
             }
             Err(e) => self.message(Level::Error, format!("snapshot not written: {e}")),
         }
