@@ -234,13 +234,13 @@ fn a_file_on_disk_round_trips_and_damage_is_named() {
 /// writing: the previous checkpoint at the path is intact, and what the
 /// writer left is a partial temporary file beside it, never the target.
 /// The writer is this test binary run again, writing a 1 GiB payload
-/// through [`sphgas::io::checkpoint::write_atomic`].
+/// through [`sphgas::io::write_atomic`].
 #[test]
 fn a_writer_killed_mid_write_leaves_the_previous_checkpoint_intact() {
     const CHILD: &str = "SPHGAS_TEST_KILLED_WRITER";
     if let Ok(path) = std::env::var(CHILD) {
         let huge = vec![7u8; 1 << 30];
-        sphgas::io::checkpoint::write_atomic(Path::new(&path), &huge).unwrap();
+        sphgas::io::write_atomic(Path::new(&path), &huge).unwrap();
         return;
     }
     let dir = std::env::temp_dir().join(format!("sphgas-killed-{}", std::process::id()));

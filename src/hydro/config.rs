@@ -215,6 +215,11 @@ impl Default for SchemeConfig {
 }
 
 impl SchemeConfig {
+    /// The configuration as TOML, the keys of a scene's `[scheme]` table.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a scheme configuration is TOML")
+    }
+
     /// The seed paper's scheme as written: continuity density (7), h fixed
     /// at η (m/ρ)^(1/D) with η = 2, the symmetric energy equation (8) and
     /// the constant α = 1, β = 2 of eqs. 11–12 (the default viscosity).

@@ -23,9 +23,9 @@
 //! synced, renamed over the target (the previous checkpoint stays intact
 //! until the rename).
 
+use super::write_atomic;
 use crate::math::Vector;
 use crate::{Error, Result};
-use std::io::Write;
 use std::path::Path;
 
 pub const MAGIC: [u8; 8] = *b"SPHGASCP";
@@ -128,39 +128,6 @@ impl CheckpointFile {
     pub fn write(&self, path: &Path) -> Result<()> {
         write_atomic(path, &self.to_bytes())
     }
-}
-
-/// Write `bytes` to `path` through a temporary file in the same directory:
-/// written, flushed, synced, then renamed over `path`; the directory is
-/// synced after (best effort). A failure leaves `path` as it was.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let io = |e: std::io::Error| Error::Io(format!("{}: {e}", path.display()));
-    let name = path
-        .file_name()
-        .ok_or_else(|| Error::Io(format!("{}: not a file name", path.display())))?;
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".tmp{}", std::process::id()));
-    let tmp = dir.join(tmp_name);
-    let written = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.flush()?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = written {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(io(e));
-    }
-    if let Ok(d) = std::fs::File::open(dir) {
-        let _ = d.sync_all();
-    }
-    Ok(())
 }
 
 /// Appends little-endian values to a payload.

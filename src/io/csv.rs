@@ -49,11 +49,9 @@ pub fn write_csv<W: Write>(out: W, s: &Snapshot) -> std::io::Result<()> {
     w.flush()
 }
 
-/// Write a snapshot to a file.
+/// Write a snapshot to a CSV file, atomically.
 pub fn write_csv_file(path: &std::path::Path, s: &Snapshot) -> crate::Result<()> {
-    let f = std::fs::File::create(path)
-        .map_err(|e| crate::Error::Io(format!("{}: {e}", path.display())))?;
-    write_csv(f, s).map_err(|e| crate::Error::Io(format!("{}: {e}", path.display())))
+    super::write_atomic_with(path, |w| write_csv(w, s))
 }
 
 /// Gas particles read from a CSV file, columns flattened as in

@@ -1,6 +1,8 @@
 //! Files: snapshots as CSV, and gas particles read back from them
 //! ([`csv`]); legacy binary VTK for ParaView, splash and sarracen
 //! ([`vtk`]); checkpoints to resume a run bit for bit ([`checkpoint`]).
+//! [`write_snapshot_file`] writes a snapshot in a named [`Format`], always
+//! atomically ([`write_atomic_with`]): a file that exists is complete.
 
 pub mod checkpoint;
 pub mod csv;
@@ -8,3 +10,118 @@ pub mod vtk;
 
 pub use csv::{read_particles, read_particles_file, write_csv, write_csv_file, ParticleTable};
 pub use vtk::{read_vtk, write_vtk, write_vtk_file};
+
+use crate::diagnostics::Snapshot;
+use crate::{Error, Result};
+use std::io::Write;
+use std::path::Path;
+
+/// A snapshot file format. The codes are the C API's (`SPHGAS_FORMAT_*`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Format {
+    Csv = 0,
+    Vtk = 1,
+}
+
+impl Format {
+    pub const ALL: [Format; 2] = [Format::Csv, Format::Vtk];
+
+    /// The name `--format` and scene files use, also the file extension.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Csv => "csv",
+            Format::Vtk => "vtk",
+        }
+    }
+
+    /// The file name extension.
+    pub fn extension(self) -> &'static str {
+        self.name()
+    }
+
+    /// The format of a name ([`Format::name`]), or an error listing them.
+    pub fn from_name(name: &str) -> Result<Format> {
+        Format::ALL
+            .into_iter()
+            .find(|f| f.name() == name)
+            .ok_or_else(|| {
+                let names: Vec<_> = Format::ALL.iter().map(|f| f.name()).collect();
+                Error::arg(
+                    "format",
+                    format!("`{name}` is not one of {}", names.join(", ")),
+                )
+            })
+    }
+
+    /// The format of a C API code, if it is one.
+    pub fn from_code(code: i32) -> Option<Format> {
+        Format::ALL.into_iter().find(|&f| f as i32 == code)
+    }
+}
+
+/// Where a snapshot came from, for the formats that keep it: the scene's
+/// name, the scheme (as its TOML) and the revision of the code that wrote
+/// it. Empty strings where the host does not know.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Provenance {
+    pub scene: String,
+    pub scheme: String,
+    pub revision: String,
+}
+
+/// Write `snapshot` to `path` in `format`, atomically.
+pub fn write_snapshot_file(
+    path: &Path,
+    format: Format,
+    snapshot: &Snapshot,
+    provenance: &Provenance,
+) -> Result<()> {
+    write_atomic_with(path, |w| match format {
+        Format::Csv => write_csv(w, snapshot),
+        Format::Vtk => write_vtk(w, snapshot, &provenance.scene),
+    })
+}
+
+/// Write `bytes` to `path` atomically ([`write_atomic_with`]).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_atomic_with(path, |w| w.write_all(bytes))
+}
+
+/// Write `path` through a temporary file in the same directory: `fill`
+/// writes it (buffered), then it is flushed, synced and renamed over
+/// `path`; the directory is synced after (best effort). A failure, a full
+/// disk included, removes the temporary file and leaves `path` as it was:
+/// a file at `path` is always complete.
+pub fn write_atomic_with(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<()> {
+    let io = |e: std::io::Error| Error::Io(format!("{}: {e}", path.display()));
+    let name = path
+        .file_name()
+        .ok_or_else(|| Error::Io(format!("{}: not a file name", path.display())))?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut tmp_name = std::ffi::OsString::from(".");
+    tmp_name.push(name);
+    tmp_name.push(format!(".tmp{}", std::process::id()));
+    let tmp = dir.join(tmp_name);
+    let written = (|| {
+        let file = std::fs::File::create(&tmp)?;
+        let mut w = std::io::BufWriter::with_capacity(1 << 20, file);
+        fill(&mut w)?;
+        let file = w.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(io(e));
+    }
+    if let Ok(d) = std::fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
+    Ok(())
+}

@@ -9,7 +9,7 @@
 //! back.
 
 use crate::diagnostics::Snapshot;
-use crate::{Error, Result};
+use crate::Result;
 use std::io::Write;
 use std::path::Path;
 
@@ -83,11 +83,10 @@ pub fn write_vtk<W: Write>(out: W, s: &Snapshot, title: &str) -> std::io::Result
     w.flush()
 }
 
-/// Write a snapshot to a `.vtk` file (`title` goes into its title line).
+/// Write a snapshot to a `.vtk` file (`title` goes into its title line),
+/// atomically.
 pub fn write_vtk_file(path: &Path, s: &Snapshot, title: &str) -> Result<()> {
-    let f =
-        std::fs::File::create(path).map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
-    write_vtk(f, s, title).map_err(|e| Error::Io(format!("{}: {e}", path.display())))
+    super::write_atomic_with(path, |w| write_vtk(w, s, title))
 }
 
 /// A legacy VTK file of [`write_vtk`] read back: the points (3 per

@@ -155,7 +155,7 @@ impl<const D: usize> Sim<D> {
             e.u32(r.p1);
             e.u32(r.p2);
         }
-        let scheme = toml::to_string(self.scheme.config()).expect("a scheme configuration is TOML");
+        let scheme = self.scheme.config().to_toml();
         e.str(&scheme);
         let resolved = self.boundaries.resolved();
         e.bool(resolved.monaghan.is_some());

@@ -213,6 +213,8 @@ pub trait Simulation: Send {
     fn timings(&self) -> Timings;
     /// See [`Sim::checkpoint`].
     fn checkpoint(&mut self, host: &str) -> Result<crate::io::checkpoint::CheckpointFile>;
+    /// The scheme's configuration as TOML ([`SchemeConfig::to_toml`]).
+    fn scheme_toml(&self) -> String;
 }
 
 impl<const D: usize> Simulation for Sim<D> {
@@ -254,5 +256,8 @@ impl<const D: usize> Simulation for Sim<D> {
     }
     fn checkpoint(&mut self, host: &str) -> Result<crate::io::checkpoint::CheckpointFile> {
         Sim::checkpoint(self, host)
+    }
+    fn scheme_toml(&self) -> String {
+        self.scheme().to_toml()
     }
 }

@@ -1,40 +1,37 @@
-//! The snapshot file formats `run --format` and `watch`'s `s` key write:
-//! CSV (the library's [`sphgas::io::write_csv`]) and legacy binary VTK
-//! ([`sphgas::io::write_vtk`]).
+//! The snapshot files `run --format` and `watch`'s `s` key write, in the
+//! library's formats ([`sphgas::io::Format`]), with this binary's
+//! provenance (scene, scheme, revision).
 
-/// A snapshot file format.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Format {
-    Csv,
-    Vtk,
+pub use sphgas::io::Format;
+use sphgas::io::Provenance;
+
+/// `--format`'s parser: a format by name.
+pub fn parse_format(name: &str) -> Result<Format, String> {
+    Format::from_name(name).map_err(|e| e.to_string())
 }
 
-impl Format {
-    /// The file name extension.
-    pub fn extension(self) -> &'static str {
-        match self {
-            Format::Csv => "csv",
-            Format::Vtk => "vtk",
-        }
+/// The provenance of a snapshot of `sim` from the scene named `scene`.
+pub fn provenance(scene: &str, sim: &dyn sphgas::Simulation) -> Provenance {
+    Provenance {
+        scene: scene.to_string(),
+        scheme: sim.scheme_toml(),
+        revision: crate::cli::bench::REVISION.to_string(),
     }
 }
 
-/// Write `snapshot` as `dir/stem.<ext>` in each of `formats`; `title` goes
-/// where a format keeps one. Returns the files written, comma-separated.
+/// Write `snapshot` as `dir/stem.<ext>` in each of `formats`, atomically.
+/// Returns the files written, comma-separated.
 pub fn write_snapshot(
     dir: &std::path::Path,
     stem: &str,
     snapshot: &sphgas::Snapshot,
     formats: &[Format],
-    title: &str,
+    provenance: &Provenance,
 ) -> sphgas::Result<String> {
     let mut written = Vec::with_capacity(formats.len());
     for &f in formats {
         let path = dir.join(format!("{stem}.{}", f.extension()));
-        match f {
-            Format::Csv => sphgas::io::write_csv_file(&path, snapshot)?,
-            Format::Vtk => sphgas::io::write_vtk_file(&path, snapshot, title)?,
-        }
+        sphgas::io::write_snapshot_file(&path, f, snapshot, provenance)?;
         written.push(path.display().to_string());
     }
     Ok(written.join(", "))

@@ -13,7 +13,7 @@ pub mod suite;
 pub mod summary;
 pub mod watch;
 
-pub use crate::formats::{write_snapshot, Format};
+pub use crate::formats::{provenance, write_snapshot, Format};
 use crate::scene::SceneSource;
 use clap::Args;
 use std::path::PathBuf;
@@ -42,7 +42,8 @@ pub struct RunOptions {
     pub quiet: bool,
     /// Snapshot formats, any of `csv` (the default) and `vtk` (legacy
     /// binary, for ParaView, splash and sarracen), comma-separated.
-    #[arg(long, value_delimiter = ',', value_name = "LIST")]
+    #[arg(long, value_delimiter = ',', value_name = "LIST",
+          value_parser = crate::formats::parse_format)]
     pub format: Vec<Format>,
 }
 

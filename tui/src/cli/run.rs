@@ -3,7 +3,7 @@
 
 use super::checkpoint::{self, Interval, RunRecord, Schedule};
 use super::summary::{write_summary, write_timings};
-use super::{write_snapshot, RunOptions};
+use super::{provenance, write_snapshot, RunOptions};
 use crate::failure::Failure;
 use crate::metrics::disk::DiskReference;
 use crate::metrics::{riemann, RunStats};
@@ -165,10 +165,11 @@ pub fn run_source(
         }
     };
     let formats = options.formats();
-    let title = scene.name.clone().unwrap_or_default();
+    let scene_name = scene.name.clone().unwrap_or_default();
     let write = |stem: String, sim: &dyn Simulation| -> Result<(), Failure> {
         if let Some(dir) = &output {
-            write_snapshot(dir, &stem, &sim.snapshot(), &formats, &title)?;
+            let from = provenance(&scene_name, sim);
+            write_snapshot(dir, &stem, &sim.snapshot(), &formats, &from)?;
         }
         Ok(())
     };
@@ -254,7 +255,7 @@ pub fn run_source(
                 "interrupted",
                 &sim.snapshot(),
                 &formats,
-                &title,
+                &provenance(&scene_name, sim),
             )?)
         };
         let (checkpoint, output) = (dir.as_deref(), output.as_deref());

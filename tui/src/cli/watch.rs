@@ -93,6 +93,7 @@ pub fn watch(args: &WatchArgs) -> Result<u8, Failure> {
         t_end: scene.t_end,
         output_dir: options.output_dir(&source),
         formats: options.formats(),
+        scene: scene.name.clone().unwrap_or_default(),
         interval: HANDOVER,
         start_paused: args.paused,
     };

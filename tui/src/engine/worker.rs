@@ -2,7 +2,7 @@
 //! [`Frame`]s; [`Worker`] is the screen's handle on it.
 
 use super::messages::{Control, EngineState, Frame, Level, Message, Outbox, DT_KEEP};
-use crate::formats::{write_snapshot, Format};
+use crate::formats::{provenance, write_snapshot, Format};
 use crate::metrics::RunStats;
 use sphgas::{Simulation, StepInfo};
 use std::path::PathBuf;
@@ -18,6 +18,8 @@ pub struct EngineConfig {
     pub output_dir: Option<PathBuf>,
     /// The formats of the snapshots the `s` key writes.
     pub formats: Vec<Format>,
+    /// The scene's name, for the snapshots' provenance.
+    pub scene: String,
     /// Shortest time between two hand-overs while running.
     pub interval: Duration,
     pub start_paused: bool,
@@ -302,7 +304,8 @@ impl Engine {
         let result = std::fs::create_dir_all(&dir)
             .map_err(|e| format!("{}: {e}", dir.display()))
             .and_then(|()| {
-                write_snapshot(&dir, &stem, &self.sim.snapshot(), formats, "watch")
+                let from = provenance(&self.config.scene, self.sim.as_ref());
+                write_snapshot(&dir, &stem, &self.sim.snapshot(), formats, &from)
                     .map_err(|e| e.to_string())
             });
         match result {
@@ -435,6 +438,7 @@ mod tests {
                 t_end,
                 output_dir,
                 formats,
+                scene: "tube".into(),
                 interval: Duration::from_millis(20),
                 start_paused: paused,
             },
@@ -677,6 +681,7 @@ mod tests {
                 t_end: 1.0,
                 output_dir: None,
                 formats: vec![Format::Csv],
+                scene: "tube".into(),
                 interval: Duration::from_millis(20),
                 start_paused: false,
             },
