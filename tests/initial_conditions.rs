@@ -390,6 +390,52 @@ fn a_snapshot_read_back_as_initial_conditions_is_the_same_gas() {
 }
 
 #[test]
+fn an_hdf5_snapshot_read_back_as_initial_conditions_is_the_same_gas() {
+    let dir = folder("round_trip_hdf5");
+    let scene = common::scene(GRESHO, Some(400));
+    let (sim, s0) = prepared(&scene);
+    let info = sim.snapshot_info(Default::default());
+    sphgas::io::write_hdf5_file(&dir.join("ics.hdf5"), &s0, &info).unwrap();
+    std::fs::write(dir.join("scene.toml"), from_file_scene("ics.hdf5")).unwrap();
+    let again = Scene::from_file(&dir.join("scene.toml")).unwrap();
+    assert_eq!(again.gas_particle_count(), 400);
+    let s1 = again.build_sim::<2>().unwrap().snapshot();
+    assert_eq!(s1.id, s0.id, "new ids in row order");
+    assert_eq!(s1.position, s0.position);
+    assert_eq!(s1.velocity, s0.velocity);
+    assert_eq!(s1.mass, s0.mass);
+    assert_eq!(s1.density, s0.density);
+    assert_eq!(s1.internal_energy, s0.internal_energy);
+    // A bad value is named by its dataset and row, under initial.file; so
+    // is a file of another dimension.
+    let mut bad = s0.clone();
+    bad.mass[6] = f64::NAN;
+    sphgas::io::write_hdf5_file(&dir.join("bad.hdf5"), &bad, &info).unwrap();
+    match Scene::from_toml_in(&from_file_scene("bad.hdf5"), &dir).unwrap_err() {
+        Error::Scene { key, reason } => {
+            assert_eq!(key, "initial.file");
+            assert!(
+                reason.contains("bad.hdf5: PartType0/Masses, row 7: not finite"),
+                "{reason}"
+            );
+        }
+        e => panic!("{e}"),
+    }
+    let mut line = s0.clone();
+    line.dimension = 1;
+    line.position = s0.position.iter().step_by(2).copied().collect();
+    line.velocity = s0.velocity.iter().step_by(2).copied().collect();
+    sphgas::io::write_hdf5_file(&dir.join("line.hdf5"), &line, &info).unwrap();
+    let reason = Scene::from_toml_in(&from_file_scene("line.hdf5"), &dir)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        reason.contains("Header/Dimension = 1, the scene is 2D"),
+        "{reason}"
+    );
+}
+
+#[test]
 fn bad_initial_files_are_refused_naming_the_row_and_the_column() {
     let dir = folder("bad_files");
     let header = "id,x,y,vx,vy,rho,p,e,m,h\n";

@@ -1,14 +1,18 @@
 //! Files: snapshots as CSV, and gas particles read back from them
-//! ([`csv`]); legacy binary VTK for ParaView, splash and sarracen
-//! ([`vtk`]); checkpoints to resume a run bit for bit ([`checkpoint`]).
+//! ([`csv`]); HDF5 in the SWIFT/GADGET layout for h5py, swiftsimio and yt,
+//! read back as initial conditions too ([`hdf5`]); legacy binary VTK for
+//! ParaView, splash and sarracen ([`vtk`]); checkpoints to resume a run bit
+//! for bit ([`checkpoint`]).
 //! [`write_snapshot_file`] writes a snapshot in a named [`Format`], always
 //! atomically ([`write_atomic_with`]): a file that exists is complete.
 
 pub mod checkpoint;
 pub mod csv;
+pub mod hdf5;
 pub mod vtk;
 
 pub use csv::{read_particles, read_particles_file, write_csv, write_csv_file, ParticleTable};
+pub use hdf5::{read_hdf5, read_hdf5_particles, write_hdf5, write_hdf5_file, Hdf5Snapshot};
 pub use vtk::{read_vtk, write_vtk, write_vtk_file};
 
 use crate::diagnostics::Snapshot;
@@ -21,16 +25,18 @@ use std::path::Path;
 pub enum Format {
     Csv = 0,
     Vtk = 1,
+    Hdf5 = 2,
 }
 
 impl Format {
-    pub const ALL: [Format; 2] = [Format::Csv, Format::Vtk];
+    pub const ALL: [Format; 3] = [Format::Csv, Format::Vtk, Format::Hdf5];
 
     /// The name `--format` and scene files use, also the file extension.
     pub fn name(self) -> &'static str {
         match self {
             Format::Csv => "csv",
             Format::Vtk => "vtk",
+            Format::Hdf5 => "hdf5",
         }
     }
 
@@ -69,16 +75,27 @@ pub struct Provenance {
     pub revision: String,
 }
 
+/// What a snapshot file holds besides the particles: the box (lower and
+/// upper corner, a value per axis), γ, and the provenance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SnapshotInfo {
+    pub lo: Vec<f64>,
+    pub hi: Vec<f64>,
+    pub gamma: f64,
+    pub provenance: Provenance,
+}
+
 /// Write `snapshot` to `path` in `format`, atomically.
 pub fn write_snapshot_file(
     path: &Path,
     format: Format,
     snapshot: &Snapshot,
-    provenance: &Provenance,
+    info: &SnapshotInfo,
 ) -> Result<()> {
     write_atomic_with(path, |w| match format {
         Format::Csv => write_csv(w, snapshot),
-        Format::Vtk => write_vtk(w, snapshot, &provenance.scene),
+        Format::Vtk => write_vtk(w, snapshot, &info.provenance.scene),
+        Format::Hdf5 => write_hdf5(w, snapshot, info),
     })
 }
 

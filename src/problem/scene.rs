@@ -102,7 +102,11 @@
 //!
 //! Positions, `m` and `rho` are required; `e`, or else `p` (e from the gas
 //! law); each velocity component defaults to 0; `id` and `h` are read and
-//! ignored; other columns are refused. A bad value is refused with its row
+//! ignored; other columns are refused. A file named `*.hdf5` or `*.h5` is
+//! read as HDF5 in the SWIFT/GADGET layout of our snapshots
+//! ([`crate::io::read_hdf5_particles`]: `PartType0/Coordinates`, `Masses`,
+//! `Density`, `InternalEnergy` or else `Pressure`, `Velocities` optional),
+//! with the same checks. A bad value is refused with its row
 //! and column under the key `initial.file`
 //! (`ics.csv: row 17 (line 18), column rho: not a number: "abc"`), and so
 //! is a particle outside the domain. The rules are those of
@@ -755,7 +759,13 @@ impl Scene {
             return Ok(None);
         };
         let d = self.dimension;
-        let table = io::read_particles_file(&path, d, &self.gas()?).map_err(|e| match e {
+        let hdf5 = path.extension().is_some_and(|e| e == "hdf5" || e == "h5");
+        let table = if hdf5 {
+            io::read_hdf5_particles(&path, d, &self.gas()?)
+        } else {
+            io::read_particles_file(&path, d, &self.gas()?)
+        };
+        let table = table.map_err(|e| match e {
             Error::InvalidArgument { reason, .. } | Error::Io(reason) => {
                 Error::scene("initial.file", reason)
             }

@@ -215,6 +215,9 @@ pub trait Simulation: Send {
     fn checkpoint(&mut self, host: &str) -> Result<crate::io::checkpoint::CheckpointFile>;
     /// The scheme's configuration as TOML ([`SchemeConfig::to_toml`]).
     fn scheme_toml(&self) -> String;
+    /// What a snapshot file of this simulation holds besides the particles:
+    /// its box and γ, with `provenance`.
+    fn snapshot_info(&self, provenance: crate::io::Provenance) -> crate::io::SnapshotInfo;
 }
 
 impl<const D: usize> Simulation for Sim<D> {
@@ -259,5 +262,14 @@ impl<const D: usize> Simulation for Sim<D> {
     }
     fn scheme_toml(&self) -> String {
         self.scheme().to_toml()
+    }
+    fn snapshot_info(&self, provenance: crate::io::Provenance) -> crate::io::SnapshotInfo {
+        let domain = self.domain();
+        crate::io::SnapshotInfo {
+            lo: domain.lo.iter().copied().collect(),
+            hi: domain.hi.iter().copied().collect(),
+            gamma: self.gamma(),
+            provenance,
+        }
     }
 }

@@ -3,20 +3,21 @@
 //! provenance (scene, scheme, revision).
 
 pub use sphgas::io::Format;
-use sphgas::io::Provenance;
+use sphgas::io::{Provenance, SnapshotInfo};
 
 /// `--format`'s parser: a format by name.
 pub fn parse_format(name: &str) -> Result<Format, String> {
     Format::from_name(name).map_err(|e| e.to_string())
 }
 
-/// The provenance of a snapshot of `sim` from the scene named `scene`.
-pub fn provenance(scene: &str, sim: &dyn sphgas::Simulation) -> Provenance {
-    Provenance {
+/// What a snapshot of `sim` from the scene named `scene` holds besides the
+/// particles: its box and γ, and this binary's provenance.
+pub fn provenance(scene: &str, sim: &dyn sphgas::Simulation) -> SnapshotInfo {
+    sim.snapshot_info(Provenance {
         scene: scene.to_string(),
         scheme: sim.scheme_toml(),
         revision: crate::cli::bench::REVISION.to_string(),
-    }
+    })
 }
 
 /// Write `snapshot` as `dir/stem.<ext>` in each of `formats`, atomically.
@@ -26,12 +27,12 @@ pub fn write_snapshot(
     stem: &str,
     snapshot: &sphgas::Snapshot,
     formats: &[Format],
-    provenance: &Provenance,
+    info: &SnapshotInfo,
 ) -> sphgas::Result<String> {
     let mut written = Vec::with_capacity(formats.len());
     for &f in formats {
         let path = dir.join(format!("{stem}.{}", f.extension()));
-        sphgas::io::write_snapshot_file(&path, f, snapshot, provenance)?;
+        sphgas::io::write_snapshot_file(&path, f, snapshot, info)?;
         written.push(path.display().to_string());
     }
     Ok(written.join(", "))

@@ -5,14 +5,11 @@
 //! environment this test makes itself under the target directory; the
 //! check is skipped, saying so, only when the package index cannot be reached.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-fn scene(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../examples/scenes")
-        .join(name)
-}
+use common::scene;
+use std::path::Path;
+use std::process::Command;
 
 /// Rows of a CSV snapshot by column name.
 fn csv_columns(path: &Path) -> Vec<(String, Vec<f64>)> {
@@ -81,51 +78,10 @@ fn vtk_snapshots_hold_what_the_csv_ones_hold() {
     }
 }
 
-/// A Python with meshio, in a virtual environment under the target
-/// directory (made once); `None` when the package index cannot be reached.
-fn python_with_meshio() -> Option<PathBuf> {
-    let venv = Path::new(env!("CARGO_TARGET_TMPDIR")).join("formats-venv");
-    let python = venv.join("bin/python");
-    let has = |python: &Path| {
-        Command::new(python)
-            .args(["-c", "import meshio"])
-            .status()
-            .is_ok_and(|s| s.success())
-    };
-    if has(&python) {
-        return Some(python);
-    }
-    let made = Command::new("python3")
-        .args(["-m", "venv"])
-        .arg(&venv)
-        .status();
-    assert!(made.is_ok_and(|s| s.success()), "python3 -m venv failed");
-    let pip = Command::new(&python)
-        .args(["-m", "pip", "install", "-q", "meshio==5.3.5"])
-        .output()
-        .unwrap();
-    if !pip.status.success() {
-        let why = String::from_utf8_lossy(&pip.stderr);
-        let offline = [
-            "connection",
-            "Network",
-            "resolve",
-            "No matching distribution",
-            "Could not find a version",
-        ];
-        assert!(
-            offline.iter().any(|w| why.contains(w)),
-            "pip install meshio failed for another reason than the network:\n{why}"
-        );
-        eprintln!("NOTICE: the package index cannot be reached; meshio read-back skipped:\n{why}");
-        return None;
-    }
-    Some(python)
-}
-
 #[test]
 fn meshio_reads_the_vtk_snapshots_to_the_csv_numbers() {
-    let Some(python) = python_with_meshio() else {
+    let Some(python) = common::python_with("formats-venv", &["meshio==5.3.5"], "import meshio")
+    else {
         return;
     };
     let dir = tempfile::tempdir().unwrap();

@@ -40,8 +40,9 @@ pub struct RunOptions {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
-    /// Snapshot formats, any of `csv` (the default) and `vtk` (legacy
-    /// binary, for ParaView, splash and sarracen), comma-separated.
+    /// Snapshot formats, any of `csv` (the default), `hdf5` (SWIFT/GADGET
+    /// layout, for h5py, swiftsimio and yt) and `vtk` (legacy binary, for
+    /// ParaView, splash and sarracen), comma-separated.
     #[arg(long, value_delimiter = ',', value_name = "LIST",
           value_parser = crate::formats::parse_format)]
     pub format: Vec<Format>,
