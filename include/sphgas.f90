@@ -76,6 +76,11 @@ module sphgas
     integer(c_int32_t), parameter :: SPHGAS_LIMITER_WALL = 4
     integer(c_int32_t), parameter :: SPHGAS_LIMITER_ENERGY = 5
 
+    ! SphgasFormat (sphgas_write_snapshot).
+    integer(c_int32_t), parameter :: SPHGAS_FORMAT_CSV = 0
+    integer(c_int32_t), parameter :: SPHGAS_FORMAT_VTK = 1
+    integer(c_int32_t), parameter :: SPHGAS_FORMAT_HDF5 = 2
+
     ! SphgasDensityMethod.
     integer(c_int32_t), parameter :: SPHGAS_DENSITY_SUMMATION = 0
     integer(c_int32_t), parameter :: SPHGAS_DENSITY_CONTINUITY = 1
@@ -204,6 +209,15 @@ module sphgas
             type(c_ptr), value :: sim
             character(kind=c_char), intent(in) :: path(*)
             integer(c_int32_t) :: sphgas_checkpoint_save
+        end function
+
+        ! Snapshots: format is one of the SPHGAS_FORMAT_* constants.
+        function sphgas_write_snapshot(sim, path, format) bind(C, name="sphgas_write_snapshot")
+            import :: c_ptr, c_int32_t, c_char
+            type(c_ptr), value :: sim
+            character(kind=c_char), intent(in) :: path(*)
+            integer(c_int32_t), value :: format
+            integer(c_int32_t) :: sphgas_write_snapshot
         end function
 
         function sphgas_checkpoint_restore(path, out) bind(C, name="sphgas_checkpoint_restore")

@@ -85,6 +85,11 @@ typedef struct SphgasSim SphgasSim;
 typedef int32_t SphgasStatus;
 
 /**
+ * A snapshot file format (sphgas_write_snapshot()).
+ */
+typedef uint32_t SphgasFormat;
+
+/**
  * How density is obtained (sphgas_set_density_method()).
  */
 typedef uint32_t SphgasDensityMethod;
@@ -454,6 +459,23 @@ typedef struct SphgasTotals {
 #define SPHGAS_LIMITER_ENERGY 5
 
 /**
+ * CSV, one row a gas particle: `id,x[,y[,z]],vx[,vy[,vz]],rho,p,e,m,h`,
+ * then the scheme's columns.
+ */
+#define SPHGAS_FORMAT_CSV 0
+
+/**
+ * Legacy binary VTK (ParaView, splash, sarracen).
+ */
+#define SPHGAS_FORMAT_VTK 1
+
+/**
+ * HDF5 in the SWIFT/GADGET layout (h5py, swiftsimio, yt); written in pure
+ * Rust, so libsphgas carries no HDF5 library symbols.
+ */
+#define SPHGAS_FORMAT_HDF5 2
+
+/**
  * ρ_i = Σ_j m_j W(r_ij, h_i), from the positions at every stage (the default).
  */
 #define SPHGAS_DENSITY_SUMMATION 0
@@ -591,6 +613,19 @@ SphgasStatus sphgas_create_from_scene_file(const char *path, struct SphgasSim **
  * ::SPHGAS_ERROR_IO when the file cannot be written.
  */
 SphgasStatus sphgas_checkpoint_save(struct SphgasSim *sim, const char *path);
+
+/**
+ * Write the gas particles as they are now to `path` (NUL-terminated
+ * UTF-8) in `format`: ::SPHGAS_FORMAT_CSV, ::SPHGAS_FORMAT_VTK or
+ * ::SPHGAS_FORMAT_HDF5 (the layouts are those of `sphgas run --format`; see
+ * the README). Prepares the simulation first if needed. The file is
+ * written atomically (a temporary file beside it, synced, renamed): a file
+ * at `path` is always complete, and a failure (a full disk, say) leaves
+ * what was there and the simulation as they were. Fails with
+ * ::SPHGAS_ERROR_INVALID_ARGUMENT for an unknown format and
+ * ::SPHGAS_ERROR_IO when the file cannot be written.
+ */
+SphgasStatus sphgas_write_snapshot(struct SphgasSim *sim, const char *path, SphgasFormat format);
 
 /**
  * Create a simulation from the checkpoint file at `path` (written by

@@ -42,6 +42,19 @@ extern "C" {
         halo: c_int,
     ) -> c_int;
     pub fn ctest_checkpoint_refusals(scene_path: *const c_char, path: *const c_char) -> c_int;
+    #[allow(clippy::too_many_arguments)]
+    pub fn ctest_write_snapshots(
+        scene_path: *const c_char,
+        csv: *const c_char,
+        vtk: *const c_char,
+        hdf5: *const c_char,
+        bad_dir: *const c_char,
+        capacity: usize,
+        ids: *mut u64,
+        density: *mut f64,
+        count: *mut usize,
+        time: *mut f64,
+    ) -> c_int;
 }
 
 /// The repository root.

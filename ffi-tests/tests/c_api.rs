@@ -141,3 +141,83 @@ fn ctest_checkpoint_refusals() {
     std::fs::remove_dir_all(dir).unwrap();
     assert_eq!(line, 0, "C check failed at line {line} (see stderr)");
 }
+
+/// sphgas_write_snapshot(): the seed tube at t = 0.02 written by C in each
+/// format and read back here with the library's readers holds, particle
+/// for particle (by id), the densities C read through the field view, bit
+/// for bit, and the time; refusals are checked on the C side.
+#[test]
+fn ctest_write_snapshots() {
+    let (dir, _) = checkpoint_path("snapshots");
+    let file = |name: &str| dir.join(name);
+    let c = |p: &std::path::Path| CString::new(p.to_str().unwrap()).unwrap();
+    let (csv, vtk, hdf5) = (file("s.csv"), file("s.vtk"), file("s.hdf5"));
+    let bad = file("no/such/dir/s.hdf5");
+    let capacity = 100_000;
+    let (mut ids, mut density) = (vec![0u64; capacity], vec![0.0; capacity]);
+    let (mut count, mut time) = (0usize, 0.0);
+    // SAFETY: NUL-terminated paths; the buffers hold `capacity` values.
+    let line = unsafe {
+        sphgas_ffi_tests::ctest_write_snapshots(
+            sod_scene_path().as_ptr(),
+            c(&csv).as_ptr(),
+            c(&vtk).as_ptr(),
+            c(&hdf5).as_ptr(),
+            c(&bad).as_ptr(),
+            capacity,
+            ids.as_mut_ptr(),
+            density.as_mut_ptr(),
+            &mut count,
+            &mut time,
+        )
+    };
+    assert_eq!(line, 0, "C check failed at line {line} (see stderr)");
+    assert_eq!(time, 0.02);
+    let by_id: std::collections::HashMap<u64, f64> = ids[..count]
+        .iter()
+        .copied()
+        .zip(density[..count].iter().copied())
+        .collect();
+
+    let h5 = sphgas::io::hdf5::read_hdf5(&hdf5).unwrap();
+    let s = &h5.snapshot;
+    assert_eq!(s.time, 0.02);
+    assert!(!s.id.is_empty() && s.id.len() <= count);
+    for (id, rho) in s.id.iter().zip(&s.density) {
+        assert_eq!(by_id[id], *rho, "HDF5, particle {id}");
+    }
+    assert!(
+        h5.provenance.revision.starts_with("libsphgas "),
+        "{:?}",
+        h5.provenance
+    );
+    assert!(
+        h5.provenance.scheme.contains("formulation"),
+        "{:?}",
+        h5.provenance
+    );
+
+    let points = sphgas::io::vtk::read_vtk(&std::fs::read(&vtk).unwrap()).unwrap();
+    let (_, vtk_ids) = points.array("id").unwrap();
+    let (_, vtk_rho) = points.array("density").unwrap();
+    assert_eq!(vtk_ids.len(), s.id.len());
+    for (id, rho) in vtk_ids.iter().zip(vtk_rho) {
+        assert_eq!(by_id[&(*id as u64)], *rho, "VTK, particle {id}");
+    }
+
+    // The CSV rows are the particles in id order.
+    let gas = sphgas::IdealGas::new(h5.gamma.unwrap()).unwrap();
+    let table = sphgas::io::csv::read_particles_file(&csv, 1, &gas).unwrap();
+    assert_eq!(table.density, s.density);
+    assert!(!bad.exists());
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(
+        leftovers.len(),
+        3,
+        "only the three snapshots are left: {leftovers:?}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}

@@ -177,6 +177,36 @@ pub unsafe extern "C" fn sphgas_checkpoint_save(
     })
 }
 
+/// Write the gas particles as they are now to `path` (NUL-terminated
+/// UTF-8) in `format`: ::SPHGAS_FORMAT_CSV, ::SPHGAS_FORMAT_VTK or
+/// ::SPHGAS_FORMAT_HDF5 (the layouts are those of `sphgas run --format`; see
+/// the README). Prepares the simulation first if needed. The file is
+/// written atomically (a temporary file beside it, synced, renamed): a file
+/// at `path` is always complete, and a failure (a full disk, say) leaves
+/// what was there and the simulation as they were. Fails with
+/// ::SPHGAS_ERROR_INVALID_ARGUMENT for an unknown format and
+/// ::SPHGAS_ERROR_IO when the file cannot be written.
+#[no_mangle]
+pub unsafe extern "C" fn sphgas_write_snapshot(
+    sim: *mut SphgasSim,
+    path: *const c_char,
+    format: SphgasFormat,
+) -> SphgasStatus {
+    with_sim_mut(sim, |s| {
+        let path = unsafe { c_path(path, "path")? };
+        let format = i32::try_from(format)
+            .ok()
+            .and_then(crate::io::Format::from_code)
+            .ok_or_else(|| {
+                Failure::arg(format!(
+                    "format must be SPHGAS_FORMAT_CSV (0), SPHGAS_FORMAT_VTK (1) or \
+                     SPHGAS_FORMAT_HDF5 (2), got {format}"
+                ))
+            })?;
+        dispatch!(&mut s.inner, i => i.write_snapshot(path.as_ref(), format))
+    })
+}
+
 /// Create a simulation from the checkpoint file at `path` (written by
 /// sphgas_checkpoint_save() or `sphgas run --checkpoint-every`) and store it
 /// in `*out` (written only on success). It continues bit for bit as the

@@ -305,6 +305,23 @@ impl<const D: usize> Inner<D> {
         Ok(())
     }
 
+    /// Write the gas particles (prepared first) to `path` in `format`.
+    pub(crate) fn write_snapshot(
+        &mut self,
+        path: &std::path::Path,
+        format: crate::io::Format,
+    ) -> FfiResult<()> {
+        let sim = self.prepare()?;
+        let provenance = crate::io::Provenance {
+            scene: String::new(),
+            scheme: sim.scheme().to_toml(),
+            revision: format!("libsphgas {}", env!("CARGO_PKG_VERSION")),
+        };
+        let info = crate::Simulation::snapshot_info(&*sim, provenance);
+        crate::io::write_snapshot_file(path, format, &sim.snapshot(), &info)?;
+        Ok(())
+    }
+
     /// Refuse a configuration change once the engine simulation exists.
     fn configurable(&self, what: &str) -> FfiResult<()> {
         if self.sim.is_some() {

@@ -104,6 +104,17 @@ pub const SPHGAS_LIMITER_WALL: SphgasLimiter = 4;
 /// The energy limiter Δt ≤ C_u E/(−dE/dt) (scene key `energy_limiter`).
 pub const SPHGAS_LIMITER_ENERGY: SphgasLimiter = 5;
 
+/// A snapshot file format (sphgas_write_snapshot()).
+pub type SphgasFormat = u32;
+/// CSV, one row a gas particle: `id,x[,y[,z]],vx[,vy[,vz]],rho,p,e,m,h`,
+/// then the scheme's columns.
+pub const SPHGAS_FORMAT_CSV: SphgasFormat = 0;
+/// Legacy binary VTK (ParaView, splash, sarracen).
+pub const SPHGAS_FORMAT_VTK: SphgasFormat = 1;
+/// HDF5 in the SWIFT/GADGET layout (h5py, swiftsimio, yt); written in pure
+/// Rust, so libsphgas carries no HDF5 library symbols.
+pub const SPHGAS_FORMAT_HDF5: SphgasFormat = 2;
+
 /// How density is obtained (sphgas_set_density_method()).
 pub type SphgasDensityMethod = u32;
 /// ρ_i = Σ_j m_j W(r_ij, h_i), from the positions at every stage (the default).
