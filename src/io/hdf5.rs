@@ -631,6 +631,88 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
+    /// `io::snapshot_size` (what a run's disk check counts on) is the size
+    /// of the file `io::write_snapshot_file` writes, in every format.
+    #[test]
+    fn snapshot_sizes_are_the_written_files_sizes() {
+        let dir = std::env::temp_dir().join(format!("sphgas-sizes-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let s = snapshot(2);
+        let info = SnapshotInfo {
+            lo: vec![-0.5; 2],
+            hi: vec![0.5; 2],
+            gamma: 1.4,
+            provenance: provenance(),
+        };
+        for format in crate::io::Format::ALL {
+            let path = dir.join(format!("s.{}", format.extension()));
+            crate::io::write_snapshot_file(&path, format, &s, &info).unwrap();
+            let size = crate::io::snapshot_size(format, &s, &info).unwrap();
+            assert!(size > 100, "{format:?}: {size} B");
+            assert_eq!(size, std::fs::metadata(&path).unwrap().len(), "{format:?}");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// `io::snapshot_size_estimate`: a CSV snapshot of round numbers (the
+    /// start of a run) is counted as it will be at full precision; the
+    /// binary formats exactly.
+    #[test]
+    fn size_estimates_count_csv_numbers_at_full_precision() {
+        let info = SnapshotInfo {
+            lo: vec![-0.5; 2],
+            hi: vec![0.5; 2],
+            gamma: 1.4,
+            provenance: provenance(),
+        };
+        let developed = snapshot(2);
+        let mut start = developed.clone();
+        for v in start.position.iter_mut().chain(&mut start.density) {
+            *v = (*v * 4.0).round() / 4.0;
+        }
+        start.velocity.iter_mut().for_each(|v| *v = 0.0);
+        let mut full = developed.clone();
+        for column in [
+            &mut full.position,
+            &mut full.velocity,
+            &mut full.density,
+            &mut full.pressure,
+            &mut full.internal_energy,
+            &mut full.mass,
+            &mut full.smoothing_length,
+            &mut full.sound_speed,
+            &mut full.extra[0].1,
+        ] {
+            column
+                .iter_mut()
+                .for_each(|v| *v = *v * (1.0 + 1.0 / 3.0) - 0.012345);
+        }
+        for format in crate::io::Format::ALL {
+            let size = |s: &Snapshot| crate::io::snapshot_size(format, s, &info).unwrap() as f64;
+            let estimate = crate::io::snapshot_size_estimate(format, &start, &info).unwrap() as f64;
+            if format == crate::io::Format::Csv {
+                // Measured: 230 B as written at the start, 963 B at full
+                // precision, estimated 1066 B from the start and 993 B
+                // from the full-precision state.
+                let again = crate::io::snapshot_size_estimate(format, &full, &info).unwrap() as f64;
+                assert!(size(&start) < 0.3 * size(&full));
+                assert!(
+                    (again / size(&full) - 1.0).abs() < 0.05,
+                    "{again} {}",
+                    size(&full)
+                );
+                assert!(
+                    estimate >= size(&full) && estimate < 1.15 * size(&full),
+                    "{estimate} {}",
+                    size(&full)
+                );
+            } else {
+                assert_eq!(estimate, size(&start), "{format:?}");
+                assert_eq!(estimate, size(&full), "{format:?}");
+            }
+        }
+    }
+
     #[test]
     fn bad_values_are_named_by_dataset_and_row() {
         let dir = std::env::temp_dir().join(format!("sphgas-hdf5-bad-{}", std::process::id()));

@@ -85,6 +85,20 @@ pub struct SnapshotInfo {
     pub provenance: Provenance,
 }
 
+/// Write `snapshot` to `out` in `format`.
+pub fn write_snapshot(
+    out: &mut dyn Write,
+    format: Format,
+    snapshot: &Snapshot,
+    info: &SnapshotInfo,
+) -> std::io::Result<()> {
+    match format {
+        Format::Csv => write_csv(out, snapshot),
+        Format::Vtk => write_vtk(out, snapshot, &info.provenance.scene),
+        Format::Hdf5 => write_hdf5(out, snapshot, info),
+    }
+}
+
 /// Write `snapshot` to `path` in `format`, atomically.
 pub fn write_snapshot_file(
     path: &Path,
@@ -92,11 +106,71 @@ pub fn write_snapshot_file(
     snapshot: &Snapshot,
     info: &SnapshotInfo,
 ) -> Result<()> {
-    write_atomic_with(path, |w| match format {
-        Format::Csv => write_csv(w, snapshot),
-        Format::Vtk => write_vtk(w, snapshot, &info.provenance.scene),
-        Format::Hdf5 => write_hdf5(w, snapshot, info),
-    })
+    write_atomic_with(path, |w| write_snapshot(w, format, snapshot, info))
+}
+
+/// The size in bytes of `snapshot`'s file in `format` (written to a
+/// counter, not kept): what a run's snapshots will need on disk.
+pub fn snapshot_size(
+    format: Format,
+    snapshot: &Snapshot,
+    info: &SnapshotInfo,
+) -> std::io::Result<u64> {
+    struct Counter(u64);
+    impl Write for Counter {
+        fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+            self.0 += bytes.len() as u64;
+            Ok(bytes.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+    let mut counter = Counter(0);
+    write_snapshot(&mut counter, format, snapshot, info)?;
+    Ok(counter.0)
+}
+
+/// About the size in bytes of `snapshot`'s file in `format` later in the
+/// same run (as many particles): what a run's snapshots will need on
+/// disk. The binary formats' size depends on the particle count alone.
+/// CSV numbers are written in their shortest exact form, so at t = 0
+/// (densities of 1, velocities of 0, lattice positions) they are shorter
+/// than they will be: each is counted here at full precision (its next
+/// float up), a zero as a velocity of a few per cent of the sound speed.
+pub fn snapshot_size_estimate(
+    format: Format,
+    snapshot: &Snapshot,
+    info: &SnapshotInfo,
+) -> std::io::Result<u64> {
+    if format != Format::Csv {
+        return snapshot_size(format, snapshot, info);
+    }
+    let full = |v: &mut f64| {
+        *v = if *v == 0.0 {
+            -0.012345678901234567
+        } else {
+            v.next_up()
+        }
+    };
+    let mut later = snapshot.clone();
+    full(&mut later.time);
+    for column in [
+        &mut later.position,
+        &mut later.velocity,
+        &mut later.density,
+        &mut later.pressure,
+        &mut later.internal_energy,
+        &mut later.mass,
+        &mut later.smoothing_length,
+        &mut later.sound_speed,
+    ]
+    .into_iter()
+    .chain(later.extra.iter_mut().map(|(_, values)| values))
+    {
+        column.iter_mut().for_each(full);
+    }
+    snapshot_size(format, &later, info)
 }
 
 /// Write `bytes` to `path` atomically ([`write_atomic_with`]).

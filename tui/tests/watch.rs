@@ -231,17 +231,61 @@ fn runs_to_the_end_with_exit_at_end() {
     assert!(!dir.path().join("out").exists(), "--no-output wrote files");
 }
 
+/// SIGTERM (or a hang-up) ends watch as it ends `run`: the terminal
+/// restored, and the state kept in a checkpoint and a snapshot in the
+/// output directory; `run --restart` then ends where a run that never
+/// stopped ends, to the byte.
 #[test]
-fn sigterm_restores_the_terminal() {
+fn sigterm_restores_the_terminal_and_keeps_the_run_in_a_checkpoint() {
     let dir = tempfile::tempdir().unwrap();
     let mut s = Session::start(&["watch", "--paused"], dir.path(), (80, 24));
     s.wait_for("Profile: ρ(x)");
+    s.send("n");
+    s.wait_for("step      1  paused");
     let pid = s.child.process_id().expect("pid");
     // SAFETY: signals our own child.
     assert_eq!(unsafe { libc::kill(pid as libc::pid_t, libc::SIGTERM) }, 0);
     let (code, out) = s.finish();
     assert_eq!(code, 128 + 15, "{out}");
     assert_restored(&out);
+    let said = &out[out.rfind(LEAVE_ALT).unwrap()..];
+    assert!(said.contains("stopped by SIGTERM at t = "), "{said}");
+    assert!(said.contains(", step 1"), "{said}");
+    let run_dir = dir.path().join("out/sod_seed_1d");
+    assert!(run_dir.join("interrupted.csv").is_file(), "{said}");
+    let checkpoint = run_dir.join("checkpoint.ckpt");
+    assert!(
+        said.contains("sphgas run --restart out/sod_seed_1d/checkpoint.ckpt"),
+        "{said}"
+    );
+
+    let sphgas = |args: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_sphgas"))
+            .args(args)
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    sphgas(&["run", "--restart", checkpoint.to_str().unwrap(), "--quiet"]);
+    // watch's built-in scene is this file.
+    let tube = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/scenes/sod_seed_1d.toml");
+    sphgas(&[
+        "run",
+        tube.to_str().unwrap(),
+        "--output",
+        "whole",
+        "--quiet",
+    ]);
+    assert!(
+        std::fs::read(run_dir.join("final.csv")).unwrap()
+            == std::fs::read(dir.path().join("whole/final.csv")).unwrap(),
+        "final.csv differs after resuming the watched run"
+    );
 }
 
 /// The terminal goes away with no signal (as a closed tmux pane or a

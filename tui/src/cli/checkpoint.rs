@@ -154,11 +154,20 @@ fn next_multiple(dt: f64, time: f64) -> f64 {
 
 /// Write the checkpoint of `sim` with `record` to `path`.
 pub fn save(sim: &mut dyn Simulation, record: &RunRecord, path: &Path) -> Result<(), Failure> {
-    let host = toml::to_string(record).expect("a run record is TOML");
-    sim.checkpoint(&host)?.write(path).map_err(|e| Failure {
+    file(sim, record)?.write(path).map_err(|e| Failure {
         message: format!("checkpoint not written: {e}"),
         bad_input: false,
     })
+}
+
+/// The size in bytes of the checkpoint [`save`] would write now.
+pub fn size(sim: &mut dyn Simulation, record: &RunRecord) -> Result<u64, Failure> {
+    Ok(file(sim, record)?.to_bytes().len() as u64)
+}
+
+fn file(sim: &mut dyn Simulation, record: &RunRecord) -> Result<CheckpointFile, Failure> {
+    let host = toml::to_string(record).expect("a run record is TOML");
+    Ok(sim.checkpoint(&host)?)
 }
 
 /// A run resumed from the checkpoint at `path`: its scene (overrides of

@@ -9,6 +9,7 @@ pub mod checkpoint;
 pub mod measure;
 pub mod plot;
 pub mod run;
+pub mod storage;
 pub mod suite;
 pub mod summary;
 pub mod watch;

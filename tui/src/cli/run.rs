@@ -2,8 +2,9 @@
 //! summary (also what `sphgas watch` does without a terminal).
 
 use super::checkpoint::{self, Interval, RunRecord, Schedule};
+use super::storage::{self, Need};
 use super::summary::{write_summary, write_timings};
-use super::{provenance, write_snapshot, RunOptions};
+use super::{provenance, write_snapshot, Format, RunOptions};
 use crate::failure::Failure;
 use crate::metrics::disk::DiskReference;
 use crate::metrics::{riemann, RunStats};
@@ -43,6 +44,10 @@ pub struct RunArgs {
     /// snapshots). It continues bit for bit as the run would have.
     #[arg(long, value_name = "FILE", conflicts_with = "particles")]
     pub restart: Option<PathBuf>,
+    /// Run even when the snapshots and checkpoints the run will write (the
+    /// first snapshot's size times their number) exceed the free space.
+    #[arg(long)]
+    pub ignore_disk_space: bool,
 }
 
 /// What a run does besides stepping: timings printed, checkpoints written,
@@ -53,6 +58,7 @@ pub struct RunControl {
     pub checkpoint_every: Option<Interval>,
     pub checkpoint_dir: Option<PathBuf>,
     pub restart: Option<PathBuf>,
+    pub ignore_disk_space: bool,
 }
 
 /// Create the output directory if it is missing.
@@ -71,6 +77,7 @@ pub fn run(args: &RunArgs) -> Result<u8, Failure> {
         checkpoint_every: args.checkpoint_every,
         checkpoint_dir: args.checkpoint_dir.clone(),
         restart: args.restart.clone(),
+        ignore_disk_space: args.ignore_disk_space,
     };
     let source = args
         .scene
@@ -103,12 +110,25 @@ fn start(
     }
     let scene = source.load(options.particles, options.t_end)?;
     let sim = build_sim(&scene, options.threads)?;
+    let record = new_record(source, options, control, &scene, sim.as_ref())?;
+    Ok((scene, sim, record))
+}
+
+/// The record a checkpoint of a new run of `scene` from `source` keeps
+/// (`sim`: the run at t = 0).
+pub(crate) fn new_record(
+    source: &SceneSource,
+    options: &RunOptions,
+    control: &RunControl,
+    scene: &Scene,
+    sim: &dyn Simulation,
+) -> Result<RunRecord, Failure> {
     let (text, scene_dir) = source.text()?;
-    let disk_start = DiskReference::of(&scene).map(|d| {
+    let disk_start = DiskReference::of(scene).map(|d| {
         let t = d.totals(&sim.snapshot());
         [t.angular_momentum, t.mass_within]
     });
-    let record = RunRecord {
+    Ok(RunRecord {
         scene: text,
         scene_dir,
         stem: source.stem(),
@@ -118,8 +138,7 @@ fn start(
         disk_start,
         checkpoint_every: control.checkpoint_every.map(|e| e.to_string()),
         checkpoint_dir: control.checkpoint_dir.clone(),
-    };
-    Ok((scene, sim, record))
+    })
 }
 
 /// Run a scene headless to its t_end (or resume one, see [`RunControl`]);
@@ -174,6 +193,34 @@ pub fn run_source(
         Ok(())
     };
     let resumed_at = control.restart.as_ref().map(|_| sim.time());
+    let t_end = scene.t_end;
+    let mut outputs: Vec<f64> = scene
+        .output_times
+        .iter()
+        .copied()
+        .filter(|&t| t < t_end)
+        .collect();
+    outputs.push(t_end);
+    // snapshot_0000 (not when resumed), those to come, final.
+    let snapshots = resumed_at.map_or(1, |_| 0)
+        + outputs[..outputs.len() - 1]
+            .iter()
+            .filter(|&&t| t >= sim.time())
+            .count()
+        + 1;
+    let needs = disk_needs(
+        sim.as_mut(),
+        &record,
+        output
+            .as_deref()
+            .map(|dir| (dir, snapshots, &formats[..], scene_name.as_str())),
+        schedule.as_ref().map(|s| s.path.as_path()),
+    )?;
+    for line in storage::check(&needs, control.ignore_disk_space)? {
+        if !options.quiet {
+            eprintln!("sphgas: {line}");
+        }
+    }
     if resumed_at.is_none() {
         write("snapshot_0000".into(), sim.as_ref())?;
     }
@@ -195,20 +242,20 @@ pub fn run_source(
             sim.gas_count()
         );
     }
-    let t_end = scene.t_end;
-    let mut outputs: Vec<f64> = scene
-        .output_times
-        .iter()
-        .copied()
-        .filter(|&t| t < t_end)
-        .collect();
-    outputs.push(t_end);
     let mut stats = RunStats {
         disk_start: record.disk_totals(),
         ..RunStats::default()
     };
     let started = Instant::now();
     let mut interrupted = None;
+    // The last checkpoint written (or resumed from) and its time: what a
+    // write failure leaves to resume from.
+    let mut last_checkpoint = control.restart.clone().map(|p| (p, sim.time()));
+    // Where a write failure tries to save the state.
+    let rescue = schedule
+        .as_ref()
+        .map(|s| s.path.clone())
+        .or_else(|| output.as_ref().map(|d| d.join(checkpoint::CHECKPOINT_FILE)));
     'outputs: for (k, &t_out) in outputs.iter().enumerate() {
         if t_out < sim.time() {
             // Passed before the checkpoint this run resumed (one at its
@@ -228,7 +275,18 @@ pub fn run_source(
             }
             if let Some(s) = schedule.as_mut() {
                 if s.due(info.time) && info.time < t_end {
-                    checkpoint::save(sim.as_mut(), &record, &s.path)?;
+                    if let Err(e) = checkpoint::save(sim.as_mut(), &record, &s.path) {
+                        bar.abandon();
+                        let last = last_checkpoint.as_ref().map(|(p, t)| (p.as_path(), *t));
+                        return Err(stopped_by_write_failure(
+                            e,
+                            sim.as_mut(),
+                            &record,
+                            None,
+                            last,
+                        ));
+                    }
+                    last_checkpoint = Some((s.path.clone(), info.time));
                 }
             }
             if info.step % 16 == 0 {
@@ -240,7 +298,17 @@ pub fn run_source(
             }
         }
         if k + 1 < outputs.len() {
-            write(format!("snapshot_{:04}", k + 1), sim.as_ref())?;
+            if let Err(e) = write(format!("snapshot_{:04}", k + 1), sim.as_ref()) {
+                bar.abandon();
+                let last = last_checkpoint.as_ref().map(|(p, t)| (p.as_path(), *t));
+                return Err(stopped_by_write_failure(
+                    e,
+                    sim.as_mut(),
+                    &record,
+                    rescue.as_deref(),
+                    last,
+                ));
+            }
         }
     }
     if let Some(signal) = interrupted {
@@ -249,24 +317,44 @@ pub fn run_source(
             .as_ref()
             .map(|s| s.path.clone())
             .or_else(|| output.as_ref().map(|d| d.join(checkpoint::CHECKPOINT_FILE)));
-        let snapshot = |dir: &Path, sim: &dyn Simulation| -> Result<String, Failure> {
-            Ok(write_snapshot(
-                dir,
-                "interrupted",
-                &sim.snapshot(),
-                &formats,
-                &provenance(&scene_name, sim),
-            )?)
-        };
-        let (checkpoint, output) = (dir.as_deref(), output.as_deref());
-        return stopped_by(signal, sim.as_mut(), &record, checkpoint, output, snapshot);
+        let output = output
+            .as_deref()
+            .map(|d| (d, &formats[..], scene_name.as_str()));
+        return stopped_by(signal, sim.as_mut(), &record, dir.as_deref(), output);
     }
+    let last = last_checkpoint.as_ref().map(|(p, t)| (p.as_path(), *t));
     if let Some(s) = &schedule {
-        checkpoint::save(sim.as_mut(), &record, &s.path)?;
+        if let Err(e) = checkpoint::save(sim.as_mut(), &record, &s.path) {
+            bar.abandon();
+            return Err(stopped_by_write_failure(
+                e,
+                sim.as_mut(),
+                &record,
+                None,
+                last,
+            ));
+        }
     }
     stats.wall = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
-    write("final".into(), sim.as_ref())?;
+    if let Err(e) = write("final".into(), sim.as_ref()) {
+        let retry = if schedule.is_some() {
+            None
+        } else {
+            rescue.as_deref()
+        };
+        let last = match &schedule {
+            Some(s) => Some((s.path.as_path(), sim.time())),
+            None => last,
+        };
+        return Err(stopped_by_write_failure(
+            e,
+            sim.as_mut(),
+            &record,
+            retry,
+            last,
+        ));
+    }
 
     let out = &mut std::io::stdout().lock();
     write_summary(
@@ -292,16 +380,109 @@ pub fn run_source(
     Ok(0)
 }
 
+/// What the run will write into each directory: in the output directory
+/// (`snapshots`: it, their number, the formats, the scene's name) that
+/// many snapshots of the present state's size in each format; beside the
+/// checkpoint at `checkpoint`, two of them (the new one is written beside
+/// the old before it replaces it).
+fn disk_needs(
+    sim: &mut dyn Simulation,
+    record: &RunRecord,
+    snapshots: Option<(&Path, usize, &[Format], &str)>,
+    checkpoint: Option<&Path>,
+) -> Result<Vec<Need>, Failure> {
+    let mut needs = Vec::new();
+    if let Some((dir, count, formats, scene)) = snapshots {
+        let snapshot = sim.snapshot();
+        let info = provenance(scene, &*sim);
+        let mut each = 0;
+        for &format in formats {
+            each += sphgas::io::snapshot_size_estimate(format, &snapshot, &info).map_err(|e| {
+                Failure {
+                    message: format!("a {} snapshot cannot be written: {e}", format.name()),
+                    bad_input: false,
+                }
+            })?;
+        }
+        let names: Vec<&str> = formats.iter().map(|f| f.name()).collect();
+        needs.push(Need {
+            dir: dir.to_path_buf(),
+            bytes: each * count as u64,
+            what: format!(
+                "{count} snapshots of {} in {}",
+                storage::human_bytes(each),
+                names.join(", ")
+            ),
+        });
+    }
+    if let Some(path) = checkpoint {
+        let size = checkpoint::size(sim, record)?;
+        needs.push(Need {
+            dir: path.parent().unwrap_or(Path::new(".")).to_path_buf(),
+            bytes: 2 * size,
+            what: format!("the checkpoint, {} twice", storage::human_bytes(size)),
+        });
+    }
+    Ok(needs)
+}
+
+/// A file the run could not write part-way (a full disk, a directory gone
+/// read-only): the run stops with exit 1 and says what is kept. The state
+/// is saved in a checkpoint at `retry` when one can still be written there
+/// (`None` when the checkpoint itself failed); else the last checkpoint
+/// (`last`: its path and time), if any, is what to resume from.
+fn stopped_by_write_failure(
+    failure: Failure,
+    sim: &mut dyn Simulation,
+    record: &RunRecord,
+    retry: Option<&Path>,
+    last: Option<(&Path, f64)>,
+) -> Failure {
+    let mut message = format!(
+        "{}\nstopped at t = {}, step {}: ",
+        failure.message,
+        sim.time(),
+        sim.steps()
+    );
+    let saved = retry.map(|path| (path, checkpoint::save(sim, record, path)));
+    match saved {
+        Some((path, Ok(()))) => {
+            message += &format!(
+                "this state is saved in {} (resume once there is room: sphgas run --restart {})",
+                path.display(),
+                path.display()
+            );
+        }
+        saved => {
+            if let Some((_, Err(e))) = saved {
+                message += &format!("this state could not be saved either ({e}); ");
+            }
+            message += &match last {
+                Some((path, t)) => format!(
+                    "the checkpoint {} of t = {t} is intact (resume: sphgas run --restart {})",
+                    path.display(),
+                    path.display()
+                ),
+                None => "no checkpoint was written; the files written before are complete".into(),
+            };
+        }
+    }
+    Failure {
+        message,
+        bad_input: false,
+    }
+}
+
 /// A run stopped by `signal` between two steps: its checkpoint (to
-/// `checkpoint`) and snapshot (`interrupted.csv` in `output`) written, where
-/// they are printed; the exit code 128 + signal.
-fn stopped_by(
+/// `checkpoint`) and snapshot (`interrupted.csv` in `output`: the
+/// directory, the formats and the scene's name) written, where they are
+/// printed; the exit code 128 + signal.
+pub(crate) fn stopped_by(
     signal: i32,
     sim: &mut dyn Simulation,
     record: &RunRecord,
     checkpoint: Option<&Path>,
-    output: Option<&Path>,
-    snapshot: impl Fn(&Path, &dyn Simulation) -> Result<String, Failure>,
+    output: Option<(&Path, &[Format], &str)>,
 ) -> Result<u8, Failure> {
     let name = match signal {
         signal_hook::consts::SIGINT => "SIGINT",
@@ -322,8 +503,10 @@ fn stopped_by(
             path.display()
         );
     }
-    if let Some(dir) = output {
-        said += &format!("\nsnapshot   {}", snapshot(dir, sim)?);
+    if let Some((dir, formats, scene)) = output {
+        let info = provenance(scene, &*sim);
+        let files = write_snapshot(dir, "interrupted", &sim.snapshot(), formats, &info)?;
+        said += &format!("\nsnapshot   {files}");
     }
     if checkpoint.is_none() && output.is_none() {
         said += " (--no-output: nothing written)";

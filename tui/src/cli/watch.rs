@@ -3,7 +3,8 @@
 //! actions on the [`App`] and redraws at a fixed rate from the engine's
 //! latest hand-over. Without a terminal, or with `--headless`, it is `run`.
 
-use super::run::run_source;
+use super::checkpoint::CHECKPOINT_FILE;
+use super::run::{new_record, run_source, stopped_by};
 use super::summary::write_summary;
 use super::RunOptions;
 use crate::app::keys::action_for_key;
@@ -81,6 +82,7 @@ pub fn watch(args: &WatchArgs) -> Result<u8, Failure> {
     let scene = source.load(options.particles, options.t_end)?;
     let exact = riemann::exact_solution(&scene)?;
     let sim = build_sim(&scene, options.threads)?;
+    let record = new_record(&source, options, &Default::default(), &scene, sim.as_ref())?;
 
     let color = std::env::var_os("NO_COLOR").map_or(true, |v| v.is_empty());
     let mut app = App::new(SceneInfo::of(&scene), exact, color);
@@ -116,7 +118,7 @@ pub fn watch(args: &WatchArgs) -> Result<u8, Failure> {
         message: format!("terminal: {e}"),
         bad_input: false,
     });
-    let Ok(outcome) = outcome else {
+    let Ok(mut outcome) = outcome else {
         return Err(Failure {
             message: "the engine thread panicked".into(),
             bad_input: false,
@@ -153,9 +155,34 @@ pub fn watch(args: &WatchArgs) -> Result<u8, Failure> {
         100.0 * outcome.handover_seconds / outcome.stats.wall.max(1e-9),
         screen_cpu
     );
+    let signal = match ended {
+        Ended::Signal(sig) => Some(sig),
+        Ended::HungUp => Some(signal_hook::consts::SIGHUP),
+        _ => None,
+    };
+    if let Some(signal) = signal {
+        // As `run` does: the state kept in a checkpoint (and a snapshot)
+        // in the output directory, to resume with `sphgas run --restart`.
+        let output = options.output_dir(&source);
+        if let Some(dir) = &output {
+            std::fs::create_dir_all(dir).map_err(|e| Failure {
+                message: format!("{}: {e}", dir.display()),
+                bad_input: false,
+            })?;
+        }
+        let checkpoint = output.as_ref().map(|d| d.join(CHECKPOINT_FILE));
+        let formats = options.formats();
+        let name = scene.name.clone().unwrap_or_default();
+        let output = output.as_deref().map(|d| (d, &formats[..], name.as_str()));
+        return stopped_by(
+            signal,
+            outcome.sim.as_mut(),
+            &record,
+            checkpoint.as_deref(),
+            output,
+        );
+    }
     match ended {
-        Ended::Signal(sig) => Ok((128 + sig) as u8),
-        Ended::HungUp => Ok((128 + signal_hook::consts::SIGHUP) as u8),
         _ if outcome.state == EngineState::Failed => Err(Failure {
             message: outcome.error.unwrap_or_else(|| "the run failed".into()),
             bad_input: false,
