@@ -46,6 +46,15 @@ pub struct CheckpointFile {
 }
 
 impl CheckpointFile {
+    /// The host's text (what the program that wrote the file kept beside
+    /// the engine's state, e.g. the CLI's run record): the payload opens
+    /// with it. The reason when the payload does not.
+    pub fn host_text(&self) -> std::result::Result<String, String> {
+        let mut d = Decoder::new(&self.payload);
+        d.section("host")?;
+        d.str()
+    }
+
     /// The file's bytes: header, then payload.
     pub fn to_bytes(&self) -> Vec<u8> {
         let version = self.library_version.as_bytes();

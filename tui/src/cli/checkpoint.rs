@@ -193,13 +193,11 @@ pub fn load(
 
 /// The record a checkpoint's host text holds: the payload opens with it.
 fn host_record(file: &CheckpointFile, path: &Path) -> Result<RunRecord, Failure> {
-    let mut d = sphgas::io::checkpoint::Decoder::new(&file.payload);
     let bad = |reason: String| Failure {
         message: format!("checkpoint {}: {reason}", path.display()),
         bad_input: true,
     };
-    d.section("host").map_err(bad)?;
-    let host = d.str().map_err(bad)?;
+    let host = file.host_text().map_err(bad)?;
     toml::from_str(&host).map_err(|e| {
         bad(format!(
             "it was not written by `sphgas run` (no run record: {e})"
