@@ -46,3 +46,27 @@ int ctest_write_snapshots(const char *scene_path, const char *csv, const char *v
     sphgas_destroy(sim);
     return 0;
 }
+
+/* On a full disk (`dir` on a file system with less room than a snapshot):
+ * sphgas_write_snapshot() and sphgas_checkpoint_save() fail with
+ * SPHGAS_ERROR_IO naming the file and the reason; the simulation is as it
+ * was and steps on. */
+int ctest_full_disk(const char *scene_path, const char *snapshot, const char *checkpoint) {
+    SphgasSim *sim = NULL;
+    uint64_t steps;
+    double t;
+    CHECK_OK(sphgas_create_from_scene_file(scene_path, &sim));
+    CHECK_OK(sphgas_advance_to(sim, 0.01, NULL));
+    steps = sphgas_step_count(sim);
+    t = sphgas_time(sim);
+    CHECK_STATUS(sphgas_write_snapshot(sim, snapshot, SPHGAS_FORMAT_CSV), SPHGAS_ERROR_IO);
+    CHECK_MESSAGE(snapshot);
+    CHECK_MESSAGE("No space left on device");
+    CHECK_STATUS(sphgas_checkpoint_save(sim, checkpoint), SPHGAS_ERROR_IO);
+    CHECK_MESSAGE("No space left on device");
+    CHECK(sphgas_step_count(sim) == steps && sphgas_time(sim) == t);
+    CHECK_OK(sphgas_advance_to(sim, 0.02, NULL));
+    CHECK(sphgas_step_count(sim) > steps);
+    sphgas_destroy(sim);
+    return 0;
+}

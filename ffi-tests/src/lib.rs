@@ -55,6 +55,11 @@ extern "C" {
         count: *mut usize,
         time: *mut f64,
     ) -> c_int;
+    pub fn ctest_full_disk(
+        scene_path: *const c_char,
+        snapshot: *const c_char,
+        checkpoint: *const c_char,
+    ) -> c_int;
 }
 
 /// The repository root.

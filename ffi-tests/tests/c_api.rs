@@ -221,3 +221,44 @@ fn ctest_write_snapshots() {
     );
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// A full disk seen from C: a 64 KiB tmpfs, smaller than the tube's
+/// snapshot and checkpoint. Both calls fail with SPHGAS_ERROR_IO, the
+/// simulation steps on, and nothing is left on the disk (no half file, no
+/// temporary). Needs root or a mount namespace; skipped, saying so,
+/// without them unless SPHGAS_REQUIRE_FAULT_TESTS is set (CI sets it).
+#[test]
+fn ctest_full_disk() {
+    let dir = std::env::temp_dir().join(format!("sphgas-c-full-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mounted = std::process::Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=64k", "tmpfs"])
+        .arg(&dir)
+        .output();
+    if !mounted.as_ref().is_ok_and(|o| o.status.success()) {
+        assert!(
+            std::env::var_os("SPHGAS_REQUIRE_FAULT_TESTS").is_none(),
+            "SPHGAS_REQUIRE_FAULT_TESTS is set but a tmpfs cannot be mounted: {mounted:?}"
+        );
+        eprintln!("NOTICE: cannot mount a tmpfs ({mounted:?}); the full-disk C test is skipped");
+        std::fs::remove_dir_all(&dir).unwrap();
+        return;
+    }
+    let c = |name: &str| CString::new(dir.join(name).to_str().unwrap()).unwrap();
+    // SAFETY: NUL-terminated paths.
+    let line = unsafe {
+        sphgas_ffi_tests::ctest_full_disk(
+            sod_scene_path().as_ptr(),
+            c("s.csv").as_ptr(),
+            c("c.ckpt").as_ptr(),
+        )
+    };
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    let _ = std::process::Command::new("umount").arg(&dir).status();
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert_eq!(line, 0, "C check failed at line {line} (see stderr)");
+    assert!(left.is_empty(), "left on the full disk: {left:?}");
+}
