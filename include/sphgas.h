@@ -459,8 +459,10 @@ typedef struct SphgasTotals {
 #define SPHGAS_LIMITER_ENERGY 5
 
 /**
- * CSV, one row a gas particle: `id,x[,y[,z]],vx[,vy[,vz]],rho,p,e,m,h`,
- * then the scheme's columns.
+ * CSV: a comment line `# sphgas snapshot: t = …, dimension = D, revision =
+ * "libsphgas …", scheme = { … }` (a TOML inline table's body), then the
+ * header `id,x[,y[,z]],vx[,vy[,vz]],rho,p,e,m,h` and the scheme's columns,
+ * one row a gas particle.
  */
 #define SPHGAS_FORMAT_CSV 0
 

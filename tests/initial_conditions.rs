@@ -362,8 +362,16 @@ fn from_file_scene(initial: &str) -> String {
 fn a_snapshot_read_back_as_initial_conditions_is_the_same_gas() {
     let dir = folder("round_trip");
     let scene = common::scene(GRESHO, Some(400));
-    let (_, s0) = prepared(&scene);
-    sphgas::io::write_csv_file(&dir.join("ics.csv"), &s0).unwrap();
+    let (sim0, s0) = prepared(&scene);
+    // With the comment line a run writes (scene, scheme, revision).
+    let from = sphgas::io::Provenance {
+        scene: "Gresho, 400".into(),
+        scheme: sim0.scheme_toml(),
+        revision: "test".into(),
+    };
+    sphgas::io::write_csv_file(&dir.join("ics.csv"), &s0, &from).unwrap();
+    let text = std::fs::read_to_string(dir.join("ics.csv")).unwrap();
+    assert!(text.starts_with("# sphgas snapshot: t = 0.0, scene = \"Gresho, 400\""));
     std::fs::write(dir.join("scene.toml"), from_file_scene("ics.csv")).unwrap();
     let again = Scene::from_file(&dir.join("scene.toml")).unwrap();
     assert_eq!(again.gas_particle_count(), 400);
@@ -488,7 +496,7 @@ fn initial_particles_run_a_few_steps_conserving_mass_and_energy() {
     let dir = folder("run_from_file");
     let scene = common::scene(GRESHO, Some(400));
     let (_, s0) = prepared(&scene);
-    sphgas::io::write_csv_file(&dir.join("ics.csv"), &s0).unwrap();
+    sphgas::io::write_csv_file(&dir.join("ics.csv"), &s0, &Default::default()).unwrap();
     let again = Scene::from_toml_in(&from_file_scene("ics.csv"), &dir).unwrap();
     let (mut sim, _) = prepared(&again);
     let (mass, energy) = drift(&mut sim, 20);

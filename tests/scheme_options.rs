@@ -375,14 +375,14 @@ fn bit_identical_for_one_and_two_threads(scheme: &str, last_columns: &str) {
         sim.set_threads(threads).unwrap();
         sim.advance_to(s.t_end).unwrap();
         let mut out = Vec::new();
-        sphgas::io::write_csv(&mut out, &sim.snapshot()).unwrap();
+        sphgas::io::write_csv(&mut out, &sim.snapshot(), &Default::default()).unwrap();
         out
     };
     let one = csv(1);
     assert!(std::str::from_utf8(&one)
         .unwrap()
         .lines()
-        .next()
+        .find(|l| !l.starts_with('#'))
         .unwrap()
         .ends_with(last_columns));
     assert!(one == csv(2), "{scheme}: CSV output differs between 1 and 2 threads");

@@ -209,6 +209,16 @@ fn ctest_write_snapshots() {
     let gas = sphgas::IdealGas::new(h5.gamma.unwrap()).unwrap();
     let table = sphgas::io::csv::read_particles_file(&csv, 1, &gas).unwrap();
     assert_eq!(table.density, s.density);
+    // Its comment line (which the reader skipped) names the time, the
+    // library and the scheme, as the HDF5 file does.
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let first = text.lines().next().unwrap();
+    let start = format!(
+        "# sphgas snapshot: t = 0.02, dimension = 1, revision = \"{}\", scheme = {{ ",
+        h5.provenance.revision
+    );
+    assert!(first.starts_with(&start), "{first}");
+    assert!(first.contains("formulation = "), "{first}");
     assert!(!bad.exists());
     let leftovers: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()

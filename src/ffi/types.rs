@@ -106,8 +106,10 @@ pub const SPHGAS_LIMITER_ENERGY: SphgasLimiter = 5;
 
 /// A snapshot file format (sphgas_write_snapshot()).
 pub type SphgasFormat = u32;
-/// CSV, one row a gas particle: `id,x[,y[,z]],vx[,vy[,vz]],rho,p,e,m,h`,
-/// then the scheme's columns.
+/// CSV: a comment line `# sphgas snapshot: t = …, dimension = D, revision =
+/// "libsphgas …", scheme = { … }` (a TOML inline table's body), then the
+/// header `id,x[,y[,z]],vx[,vy[,vz]],rho,p,e,m,h` and the scheme's columns,
+/// one row a gas particle.
 pub const SPHGAS_FORMAT_CSV: SphgasFormat = 0;
 /// Legacy binary VTK (ParaView, splash, sarracen).
 pub const SPHGAS_FORMAT_VTK: SphgasFormat = 1;

@@ -1,17 +1,98 @@
 //! Snapshots as CSV, one row a gas particle; and gas particles read back
 //! from such a file as initial conditions ([`read_particles`]).
+//!
+//! A snapshot opens with one comment line, then the header and the rows:
+//!
+//! ```text
+//! # sphgas snapshot: t = 0.01, scene = "Seed shock tube, 2D strip", dimension = 2, revision = "91fbd1449bc4", scheme = { conductivity = 0.0, …, viscosity = { alpha = 1.0, … } }
+//! id,x,y,vx,vy,rho,p,e,m,h
+//! 0,-0.4886681692749787,0.012323201269144787,-0.008607329016903897,0.012711506796274618,0.9765396492063122,0.9781661934101528,1.5024984303584024,0.0005681818181818183,0.028945410990470526
+//! ```
+//!
+//! After `# sphgas snapshot: ` the line is the body of a TOML inline table
+//! (in Python: `tomllib.loads("s = {" + line.split(": ", 1)[1].strip() + "}")["s"]`):
+//! `t` (a float, shortest round-trip), `dimension`, and where the host
+//! knows them the `scene`'s name, the `revision` of the code and the
+//! `scheme` (its TOML as an inline table). The column names are the ones
+//! sarracen recognises (`x`, `y`, `z`, `vx`, `vy`, `vz`, `rho`, `m`, `h`;
+//! `p` and `e` are read as plain columns). sarracen's and pandas'
+//! `read_csv` take the first line for the header unless told about
+//! comments: `sarracen.read_csv("final.csv", comment="#")` (tested with
+//! sarracen 1.4.1). sarracen has no 1D: it reports a 1D file as 2D, its
+//! y column falling back to the second column (`x`).
 
+use super::Provenance;
 use crate::diagnostics::Snapshot;
 use crate::eos::IdealGas;
 use crate::math::AXIS_NAMES;
 use crate::{Error, Result};
 use std::io::{BufRead, Write};
 
-/// Write gas particles as CSV with the header `id,x[,y[,z]],vx[,vy[,vz]],rho,p,e,m,h`
-/// (e: specific internal energy), then the scheme's output columns by name. Numbers are written in full precision
-/// (shortest round-trip form), so files are byte-identical for identical states.
-pub fn write_csv<W: Write>(out: W, s: &Snapshot) -> std::io::Result<()> {
+/// What the first line of a CSV snapshot starts with.
+pub const COMMENT_PREFIX: &str = "# sphgas snapshot: ";
+
+/// The first line of a CSV snapshot, without its newline (see the module
+/// doc): [`COMMENT_PREFIX`], then `t`, the `scene`, the `dimension`, the
+/// `revision` and the `scheme` as the body of a TOML inline table, the
+/// ones `provenance` leaves empty left out.
+pub fn comment_line(s: &Snapshot, provenance: &Provenance) -> String {
+    let mut line = format!("{COMMENT_PREFIX}t = {:?}", s.time);
+    if !provenance.scene.is_empty() {
+        line.push_str(&format!(", scene = {}", toml_string(&provenance.scene)));
+    }
+    line.push_str(&format!(", dimension = {}", s.dimension));
+    if !provenance.revision.is_empty() {
+        line.push_str(&format!(
+            ", revision = {}",
+            toml_string(&provenance.revision)
+        ));
+    }
+    if !provenance.scheme.trim().is_empty() {
+        line.push_str(&format!(", scheme = {}", inline_toml(&provenance.scheme)));
+    }
+    line
+}
+
+/// `text` as a TOML basic string on one line: quotes, backslashes and
+/// control characters escaped.
+fn toml_string(text: &str) -> String {
+    let mut out = String::with_capacity(text.len() + 2);
+    out.push('"');
+    for c in text.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            '\r' => out.push_str("\\r"),
+            '\t' => out.push_str("\\t"),
+            c if c.is_control() => out.push_str(&format!("\\u{:04X}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
+/// A TOML document (the scheme's) as one inline table, keys sorted; text
+/// that does not parse as TOML, or would not fit one line, as a string.
+fn inline_toml(text: &str) -> String {
+    if let Ok(table) = text.parse::<toml::Table>() {
+        let inline = toml::Value::Table(table).to_string();
+        if !inline.contains(['\n', '\r']) {
+            return inline;
+        }
+    }
+    toml_string(text)
+}
+
+/// Write gas particles as CSV: the comment line ([`comment_line`]), the
+/// header `id,x[,y[,z]],vx[,vy[,vz]],rho,p,e,m,h` (e: specific internal
+/// energy, then the scheme's output columns by name) and a row a particle.
+/// Numbers are written in full precision (shortest round-trip form), so
+/// files are byte-identical for identical states and provenance.
+pub fn write_csv<W: Write>(out: W, s: &Snapshot, provenance: &Provenance) -> std::io::Result<()> {
     let mut w = std::io::BufWriter::new(out);
+    writeln!(w, "{}", comment_line(s, provenance))?;
     let d = s.dimension;
     let mut header = String::from("id");
     for name in &AXIS_NAMES[..d] {
@@ -49,9 +130,13 @@ pub fn write_csv<W: Write>(out: W, s: &Snapshot) -> std::io::Result<()> {
     w.flush()
 }
 
-/// Write a snapshot to a CSV file, atomically.
-pub fn write_csv_file(path: &std::path::Path, s: &Snapshot) -> crate::Result<()> {
-    super::write_atomic_with(path, |w| write_csv(w, s))
+/// Write a snapshot to a CSV file ([`write_csv`]), atomically.
+pub fn write_csv_file(
+    path: &std::path::Path,
+    s: &Snapshot,
+    provenance: &Provenance,
+) -> crate::Result<()> {
+    super::write_atomic_with(path, |w| write_csv(w, s, provenance))
 }
 
 /// Gas particles read from a CSV file, columns flattened as in
@@ -102,7 +187,9 @@ enum Column {
 /// - any other column is refused, and so is an axis beyond the dimension.
 ///
 /// Every value must be a finite number, `m`, `rho`, `e` and `p` positive.
-/// Blank lines are skipped. A bad value is refused with its row (counted
+/// Blank lines and comment lines (starting with `#`, as the first line of
+/// our snapshots does) are skipped, so a file with or without the comment
+/// line reads the same. A bad value is refused with its row (counted
 /// from 1 after the header), its line in the file and its column, as
 /// argument `file`: `row 17 (line 18), column rho: not a number: "abc"`.
 pub fn read_particles<R: BufRead>(
@@ -117,7 +204,7 @@ pub fn read_particles<R: BufRead>(
             None => return Err(bad("empty: no header line".into())),
             Some((_, line)) => {
                 let line = line.map_err(|e| Error::Io(e.to_string()))?;
-                if !line.trim().is_empty() {
+                if !skipped(&line) {
                     break line;
                 }
             }
@@ -185,7 +272,7 @@ pub fn read_particles<R: BufRead>(
     let mut row = 0;
     for (index, line) in lines {
         let line = line.map_err(|e| Error::Io(e.to_string()))?;
-        if line.trim().is_empty() {
+        if skipped(&line) {
             continue;
         }
         row += 1;
@@ -242,6 +329,12 @@ pub fn read_particles<R: BufRead>(
     Ok(t)
 }
 
+/// A line [`read_particles`] skips: blank, or a comment (`#` first).
+fn skipped(line: &str) -> bool {
+    let line = line.trim_start();
+    line.is_empty() || line.starts_with('#')
+}
+
 /// [`read_particles`] from a file; a bad value's reason starts with the
 /// file's path, an unreadable file is [`Error::Io`].
 pub fn read_particles_file(
@@ -281,10 +374,64 @@ mod tests {
             extra: vec![("alpha".to_string(), vec![0.75])],
         };
         let mut out = Vec::new();
-        write_csv(&mut out, &s).unwrap();
+        write_csv(&mut out, &s, &Provenance::default()).unwrap();
         assert_eq!(
             String::from_utf8(out).unwrap(),
-            "id,x,y,vx,vy,rho,p,e,m,h,alpha\n3,0.1,-0.25,1,0,0.3333333333333333,2,3,0.5,0.01,0.75\n"
+            "# sphgas snapshot: t = 0.5, dimension = 2\n\
+             id,x,y,vx,vy,rho,p,e,m,h,alpha\n\
+             3,0.1,-0.25,1,0,0.3333333333333333,2,3,0.5,0.01,0.75\n"
+        );
+    }
+
+    #[test]
+    fn the_comment_line_carries_t_the_scene_the_revision_and_the_scheme_on_one_line() {
+        let s = Snapshot {
+            dimension: 3,
+            time: 0.1 + 0.2,
+            ..Default::default()
+        };
+        let from = Provenance {
+            scene: "Seed tube, 3D \"hot\"\nsecond line".into(),
+            scheme: "courant = 0.6\ndensity = \"summation\"\n\n[viscosity]\nalpha = 1.0\n".into(),
+            revision: "91fbd14ab2c3-dirty".into(),
+        };
+        let line = comment_line(&s, &from);
+        assert_eq!(
+            line,
+            "# sphgas snapshot: t = 0.30000000000000004, \
+             scene = \"Seed tube, 3D \\\"hot\\\"\\nsecond line\", dimension = 3, \
+             revision = \"91fbd14ab2c3-dirty\", \
+             scheme = { courant = 0.6, density = \"summation\", viscosity = { alpha = 1.0 } }"
+        );
+        // What follows the prefix is a TOML inline table's body.
+        let body = line.strip_prefix(COMMENT_PREFIX).unwrap();
+        let table: toml::Table = format!("s = {{ {body} }}").parse().unwrap();
+        let s = table["s"].as_table().unwrap();
+        assert_eq!(s["t"].as_float(), Some(0.1 + 0.2));
+        assert_eq!(
+            s["scene"].as_str(),
+            Some("Seed tube, 3D \"hot\"\nsecond line")
+        );
+        assert_eq!(s["dimension"].as_integer(), Some(3));
+        assert_eq!(s["scheme"]["viscosity"]["alpha"].as_float(), Some(1.0));
+        // t is a TOML float at any magnitude; a scheme that is not TOML is a string.
+        let s = Snapshot {
+            dimension: 1,
+            time: 1e-7,
+            ..Default::default()
+        };
+        let from = Provenance {
+            scheme: "not = toml = at all".into(),
+            ..Default::default()
+        };
+        assert_eq!(
+            comment_line(&s, &from),
+            "# sphgas snapshot: t = 1e-7, dimension = 1, scheme = \"not = toml = at all\""
+        );
+        let s = Snapshot { time: 2.0, ..s };
+        assert_eq!(
+            comment_line(&s, &Provenance::default()),
+            "# sphgas snapshot: t = 2.0, dimension = 1"
         );
     }
 
@@ -318,9 +465,24 @@ mod tests {
             smoothing_length: vec![0.01, 0.02],
             ..Default::default()
         };
+        let from = Provenance {
+            scene: "two, particles".into(),
+            scheme: "courant = 0.3\n".into(),
+            revision: "abc".into(),
+        };
         let mut out = Vec::new();
-        write_csv(&mut out, &s).unwrap();
-        let t = read(std::str::from_utf8(&out).unwrap(), 2).unwrap();
+        write_csv(&mut out, &s, &from).unwrap();
+        let text = std::str::from_utf8(&out).unwrap();
+        assert!(text.starts_with("# sphgas snapshot: t = 0.5, scene = \"two, particles\""));
+        let t = read(text, 2).unwrap();
+        // Without the comment line, or with more comments and blank lines.
+        let (_, bare) = text.split_once('\n').unwrap();
+        assert_eq!(read(bare, 2).unwrap(), t);
+        let noisy = format!(
+            "\n  # made by hand\n{}\n# the end\n\n",
+            text.replace("\n0,", "\n\n# row 1\n0,")
+        );
+        assert_eq!(read(&noisy, 2).unwrap(), t);
         assert_eq!(t.len(), 2);
         assert_eq!(
             (
@@ -406,6 +568,12 @@ mod tests {
                 "header: column x given twice",
             ),
             (String::new(), 2, "empty: no header line"),
+            ("# only\n# comments\n".to_string(), 2, "empty: no header line"),
+            (
+                format!("# sphgas snapshot: t = 0.0, dimension = 2\n{header}{good}0,0.1,abc,0,0,1,1,2.5,0.01,0.02\n"),
+                2,
+                "row 2 (line 4), column y: not a number: \"abc\"",
+            ),
         ] {
             let reason = refused(&text, dimension);
             assert!(reason.contains(words), "{reason:?} lacks {words:?}");

@@ -93,7 +93,7 @@ pub fn write_snapshot(
     info: &SnapshotInfo,
 ) -> std::io::Result<()> {
     match format {
-        Format::Csv => write_csv(out, snapshot),
+        Format::Csv => write_csv(out, snapshot, &info.provenance),
         Format::Vtk => write_vtk(out, snapshot, &info.provenance.scene),
         Format::Hdf5 => write_hdf5(out, snapshot, info),
     }

@@ -53,6 +53,6 @@ pub fn csv_after(text: &str, particles: usize, t_end: f64, threads: usize) -> Ve
     sim.set_threads(threads).unwrap();
     sim.advance_to(s.t_end).unwrap();
     let mut out = Vec::new();
-    sphgas::io::write_csv(&mut out, &sim.snapshot()).unwrap();
+    sphgas::io::write_csv(&mut out, &sim.snapshot(), &Default::default()).unwrap();
     out
 }

@@ -43,10 +43,11 @@ fn assert_success(out: &Output) {
     );
 }
 
-/// Header and data rows of a CSV file.
+/// Header and data rows of a CSV file, the comment lines (`#` first) left
+/// out.
 fn read_csv(path: &Path) -> (String, Vec<Vec<f64>>) {
     let body = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut lines = body.lines();
+    let mut lines = body.lines().filter(|l| !l.starts_with('#'));
     let header = lines
         .next()
         .unwrap_or_else(|| panic!("{} is empty", path.display()))
@@ -159,6 +160,26 @@ fn run_1d_writes_snapshots_and_summary() {
     let mut snapshots = Vec::new();
     for name in &files {
         let path = out_dir.join(name);
+        // The comment line first: t, the scene, the dimension, the revision.
+        let body = std::fs::read_to_string(&path).unwrap();
+        let comment = body.lines().next().unwrap();
+        let t = match name.as_str() {
+            "snapshot_0000.csv" => "0.0",
+            "snapshot_0001.csv" => "0.1",
+            "snapshot_0002.csv" => "0.2",
+            _ => "0.3",
+        };
+        let start = format!(
+            "# sphgas snapshot: t = {t}, scene = \"Seed shock tube, 1D\", dimension = 1, revision = \""
+        );
+        assert!(comment.starts_with(&start), "{name}: {comment}");
+        let revision = comment[start.len()..].split('"').next().unwrap();
+        let hex = revision.trim_end_matches("-dirty");
+        assert!(
+            hex == "unknown" || (hex.len() == 12 && hex.chars().all(|c| c.is_ascii_hexdigit())),
+            "{name}: revision {revision:?}"
+        );
+        assert!(comment.contains(", scheme = { "), "{name}: {comment}");
         let (header, rows) = read_csv(&path);
         assert_eq!(header, "id,x,vx,rho,p,e,m,h", "header of {name}");
         assert_eq!(rows.len(), 200, "data rows of {name}");

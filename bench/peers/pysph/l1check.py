@@ -147,7 +147,8 @@ def l1(path, exact, t, window):
     n = 0
     e_rho = e_p = e_v = 0.0
     with open(path, newline="") as f:
-        for row in csv.DictReader(f):
+        # Comment lines (a sphgas snapshot's first line) skipped.
+        for row in csv.DictReader(line for line in f if not line.startswith("#")):
             x = float(row["x"])
             if x < window[0] or x > window[1]:
                 continue

@@ -302,7 +302,10 @@ def run_one(job):
 
 
 def write_snapshot(path, names, cols):
-    """sphgas' snapshot CSV (src/io/csv.rs): shortest round-trip floats."""
+    """sphgas' snapshot CSV (src/io/csv.rs): shortest round-trip floats.
+
+    Unlike sphgas' own files, no `# sphgas snapshot: ...` comment line first
+    (it names a sphgas run); sphgas' reader takes files with or without one."""
     tmp = str(path) + ".tmp"
     with open(tmp, "w", newline="") as f:
         f.write(",".join(names) + "\n")

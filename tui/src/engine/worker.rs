@@ -604,8 +604,13 @@ mod tests {
         });
         let path = out_dir.join("watch_step0000001.csv");
         let body = std::fs::read_to_string(&path).unwrap();
-        assert!(body.starts_with("id,x,vx,rho,p,e,m,h\n"));
-        assert_eq!(body.lines().count(), 101);
+        let (comment, table) = body.split_once('\n').unwrap();
+        assert!(
+            comment.starts_with("# sphgas snapshot: t = ") && comment.contains(", dimension = 1"),
+            "{comment}"
+        );
+        assert!(table.starts_with("id,x,vx,rho,p,e,m,h\n"));
+        assert_eq!(table.lines().count(), 101);
         assert!(quit(worker).wrote_snapshot);
 
         let worker = tube(100, 0.3, true, None);

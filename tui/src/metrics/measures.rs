@@ -234,7 +234,8 @@ mod tests {
         let end = sim.snapshot();
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("final.csv");
-        sphgas::io::write_csv_file(&path, &end).unwrap();
+        let from = crate::formats::provenance("sod_seed_1d", sim.as_ref()).provenance;
+        sphgas::io::write_csv_file(&path, &end, &from).unwrap();
         let read = read_snapshot(&scene, &path, scene.t_end).unwrap();
         assert_eq!(read.position, end.position);
         assert_eq!(read.pressure, end.pressure);
