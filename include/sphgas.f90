@@ -44,6 +44,7 @@ module sphgas
     integer(c_int32_t), parameter :: SPHGAS_ERROR_INTERNAL = 6
     integer(c_int32_t), parameter :: SPHGAS_ERROR_IO = 7
     integer(c_int32_t), parameter :: SPHGAS_ERROR_NOT_READY = 8
+    integer(c_int32_t), parameter :: SPHGAS_ERROR_OUT_OF_MEMORY = 9
 
     ! SphgasSide.
     integer(c_int32_t), parameter :: SPHGAS_SIDE_LOW = 0

@@ -342,6 +342,14 @@ typedef struct SphgasTotals {
 #define SPHGAS_ERROR_NOT_READY 8
 
 /**
+ * The memory for the particles (their columns, the pair lists, the step's
+ * buffers) cannot be had: the message says what needed how many bytes for
+ * how many particles. The call changed nothing (sphgas_add_particles()
+ * added none; a step kept the state before it); the simulation stays usable.
+ */
+#define SPHGAS_ERROR_OUT_OF_MEMORY 9
+
+/**
  * The side at the low end of the axis (`lo[axis]`).
  */
 #define SPHGAS_SIDE_LOW 0
@@ -591,7 +599,9 @@ SphgasStatus sphgas_create(uint32_t dimension,
  * first step it can still be changed with the sphgas_set_ functions, and
  * the scene's particles have ids 0, 1, ... in the scene's order. The
  * scene's `t_end` and output times are not used (the host drives time).
- * An unusable scene gives ::SPHGAS_ERROR_INVALID_SCENE with the key named.
+ * An unusable scene gives ::SPHGAS_ERROR_INVALID_SCENE with the key named;
+ * one with more particles than the memory holds, ::SPHGAS_ERROR_OUT_OF_MEMORY
+ * with the bytes needed (`*out` untouched).
  */
 SphgasStatus sphgas_create_from_scene(const char *scene_toml, struct SphgasSim **out);
 
@@ -791,7 +801,12 @@ SphgasStatus sphgas_set_boundary(struct SphgasSim *sim,
  * and > 0. Every particle is checked before any is added: a refused call
  * adds none. Ids are given in the order added, from 0 (see
  * sphgas_read_ids()). Works before and after the first step (particles
- * added later get no Morris-wall mirror particles of their own).
+ * added later get no Morris-wall mirror particles of their own). After the
+ * first step, room for them in every buffer of the running simulation
+ * (columns, pair lists, the step's buffers) is taken here: if the memory
+ * is not there, ::SPHGAS_ERROR_OUT_OF_MEMORY with the bytes needed, and
+ * none is added (before the first step, sphgas_prepare() or the first
+ * step takes that memory).
  */
 SphgasStatus sphgas_add_particles(struct SphgasSim *sim,
                                   size_t n,
@@ -845,8 +860,9 @@ SphgasStatus sphgas_set_threads(struct SphgasSim *sim, uint32_t threads);
  * length, pressure, sound speed). The first step does this by itself; call
  * it to read a consistent initial state, or after adding particles to a
  * running simulation. Fails with ::SPHGAS_ERROR_NOT_READY without a domain
- * or gas particles, and with ::SPHGAS_ERROR_INVALID_SCENE for a
- * contradictory configuration; a failed build leaves the handle as it was.
+ * or gas particles, with ::SPHGAS_ERROR_INVALID_SCENE for a contradictory
+ * configuration, and with ::SPHGAS_ERROR_OUT_OF_MEMORY when the memory for
+ * the particles cannot be had; a failed call leaves the handle as it was.
  */
 SphgasStatus sphgas_prepare(struct SphgasSim *sim);
 
@@ -856,7 +872,9 @@ SphgasStatus sphgas_prepare(struct SphgasSim *sim);
  * non-positive density, energy or time step, or a non-finite position or
  * external acceleration, returns ::SPHGAS_ERROR_UNSTABLE: the state before
  * the step is kept (readable as before), and the message names the
- * particle id and the quantity.
+ * particle id and the quantity. A step that cannot get the memory it
+ * needs (wider pair lists, particles an inflow creates) returns
+ * ::SPHGAS_ERROR_OUT_OF_MEMORY and likewise keeps the state before it.
  */
 SphgasStatus sphgas_step(struct SphgasSim *sim, struct SphgasStepInfo *info);
 

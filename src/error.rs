@@ -29,6 +29,20 @@ pub enum Error {
     /// corrupted, of another format version or dimension (`reason` says which).
     #[error("checkpoint {file}: {reason}")]
     Checkpoint { file: String, reason: String },
+    /// A large buffer could not be had: `what` (the particle columns, the
+    /// pair lists, …) needs `bytes` for `particles` particles. Nothing was
+    /// changed by the call that returns it (a step keeps the state before it).
+    #[error(
+        "out of memory: {what} need {} ({} particles × {} B)",
+        crate::memory::format_bytes(*bytes),
+        crate::memory::format_count(*particles),
+        crate::memory::format_count(bytes.checked_div(*particles).unwrap_or(*bytes))
+    )]
+    OutOfMemory {
+        what: String,
+        bytes: u64,
+        particles: u64,
+    },
 }
 
 impl Error {
@@ -51,6 +65,13 @@ impl Error {
                 Error::checkpoint(path.display().to_string(), reason)
             }
             e => e,
+        }
+    }
+    pub(crate) fn out_of_memory(what: impl Into<String>, bytes: u64, particles: u64) -> Self {
+        Error::OutOfMemory {
+            what: what.into(),
+            bytes,
+            particles,
         }
     }
     pub(crate) fn arg(name: impl Into<String>, reason: impl Into<String>) -> Self {

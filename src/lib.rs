@@ -37,6 +37,7 @@ pub mod hydro;
 pub mod io;
 pub mod kernel;
 pub mod math;
+pub mod memory;
 pub mod parallel;
 pub mod particles;
 pub mod potential;
@@ -50,8 +51,8 @@ pub use domain::{Domain, Side};
 pub use eos::IdealGas;
 pub use error::{Error, Result};
 pub use hydro::{
-    ConductivitySignal, ConductivitySwitch, DensityMethod, EnergyEquation, Formulation,
-    Integrator, SchemeConfig, SmoothingRule, Viscosity, ViscositySwitch,
+    ConductivitySignal, ConductivitySwitch, DensityMethod, EnergyEquation, Formulation, Integrator,
+    SchemeConfig, SmoothingRule, Viscosity, ViscositySwitch,
 };
 pub use kernel::{CubicSpline, Kernel, KernelKind, QuinticSpline, WendlandC2, WendlandC4};
 pub use math::Vector;
@@ -59,5 +60,5 @@ pub use potential::{
     plummer, CentralPull, ExternalAcceleration, PointMass, Potential, PotentialComponent,
     QuasiIsothermalHalo, SphericalMass, Uniform,
 };
-pub use problem::{DiskReference, L1Errors, RiemannReference, Scene};
+pub use problem::{DiskReference, L1Errors, MemoryEstimate, RiemannReference, Scene};
 pub use sim::{Sim, Simulation, StepInfo, TimestepLimiter, Timings};

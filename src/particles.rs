@@ -4,6 +4,8 @@
 //! adds ([`ColumnSpec`]): a new column needs no loop edited.
 
 use crate::math::Vector;
+use crate::memory::Reservation;
+use crate::Result;
 
 /// What a particle is. Every kind but gas is a boundary particle: it takes
 /// part in the gas sums as a neighbour, but is not moved by the forces.
@@ -97,7 +99,7 @@ impl Clone for Column {
 /// is row `i` of every column. Rows may be reordered (by the engine, for cache
 /// locality); `id` is the stable identity. The engine keeps gas rows first:
 /// rows `0..gas` are gas, the rest boundary particles.
-#[derive(Clone, Debug, Default)]
+#[derive(Debug, Default)]
 pub struct Particles<const D: usize> {
     pub id: Vec<u64>,
     pub kind: Vec<Kind>,
@@ -112,6 +114,44 @@ pub struct Particles<const D: usize> {
     pub smoothing_length: Vec<f64>,
     /// The columns schemes add ([`Particles::add_column`]).
     pub extra: Vec<Column>,
+}
+
+/// `clone_from` copies into the columns' buffers (the derived one would
+/// allocate every column afresh): saving the state at the start of every
+/// step allocates nothing once warm, and cannot fail for memory when the
+/// buffers were grown ahead ([`Particles::buffers`]).
+impl<const D: usize> Clone for Particles<D> {
+    fn clone(&self) -> Self {
+        let mut p = Particles::default();
+        p.clone_from(self);
+        p
+    }
+    fn clone_from(&mut self, source: &Self) {
+        let Particles {
+            id,
+            kind,
+            position,
+            velocity,
+            mass,
+            density,
+            internal_energy,
+            pressure,
+            sound_speed,
+            smoothing_length,
+            extra,
+        } = source;
+        self.id.clone_from(id);
+        self.kind.clone_from(kind);
+        self.position.clone_from(position);
+        self.velocity.clone_from(velocity);
+        self.mass.clone_from(mass);
+        self.density.clone_from(density);
+        self.internal_energy.clone_from(internal_energy);
+        self.pressure.clone_from(pressure);
+        self.sound_speed.clone_from(sound_speed);
+        self.smoothing_length.clone_from(smoothing_length);
+        self.extra.clone_from(extra);
+    }
 }
 
 /// Run `$body` with `$col` bound to every column of `$p` in turn (the
@@ -199,6 +239,49 @@ impl<const D: usize> Particles<D> {
         self.extra.len() - 1
     }
 
+    /// [`Particles::add_column`], with room for as many rows as the other
+    /// columns have room for; [`crate::Error::OutOfMemory`] (and no column)
+    /// if that memory is not there.
+    pub fn try_add_column(&mut self, spec: ColumnSpec) -> Result<usize> {
+        if let Some(k) = self.extra.iter().position(|c| c.spec.name == spec.name) {
+            return Ok(k);
+        }
+        let mut values = Vec::new();
+        let mut r = Reservation::new();
+        r.add(&mut values, self.id.capacity().max(self.len()));
+        r.commit(&format!("the particle column `{}`", spec.name), self.len())?;
+        values.resize(self.len(), spec.initial);
+        self.extra.push(Column { spec, values });
+        Ok(self.extra.len() - 1)
+    }
+
+    /// Every column, each to grow to room for `rows` rows, into `r`.
+    pub fn buffers<'a>(&'a mut self, rows: usize, r: &mut Reservation<'a>) {
+        each_column!(self, col => r.add(col, rows));
+    }
+
+    /// Room for `additional` more rows in every column (extra columns
+    /// included), or [`crate::Error::OutOfMemory`] and nothing changed.
+    pub fn try_reserve(&mut self, additional: usize) -> Result<()> {
+        let rows = self.len().saturating_add(additional);
+        let mut room = true;
+        each_column!(self, col => room &= col.capacity() >= rows);
+        if room {
+            return Ok(());
+        }
+        let mut r = Reservation::new();
+        self.buffers(rows, &mut r);
+        r.commit("the particle columns", rows)
+    }
+
+    /// [`Particles::push`], growing the columns fallibly:
+    /// [`crate::Error::OutOfMemory`] (and no row added) if they cannot grow.
+    pub fn try_push(&mut self, id: u64, p: NewParticle<D>) -> Result<()> {
+        self.try_reserve(1)?;
+        self.push(id, p);
+        Ok(())
+    }
+
     /// The extra column called `name`.
     pub fn column(&self, name: &str) -> Option<&[f64]> {
         self.extra
@@ -223,6 +306,11 @@ impl<const D: usize> Particles<D> {
         for c in &mut self.extra {
             c.values.push(c.spec.initial);
         }
+    }
+
+    /// Keep the first `len` rows of every column.
+    pub fn truncate(&mut self, len: usize) {
+        each_column!(self, col => col.truncate(len));
     }
 
     /// Exchange rows `i` and `j` of every column.
@@ -273,6 +361,16 @@ pub struct PermuteScratch<const D: usize> {
     kinds: Vec<Kind>,
     vectors: Vec<Vector<D>>,
     scalars: Vec<f64>,
+}
+
+impl<const D: usize> PermuteScratch<D> {
+    /// Its buffers, each to grow to room for `rows` rows, into `r`.
+    pub fn buffers<'a>(&'a mut self, rows: usize, r: &mut Reservation<'a>) {
+        r.add(&mut self.u64s, rows);
+        r.add(&mut self.kinds, rows);
+        r.add(&mut self.vectors, rows);
+        r.add(&mut self.scalars, rows);
+    }
 }
 
 /// A column type with a buffer in [`PermuteScratch`].

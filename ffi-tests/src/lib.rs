@@ -41,6 +41,7 @@ extern "C" {
         t2: f64,
         halo: c_int,
     ) -> c_int;
+    pub fn ctest_out_of_memory(more: usize, margin: usize) -> c_int;
     pub fn ctest_checkpoint_refusals(scene_path: *const c_char, path: *const c_char) -> c_int;
     #[allow(clippy::too_many_arguments)]
     pub fn ctest_write_snapshots(

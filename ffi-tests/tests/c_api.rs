@@ -262,3 +262,44 @@ fn ctest_full_disk() {
     assert_eq!(line, 0, "C check failed at line {line} (see stderr)");
     assert!(left.is_empty(), "left on the full disk: {left:?}");
 }
+
+/// Set in the child process of [`ctest_out_of_memory`].
+const MEMORY_CHILD: &str = "SPHGAS_C_MEMORY_CHILD";
+
+/// sphgas_add_particles() of 200 000 particles more than fit, under a
+/// limit on the address space (RLIMIT_AS) of what the process maps plus
+/// 64 MB (they need 376 MB, the message says): the C side checks the
+/// status, that none were added and that the simulation steps on. The
+/// limit is the process's, so the test runs in a child: this test binary
+/// again, with [`MEMORY_CHILD`] set; an abort there would be exit 134.
+#[test]
+fn ctest_out_of_memory() {
+    if std::env::var_os(MEMORY_CHILD).is_none() {
+        let out = std::process::Command::new(std::env::current_exe().unwrap())
+            .args([
+                "ctest_out_of_memory",
+                "--exact",
+                "--nocapture",
+                "--test-threads=1",
+            ])
+            .env(MEMORY_CHILD, "1")
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "the child failed (134: it aborted)\n{stdout}\n{stderr}"
+        );
+        assert!(
+            stdout.contains("refused: out of memory: the particles and their buffers need "),
+            "{stdout}"
+        );
+        eprintln!("{stdout}");
+        return;
+    }
+    // SAFETY: plain C test code on this thread.
+    let line = unsafe { sphgas_ffi_tests::ctest_out_of_memory(200_000, 64 << 20) };
+    assert_eq!(line, 0, "C check failed at line {line} (see stderr)");
+}

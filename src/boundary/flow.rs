@@ -74,7 +74,7 @@ pub fn apply_flow_boundaries<const D: usize>(
     domain: &Domain<D>,
     setup: &FlowSetup<D>,
     next_id: &mut u64,
-) -> BoundaryEvents {
+) -> Result<BoundaryEvents> {
     let mut events = BoundaryEvents::default();
     let mut i = 0;
     while i < *gas {
@@ -146,7 +146,7 @@ pub fn apply_flow_boundaries<const D: usize>(
                     p.swap(i, *gas);
                     *gas += 1;
                     events.created += 1;
-                    p.push(
+                    p.try_push(
                         *next_id,
                         NewParticle {
                             kind: Kind::InflowBuffer,
@@ -159,7 +159,7 @@ pub fn apply_flow_boundaries<const D: usize>(
                                 .internal_energy(state.density, state.pressure),
                             smoothing_length: h,
                         },
-                    );
+                    )?;
                     *next_id += 1;
                 }
             }
@@ -167,7 +167,7 @@ pub fn apply_flow_boundaries<const D: usize>(
         }
         i += 1;
     }
-    events
+    Ok(events)
 }
 
 /// Create the inflow buffers: for each inflow side, the gas within the buffer
@@ -207,7 +207,7 @@ pub fn create_inflow_buffers<const D: usize>(
             let mut y = x;
             y[a] -= side.inward() * d;
             let mass = particles.mass[i];
-            particles.push(
+            particles.try_push(
                 *next_id,
                 NewParticle {
                     kind: Kind::InflowBuffer,
@@ -222,7 +222,7 @@ pub fn create_inflow_buffers<const D: usize>(
                         eta * (mass / state.density).powf(1.0 / D as f64)
                     },
                 },
-            );
+            )?;
             *next_id += 1;
         }
     }
@@ -270,7 +270,7 @@ pub fn create_outflow_buffers<const D: usize>(
     reach: f64,
     setup: &FlowSetup<D>,
     next_id: &mut u64,
-) -> usize {
+) -> Result<usize> {
     let before = particles.len();
     for (a, side) in boundaries.sides(BoundaryKind::Outflow) {
         let Some((spacing, d)) = lattice_depth(particles, a, side, domain, reach) else {
@@ -292,7 +292,7 @@ pub fn create_outflow_buffers<const D: usize>(
             }
             let mut y = x;
             y[a] -= side.inward() * d;
-            particles.push(
+            particles.try_push(
                 *next_id,
                 NewParticle {
                     kind: Kind::OutflowBuffer,
@@ -303,11 +303,11 @@ pub fn create_outflow_buffers<const D: usize>(
                     internal_energy: particles.internal_energy[i],
                     smoothing_length: h,
                 },
-            );
+            )?;
             *next_id += 1;
         }
     }
-    particles.len() - before
+    Ok(particles.len() - before)
 }
 
 #[cfg(test)]
@@ -360,7 +360,8 @@ mod tests {
         push(&mut p, 1, Kind::Gas, 1.05, 0.7);
         let (mut gas, mut next_id) = (2, 2);
         let events =
-            apply_flow_boundaries(&mut p, &mut gas, &b, &unit_box(), &setup(), &mut next_id);
+            apply_flow_boundaries(&mut p, &mut gas, &b, &unit_box(), &setup(), &mut next_id)
+                .unwrap();
         assert_eq!(
             events,
             BoundaryEvents {
@@ -392,7 +393,8 @@ mod tests {
         push(&mut p, 3, Kind::MorrisWall, -0.05, 0.0);
         let (mut gas, mut next_id) = (3, 4);
         let events =
-            apply_flow_boundaries(&mut p, &mut gas, &b, &unit_box(), &setup(), &mut next_id);
+            apply_flow_boundaries(&mut p, &mut gas, &b, &unit_box(), &setup(), &mut next_id)
+                .unwrap();
         assert_eq!(
             events,
             BoundaryEvents {
@@ -428,7 +430,8 @@ mod tests {
         push(&mut p, 3, Kind::OutflowBuffer, 1.5, 1.0); // beyond its support: deleted
         let (mut gas, mut next_id) = (2, 4);
         let events =
-            apply_flow_boundaries(&mut p, &mut gas, &b, &unit_box(), &setup(), &mut next_id);
+            apply_flow_boundaries(&mut p, &mut gas, &b, &unit_box(), &setup(), &mut next_id)
+                .unwrap();
         assert_eq!(
             events,
             BoundaryEvents {

@@ -263,8 +263,8 @@ fn push_copy<const D: usize>(
     kind: Kind,
     position: Vector<D>,
     next_id: &mut u64,
-) {
-    particles.push(
+) -> Result<()> {
+    particles.try_push(
         *next_id,
         NewParticle {
             kind,
@@ -275,8 +275,9 @@ fn push_copy<const D: usize>(
             internal_energy: particles.internal_energy[i],
             smoothing_length: particles.smoothing_length[i],
         },
-    );
+    )?;
     *next_id += 1;
+    Ok(())
 }
 
 /// What the boundaries resolved when their particles were created.
@@ -366,7 +367,7 @@ impl<const D: usize> BoundarySet<D> {
                 scheme.sums_density(),
                 scheme.adapts_smoothing(),
             );
-            morris::create(particles, kinds, domain, depth, next_id);
+            morris::create(particles, kinds, domain, depth, next_id)?;
         }
         if kinds.any(BoundaryKind::MonaghanWall) {
             self.monaghan = Some(monaghan::create(
@@ -375,7 +376,7 @@ impl<const D: usize> BoundarySet<D> {
                 domain,
                 &self.flow.gas,
                 next_id,
-            ));
+            )?);
         }
         if kinds.any(BoundaryKind::Inflow) {
             // Gas next to the side needs a full kernel support of buffer
@@ -388,7 +389,7 @@ impl<const D: usize> BoundarySet<D> {
             // The gas next to the side needs its neighbours downstream from
             // the start, as later from the gas that has left.
             let reach = 1.25 * self.flow.support * h_max(particles);
-            flow::create_outflow_buffers(particles, kinds, domain, reach, &self.flow, next_id);
+            flow::create_outflow_buffers(particles, kinds, domain, reach, &self.flow, next_id)?;
         }
         Ok(())
     }
@@ -444,13 +445,16 @@ impl<const D: usize> BoundarySet<D> {
 
     /// After the step, before positions are wrapped: gas beyond a wall plane
     /// is reflected, then the flow and free sides create and remove
-    /// particles (rows stay gas first; `gas` is updated).
+    /// particles (rows stay gas first; `gas` is updated). Fails only when
+    /// the columns cannot grow for the particles an inflow creates
+    /// ([`crate::Error::OutOfMemory`], the rows half updated: the caller
+    /// puts back the state before the step).
     pub fn after_step(
         &self,
         particles: &mut Particles<D>,
         gas: &mut usize,
         next_id: &mut u64,
-    ) -> (Reflections, BoundaryEvents) {
+    ) -> Result<(Reflections, BoundaryEvents)> {
         let reflected = if self.has_walls {
             walls::reflect_at_walls(particles, *gas, &self.kinds, &self.domain)
         } else {
@@ -464,11 +468,11 @@ impl<const D: usize> BoundarySet<D> {
                 &self.domain,
                 &self.flow,
                 next_id,
-            )
+            )?
         } else {
             BoundaryEvents::default()
         };
-        (reflected, events)
+        Ok((reflected, events))
     }
 
     /// Map positions on periodic and recycling axes back into the box.

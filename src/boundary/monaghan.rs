@@ -23,6 +23,7 @@ use crate::hydro::Rates;
 use crate::math::Vector;
 use crate::parallel::Exec;
 use crate::particles::{Kind, Particles};
+use crate::Result;
 use serde::{Deserialize, Serialize};
 
 /// The seed's wall force f(r) = (D/r)[(r0/r)^p1 − (r0/r)^p2] for r < r0, per
@@ -119,7 +120,7 @@ pub fn create<const D: usize>(
     domain: &Domain<D>,
     gas_law: &IdealGas,
     next_id: &mut u64,
-) -> MonaghanWalls<D> {
+) -> Result<MonaghanWalls<D>> {
     let mut forces = [[WallForce::default(); 2]; D];
     let gas = |k: Kind| k.is_gas();
     let speed2 = (0..particles.len())
@@ -153,7 +154,7 @@ pub fn create<const D: usize>(
             y[a] = wall;
             if kind == Kind::MonaghanWall {
                 // A corner: the particle is already a fine-spaced wall particle.
-                push_copy(particles, i, Kind::MonaghanWall, y, next_id);
+                push_copy(particles, i, Kind::MonaghanWall, y, next_id)?;
                 continue;
             }
             // Along the wall the layer is twice as fine as the gas (2^(D−1)
@@ -170,7 +171,7 @@ pub fn create<const D: usize>(
                         z[t] += 0.5 * spacing;
                     }
                 }
-                push_copy(particles, i, Kind::MonaghanWall, z, next_id);
+                push_copy(particles, i, Kind::MonaghanWall, z, next_id)?;
             }
             for k in first..particles.len() {
                 particles.mass[k] /= copies as f64;
@@ -188,7 +189,7 @@ pub fn create<const D: usize>(
             p2: r.p2 as i32,
         };
     }
-    MonaghanWalls { forces }
+    Ok(MonaghanWalls { forces })
 }
 
 /// The Monaghan walls of a box once created: the repulsion of each wall
@@ -360,7 +361,7 @@ mod tests {
         let mut p = column();
         let mut next_id = 10;
         let gas = IdealGas::new(1.4).unwrap();
-        let walls = create(&mut p, &b, &domain, &gas, &mut next_id);
+        let walls = create(&mut p, &b, &domain, &gas, &mut next_id).unwrap();
         assert_eq!(p.len(), 12);
         assert_eq!(next_id, 12);
         assert_eq!(p.position[10][0], 0.0);
@@ -390,7 +391,8 @@ mod tests {
             &domain,
             &IdealGas::new(1.4).unwrap(),
             &mut next_id,
-        );
+        )
+        .unwrap();
         p.position[0][0] = 0.03;
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(1)

@@ -9,6 +9,7 @@ use crate::eos::IdealGas;
 use crate::kernel::Kernel;
 use crate::particles::{Kind, Particles};
 use crate::search::{Geometry, PairList};
+use crate::Result;
 
 /// How deep the wall layers reach behind the wall, for gas whose largest h
 /// is `h_max`: gas sees wall particles within the kernel support (`support`
@@ -27,14 +28,15 @@ pub fn depth(support: f64, h_max: f64, sums_density: bool, adapts_smoothing: boo
 /// continues the lattice outside the box, layer by layer; axes are treated in
 /// turn, so corners between two walls are filled too. Wall particles take the
 /// mirrored gas particle's mass, density, energy and h, with zero velocity.
-/// Returns the number of particles created.
+/// Returns the number of particles created ([`crate::Error::OutOfMemory`]
+/// if the columns cannot grow).
 pub fn create<const D: usize>(
     particles: &mut Particles<D>,
     boundaries: &Boundaries<D>,
     domain: &Domain<D>,
     depth: f64,
     next_id: &mut u64,
-) -> usize {
+) -> Result<usize> {
     let before = particles.len();
     for (a, side) in boundaries.sides(BoundaryKind::MorrisWall) {
         let wall = domain.plane(a, side);
@@ -47,10 +49,10 @@ pub fn create<const D: usize>(
             }
             let mut y = x;
             y[a] = 2.0 * wall - x[a];
-            push_copy(particles, i, Kind::MorrisWall, y, next_id);
+            push_copy(particles, i, Kind::MorrisWall, y, next_id)?;
         }
     }
-    particles.len() - before
+    Ok(particles.len() - before)
 }
 
 /// Morris wall particles take the state of the gas next to them: pressure
@@ -147,7 +149,7 @@ mod tests {
         let mut p = column(&gas_law);
         let mut next_id = 10;
         // Three layers: 0.3 deep.
-        assert_eq!(create(&mut p, &b, &domain, 0.3, &mut next_id), 3);
+        assert_eq!(create(&mut p, &b, &domain, 0.3, &mut next_id).unwrap(), 3);
         let mirrored: Vec<f64> = p.position[10..].iter().map(|x| x[0]).collect();
         for (got, want) in mirrored.iter().zip([-0.05, -0.15, -0.25]) {
             assert!((got - want).abs() < 1e-12, "{got} vs {want}");
@@ -168,13 +170,15 @@ mod tests {
             .build()
             .unwrap();
         let mut pairs = PairList::default();
-        pairs.build(
-            crate::parallel::Exec::new(&pool, p.len()),
-            &cells,
-            &p.position,
-            &p.smoothing_length,
-            2.0,
-        );
+        pairs
+            .build(
+                crate::parallel::Exec::new(&pool, p.len()),
+                &cells,
+                &p.position,
+                &p.smoothing_length,
+                2.0,
+            )
+            .unwrap();
         let geometry = Geometry::new(&domain.lo, &domain.hi, [false]);
         let volume = p.mass[10] / p.density[10];
         take_gas_state::<CubicSpline, 1>(&mut p, 10, &pairs, &geometry, &gas_law);

@@ -108,7 +108,9 @@ pub unsafe extern "C" fn sphgas_create(dimension: u32, out: *mut *mut SphgasSim)
 /// first step it can still be changed with the sphgas_set_ functions, and
 /// the scene's particles have ids 0, 1, ... in the scene's order. The
 /// scene's `t_end` and output times are not used (the host drives time).
-/// An unusable scene gives ::SPHGAS_ERROR_INVALID_SCENE with the key named.
+/// An unusable scene gives ::SPHGAS_ERROR_INVALID_SCENE with the key named;
+/// one with more particles than the memory holds, ::SPHGAS_ERROR_OUT_OF_MEMORY
+/// with the bytes needed (`*out` untouched).
 #[no_mangle]
 pub unsafe extern "C" fn sphgas_create_from_scene(
     scene_toml: *const c_char,
@@ -505,7 +507,12 @@ pub unsafe extern "C" fn sphgas_set_boundary(
 /// and > 0. Every particle is checked before any is added: a refused call
 /// adds none. Ids are given in the order added, from 0 (see
 /// sphgas_read_ids()). Works before and after the first step (particles
-/// added later get no Morris-wall mirror particles of their own).
+/// added later get no Morris-wall mirror particles of their own). After the
+/// first step, room for them in every buffer of the running simulation
+/// (columns, pair lists, the step's buffers) is taken here: if the memory
+/// is not there, ::SPHGAS_ERROR_OUT_OF_MEMORY with the bytes needed, and
+/// none is added (before the first step, sphgas_prepare() or the first
+/// step takes that memory).
 #[no_mangle]
 pub unsafe extern "C" fn sphgas_add_particles(
     sim: *mut SphgasSim,
@@ -608,8 +615,9 @@ pub unsafe extern "C" fn sphgas_set_threads(sim: *mut SphgasSim, threads: u32) -
 /// length, pressure, sound speed). The first step does this by itself; call
 /// it to read a consistent initial state, or after adding particles to a
 /// running simulation. Fails with ::SPHGAS_ERROR_NOT_READY without a domain
-/// or gas particles, and with ::SPHGAS_ERROR_INVALID_SCENE for a
-/// contradictory configuration; a failed build leaves the handle as it was.
+/// or gas particles, with ::SPHGAS_ERROR_INVALID_SCENE for a contradictory
+/// configuration, and with ::SPHGAS_ERROR_OUT_OF_MEMORY when the memory for
+/// the particles cannot be had; a failed call leaves the handle as it was.
 #[no_mangle]
 pub unsafe extern "C" fn sphgas_prepare(sim: *mut SphgasSim) -> SphgasStatus {
     with_sim_mut(
@@ -623,7 +631,9 @@ pub unsafe extern "C" fn sphgas_prepare(sim: *mut SphgasSim) -> SphgasStatus {
 /// non-positive density, energy or time step, or a non-finite position or
 /// external acceleration, returns ::SPHGAS_ERROR_UNSTABLE: the state before
 /// the step is kept (readable as before), and the message names the
-/// particle id and the quantity.
+/// particle id and the quantity. A step that cannot get the memory it
+/// needs (wider pair lists, particles an inflow creates) returns
+/// ::SPHGAS_ERROR_OUT_OF_MEMORY and likewise keeps the state before it.
 #[no_mangle]
 pub unsafe extern "C" fn sphgas_step(
     sim: *mut SphgasSim,

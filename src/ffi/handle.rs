@@ -123,6 +123,21 @@ pub(crate) struct PendingGas<const D: usize> {
     internal_energy: Vec<f64>,
 }
 
+impl<const D: usize> PendingGas<D> {
+    /// Room for `additional` more particles in every column, or
+    /// [`Error::OutOfMemory`] and nothing changed.
+    fn reserve(&mut self, additional: usize) -> crate::Result<()> {
+        let rows = self.mass.len().saturating_add(additional);
+        let mut r = crate::memory::Reservation::new();
+        r.add(&mut self.position, rows);
+        r.add(&mut self.velocity, rows);
+        r.add(&mut self.mass, rows);
+        r.add(&mut self.density, rows);
+        r.add(&mut self.internal_energy, rows);
+        r.commit("the particles added before the first step", rows)
+    }
+}
+
 /// A host's acceleration callback as an engine body force.
 #[derive(Clone, Copy)]
 pub(crate) struct HostAcceleration {
@@ -261,6 +276,15 @@ impl<const D: usize> Inner<D> {
         let sim = scene.build_sim::<D>()?;
         let p = sim.particles();
         let n = sim.gas_count();
+        let mut pending = PendingGas::default();
+        pending.reserve(n)?;
+        pending.position.extend_from_slice(&p.position[..n]);
+        pending.velocity.extend_from_slice(&p.velocity[..n]);
+        pending.mass.extend_from_slice(&p.mass[..n]);
+        pending.density.extend_from_slice(&p.density[..n]);
+        pending
+            .internal_energy
+            .extend_from_slice(&p.internal_energy[..n]);
         Ok(Inner {
             gas: IdealGas { gamma: sim.gamma() },
             domain: Some(*sim.domain()),
@@ -268,13 +292,7 @@ impl<const D: usize> Inner<D> {
             scheme: *sim.scheme(),
             threads: 0,
             external: scene.potential::<D>()?.map(External::Potential),
-            pending: PendingGas {
-                position: p.position[..n].to_vec(),
-                velocity: p.velocity[..n].to_vec(),
-                mass: p.mass[..n].to_vec(),
-                density: p.density[..n].to_vec(),
-                internal_energy: p.internal_energy[..n].to_vec(),
-            },
+            pending,
             sim: None,
             prepared: false,
         })
@@ -549,6 +567,9 @@ impl<const D: usize> Inner<D> {
         let velocity = |i: usize| gas.velocity.map_or(Vector::<D>::zeros(), |v| vector(v, i));
         match &mut self.sim {
             Some(sim) => {
+                // Room first, in every buffer the particles will need: an
+                // error adds none (and `add_gas` below cannot fail for memory).
+                sim.reserve(gas.n)?;
                 for i in 0..gas.n {
                     sim.add_gas(
                         vector(gas.position, i),
@@ -564,6 +585,7 @@ impl<const D: usize> Inner<D> {
             }
             None => {
                 let p = &mut self.pending;
+                p.reserve(gas.n)?;
                 for i in 0..gas.n {
                     p.position.push(vector(gas.position, i));
                     p.velocity.push(velocity(i));
@@ -641,6 +663,7 @@ impl<const D: usize> Inner<D> {
             sim.set_threads(self.threads)?;
         }
         let p = &self.pending;
+        sim.reserve(p.mass.len())?;
         for i in 0..p.mass.len() {
             sim.add_gas(
                 p.position[i],

@@ -37,6 +37,7 @@ impl From<Error> for Failure {
             Error::InvalidArgument { .. } => SPHGAS_ERROR_INVALID_ARGUMENT,
             Error::Unstable { .. } => SPHGAS_ERROR_UNSTABLE,
             Error::NotReady(_) => SPHGAS_ERROR_NOT_READY,
+            Error::OutOfMemory { .. } => SPHGAS_ERROR_OUT_OF_MEMORY,
             // A checkpoint the C API cannot use is a file problem until the
             // checkpoint calls get a status of their own.
             Error::Io(_) | Error::Checkpoint { .. } => SPHGAS_ERROR_IO,
@@ -78,6 +79,7 @@ pub fn status_str(status: SphgasStatus) -> &'static std::ffi::CStr {
         SPHGAS_ERROR_INTERNAL => c"internal error (a caught panic)",
         SPHGAS_ERROR_IO => c"i/o error",
         SPHGAS_ERROR_NOT_READY => c"not ready",
+        SPHGAS_ERROR_OUT_OF_MEMORY => c"out of memory",
         _ => c"unknown status",
     }
 }

@@ -41,6 +41,11 @@ pub const SPHGAS_ERROR_IO: SphgasStatus = 7;
 /// particles at preparation, or a derived field (pressure, sound speed,
 /// smoothing length) read before sphgas_prepare() or a step.
 pub const SPHGAS_ERROR_NOT_READY: SphgasStatus = 8;
+/// The memory for the particles (their columns, the pair lists, the step's
+/// buffers) cannot be had: the message says what needed how many bytes for
+/// how many particles. The call changed nothing (sphgas_add_particles()
+/// added none; a step kept the state before it); the simulation stays usable.
+pub const SPHGAS_ERROR_OUT_OF_MEMORY: SphgasStatus = 9;
 
 /// Which side of an axis: ::SPHGAS_SIDE_LOW or ::SPHGAS_SIDE_HIGH.
 pub type SphgasSide = u32;

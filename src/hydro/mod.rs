@@ -151,7 +151,7 @@ pub trait Scheme<const D: usize>: Send {
     /// Build `pairs` from `cells` for the state of `particles`, with the
     /// given reach. A scheme whose density pass sums over the neighbours may
     /// take the sums of its first pass in the same walk (the default only
-    /// builds).
+    /// builds). Fails only for memory ([`crate::Error::OutOfMemory`]).
     fn build_pairs(
         &mut self,
         exec: Exec,
@@ -159,14 +159,24 @@ pub trait Scheme<const D: usize>: Send {
         particles: &Particles<D>,
         pairs: &mut PairList,
         reach: f64,
-    ) {
+    ) -> crate::Result<()> {
         pairs.build(
             exec,
             cells,
             &particles.position,
             &particles.smoothing_length,
             reach,
-        );
+        )
+    }
+    /// The scheme's per-row scratch, each buffer to grow to room for `rows`
+    /// rows with pair lists of `stride` slots a row, into `r` (the engine
+    /// grows them before the passes, fallibly: see [`crate::memory`]).
+    fn buffers<'a>(
+        &'a mut self,
+        _rows: usize,
+        _stride: usize,
+        _r: &mut crate::memory::Reservation<'a>,
+    ) {
     }
     /// Density (and h) from the positions; run again with wider lists
     /// while it asks for them.

@@ -23,6 +23,6 @@ pub use blast::RadialReference;
 pub use disk::{DiskReference, DiskTotals};
 pub use kelvin_helmholtz::KelvinHelmholtz;
 pub use riemann::{L1Errors, RiemannReference};
-pub use scene::Scene;
+pub use scene::{MemoryEstimate, Scene};
 pub use square::Square;
 pub use vortex::{GreshoReference, RadialBin};

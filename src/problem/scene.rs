@@ -128,7 +128,7 @@ use super::riemann::RiemannReference;
 use super::square::Square;
 use super::vortex::GreshoReference;
 use crate::boundary::{Boundaries, BoundaryKind, InflowState, Repulsion};
-use crate::domain::Domain;
+use crate::domain::{Domain, Side};
 use crate::eos::IdealGas;
 use crate::exact::{GreshoVortex, Noh, RiemannProblem, SedovTaylor, ShearLayer, State};
 use crate::hydro::SchemeConfig;
@@ -184,6 +184,29 @@ pub struct Scene {
     /// file's folder for [`Scene::from_file`], else the working directory.
     #[serde(skip)]
     pub base_dir: Option<std::path::PathBuf>,
+}
+
+/// What a scene's simulation will take in memory ([`Scene::memory_estimate`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MemoryEstimate {
+    /// Gas particles the scene creates.
+    pub gas: usize,
+    /// Boundary particles its walls and flow sides will add (to a layer).
+    pub boundary: usize,
+    /// Pair-list slots a particle: the longest expected neighbour list with
+    /// the lists' margin.
+    pub stride: usize,
+    /// Bytes of the simulation's per-particle buffers: the particle
+    /// columns, the state saved in a step, the rates, the cell and pair
+    /// lists, the scheme's and the integrator's scratch.
+    pub bytes: u64,
+}
+
+impl MemoryEstimate {
+    /// Gas and boundary particles.
+    pub fn particles(&self) -> usize {
+        self.gas + self.boundary
+    }
 }
 
 /// `[initial]`: gas particles from a CSV file with the columns of our
@@ -997,7 +1020,92 @@ impl Scene {
         }
     }
 
-    /// Build the simulation in a dimension known at compile time.
+    /// What the simulation of the scene will take in memory, before it is
+    /// built: the particles it creates (gas, and the boundary particles its
+    /// walls and flow sides add, to a layer), the pair lists' slots a
+    /// particle for its lattices, and the bytes of every buffer the
+    /// simulation keeps per particle (see [`Sim::memory_for`]).
+    pub fn memory_estimate(&self) -> Result<MemoryEstimate> {
+        fn in_dimension<const D: usize>(scene: &Scene) -> Result<MemoryEstimate> {
+            scene.validate()?;
+            let mut sim = Sim::<D>::with_threads(
+                scene.gas()?,
+                scene.domain::<D>()?,
+                scene.boundaries::<D>()?,
+                scene.scheme,
+                1,
+            )
+            .map_err(Error::in_scene)?;
+            scene.estimate_with(&mut sim)
+        }
+        match self.dimension {
+            1 => in_dimension::<1>(self),
+            2 => in_dimension::<2>(self),
+            3 => in_dimension::<3>(self),
+            d => Err(Error::scene(
+                "dimension",
+                format!("must be 1, 2 or 3, got {d}"),
+            )),
+        }
+    }
+
+    /// [`Scene::memory_estimate`] with the scene's (empty) simulation.
+    fn estimate_with<const D: usize>(&self, sim: &mut Sim<D>) -> Result<MemoryEstimate> {
+        let gas = self.gas_particle_count();
+        let boundaries = self.boundaries::<D>()?;
+        // Per region: its lattice, particle mass and h.
+        let mut lattices = Vec::with_capacity(self.regions.len());
+        for (k, r) in self.regions.iter().enumerate() {
+            let lat = self.lattice(k, r)?;
+            let mass = r.density * lat.spacing.iter().product::<f64>();
+            let h = sim.smoothing_length_for(mass, r.density);
+            lattices.push((r, lat, mass, h));
+        }
+        let h_max = lattices.iter().map(|l| l.3).fold(0.0, f64::max);
+        let mut stride = 0;
+        let mut boundary = 0.0;
+        for (r, lat, mass, _) in &lattices {
+            let spacing = geometric_mean(&lat.spacing);
+            stride = stride.max(sim.expected_stride(*mass, r.density, spacing, r.jitter));
+            for a in 0..D {
+                // The particles of one layer across axis a.
+                let layer = (lat.len() / lat.counts[a]) as f64;
+                for side in [Side::Low, Side::High] {
+                    let (plane, edge) = match side {
+                        Side::Low => (self.domain.lo[a], r.lo[a]),
+                        Side::High => (self.domain.hi[a], r.hi[a]),
+                    };
+                    if (plane - edge).abs() <= lat.spacing[a] {
+                        let kind = boundaries.get(a, side);
+                        boundary += sim.expected_boundary_rows(kind, layer, lat.spacing[a], h_max);
+                    }
+                }
+            }
+        }
+        let lattice_gas: usize = lattices.iter().map(|l| l.1.len()).sum();
+        if gas > lattice_gas {
+            // Gas off a lattice (a disk, a file): spread over the domain.
+            let volume: f64 = (0..D)
+                .map(|a| self.domain.hi[a] - self.domain.lo[a])
+                .product();
+            let spacing = (volume / (gas - lattice_gas) as f64).powf(1.0 / D as f64);
+            let mass = spacing.powi(D as i32);
+            stride = stride.max(sim.expected_stride(mass, 1.0, spacing, 0.0));
+        }
+        let boundary = boundary.round() as usize;
+        let bytes = sim.memory_for(gas + boundary, stride);
+        Ok(MemoryEstimate {
+            gas,
+            boundary,
+            stride,
+            bytes,
+        })
+    }
+
+    /// Build the simulation in a dimension known at compile time. The
+    /// memory of its particles ([`Scene::memory_estimate`]) is taken before
+    /// any is made: if it is not there, [`Error::OutOfMemory`] with the
+    /// estimate.
     pub fn build_sim<const D: usize>(&self) -> Result<Sim<D>> {
         if self.dimension != D {
             return Err(Error::scene(
@@ -1014,7 +1122,18 @@ impl Scene {
             self.scheme,
         )
         .map_err(Error::in_scene)?;
-        let mut gas = Vec::with_capacity(self.gas_particle_count());
+        let estimate = self.estimate_with(&mut sim)?;
+        sim.reserve_rows(estimate.particles(), estimate.stride)?;
+        let mut gas: Vec<Seed<D>> = Vec::new();
+        let seeds = estimate.gas - self.disk.as_ref().map_or(0, |d| d.particles as usize);
+        crate::memory::grow(&mut gas, seeds).map_err(|_| {
+            let size = std::mem::size_of::<Seed<D>>() as u64;
+            Error::out_of_memory(
+                "the scene's gas particles",
+                seeds as u64 * size,
+                seeds as u64,
+            )
+        })?;
         for (k, r) in self.regions.iter().enumerate() {
             let lat = self.lattice(k, r)?;
             let cell_volume: f64 = lat.spacing.iter().product();

@@ -423,6 +423,14 @@ impl<const D: usize> CellList<D> {
         Ok(())
     }
 
+    /// The list's buffers, each to grow to room for `rows` positions (and
+    /// the cells of the cap), into `r`.
+    pub fn buffers<'a>(&'a mut self, rows: usize, r: &mut crate::memory::Reservation<'a>) {
+        r.add(&mut self.cell_start, (2 * rows).max(64) + 1);
+        r.add(&mut self.order, rows);
+        r.add(&mut self.pos, rows);
+    }
+
     /// Call `f(j, dx, r2)` for every particle j (including i itself if `x` is particle i,
     /// with dx = 0) with r2 = |dx|² < radius², where dx = x − x_j through periodic
     /// boundaries (minimum image). Any radius works on non-periodic axes; on periodic

@@ -10,7 +10,9 @@
 
 use super::CellList;
 use crate::math::Vector;
+use crate::memory::{self, Reservation};
 use crate::parallel::Exec;
+use crate::{Error, Result};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Flag bit of a gathered entry whose pair the other particle's own search misses.
@@ -61,7 +63,9 @@ impl PairList {
     /// `reach`·max(h_i, h_j), once (the cell list may have cells of any size;
     /// every radius on a periodic axis must be ≤ half the period). Reuses its
     /// buffers; grows the stride when a particle has more neighbours than fit.
-    /// The result does not depend on the number of threads.
+    /// The result does not depend on the number of threads. Memory the
+    /// lists cannot have is [`Error::OutOfMemory`]; the lists are then
+    /// unusable until a build succeeds.
     pub fn build<const D: usize>(
         &mut self,
         exec: Exec,
@@ -69,7 +73,7 @@ impl PairList {
         position: &[Vector<D>],
         smoothing_length: &[f64],
         reach: f64,
-    ) {
+    ) -> Result<()> {
         let mut none: Vec<()> = Vec::new();
         self.build_gathering(
             exec,
@@ -80,7 +84,7 @@ impl PairList {
             &mut none,
             |_| (),
             |_, _, _| {},
-        );
+        )
     }
 
     /// [`Self::build`], folding in the same walk, for every particle i, what
@@ -103,7 +107,8 @@ impl PairList {
         out: &mut Vec<S>,
         start: I,
         visit: V,
-    ) where
+    ) -> Result<()>
+    where
         S: Send + Copy + Default,
         I: Fn(usize) -> S + Sync + Send,
         V: Fn(&mut S, usize, f64) + Sync + Send,
@@ -131,6 +136,12 @@ impl PairList {
         assert!(n < ONE_SIDED as usize, "too many particles for u32 indices");
         self.reach = reach;
         self.generation = GENERATION.fetch_add(1, Ordering::Relaxed);
+        let mut r = Reservation::new();
+        r.add(out, n);
+        r.add(&mut self.count, n);
+        r.add(&mut self.tally, n);
+        r.add(&mut self.own2, n);
+        r.commit("the pair lists", n)?;
         out.resize(n, S::default());
         self.count.resize(n, 0);
         self.tally.resize(n, Tally::default());
@@ -152,8 +163,21 @@ impl PairList {
         if self.stride == 0 {
             self.stride = 16;
         }
+        let mut grown_from = self.stride;
         loop {
             let stride = self.stride;
+            if memory::grow(&mut self.index, n * stride).is_err() {
+                // The lists of the last stride that fitted stay (unusable).
+                self.stride = grown_from;
+                let bytes = (n * stride * std::mem::size_of::<u32>()) as u64
+                    + (n * (4 + std::mem::size_of::<Tally>() + 8)) as u64;
+                return Err(Error::out_of_memory(
+                    format!("the pair lists ({stride} neighbours a particle)"),
+                    bytes,
+                    n as u64,
+                ));
+            }
+            grown_from = stride;
             self.index.resize(n * stride, 0);
             let own2 = &self.own2;
             exec.for_each_chunk(
@@ -203,15 +227,30 @@ impl PairList {
             // that filled it has lost an entry, and the lists are rebuilt wider.
             let most = self.tally.iter().map(|t| t.gathered).max().unwrap_or(0) as usize;
             if most >= stride {
-                self.stride = most + most / 4 + 2;
+                self.stride = Self::stride_for(most);
                 continue;
             }
             let most = self.transpose();
             if most <= stride {
                 break;
             }
-            self.stride = most + most / 4 + 2;
+            self.stride = Self::stride_for(most);
         }
+        Ok(())
+    }
+
+    /// The stride a build gives lists whose longest has `most` entries.
+    pub fn stride_for(most: usize) -> usize {
+        most + most / 4 + 2
+    }
+
+    /// The lists' buffers, each to grow to room for `rows` particles of
+    /// `stride` slots, into `r`.
+    pub fn buffers<'a>(&'a mut self, rows: usize, stride: usize, r: &mut Reservation<'a>) {
+        r.add(&mut self.count, rows);
+        r.add(&mut self.tally, rows);
+        r.add(&mut self.own2, rows);
+        r.add(&mut self.index, rows.saturating_mul(stride));
     }
 
     /// Append every one-sided entry j of the list of i to the list of j

@@ -110,7 +110,11 @@ impl<const D: usize> Sim<D> {
     }
 
     /// The cell list and, from it, the pair lists within `reach`·max(h_i, h_j).
+    /// The per-row buffers grow first if there are more rows than they have
+    /// room for, and after the build if the lists widened (an error if the
+    /// memory is not there).
     pub(super) fn rebuild_lists(&mut self, reach: f64) -> Result<()> {
+        self.reserve_if_grown()?;
         let clock = Instant::now();
         rebuild(
             &mut self.cells,
@@ -125,8 +129,10 @@ impl<const D: usize> Sim<D> {
         let clock = Instant::now();
         let exec = Exec::new(&self.pool, self.particles.len());
         self.scheme
-            .build_pairs(exec, &self.cells, &self.particles, &mut self.pairs, reach);
+            .build_pairs(exec, &self.cells, &self.particles, &mut self.pairs, reach)?;
         self.timings.add(Stage::Pairs, clock);
+        // The scheme's buffers by pair-list slot, for a wider stride.
+        self.reserve_if_grown()?;
         self.list_h.clone_from(&self.particles.smoothing_length);
         self.timings.pair_builds += 1;
         self.timings.pair_entries += self.pairs.total() as u64;

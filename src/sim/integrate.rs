@@ -44,7 +44,12 @@ impl<const D: usize> Sim<D> {
     fn step_rk2(&mut self, t_limit: f64) -> Result<StepInfo> {
         self.begin_step(t_limit)?;
         if self.steps % REORDER_EVERY == REORDER_EVERY - 1 {
-            self.reorder()?;
+            if let Err(e) = self.reorder() {
+                // The same state in another row order, the lists unbuilt:
+                // the next step derives it afresh.
+                self.prepared = false;
+                return Err(e);
+            }
         }
         self.save();
         self.evaluate_rates(self.time)?;
@@ -70,7 +75,9 @@ impl<const D: usize> Sim<D> {
     }
 
     /// What every step does first, once [`Sim::step_until`] has prepared
-    /// the initial state: `t_limit` checked, the rate buffers sized to the rows.
+    /// the initial state: `t_limit` checked, room in every per-row buffer
+    /// (the step's one capacity check: [`crate::Error::OutOfMemory`] before
+    /// anything moved), the rate buffers sized to the rows.
     pub(super) fn begin_step(&mut self, t_limit: f64) -> Result<()> {
         if t_limit.is_nan() || t_limit <= self.time {
             return Err(Error::arg(
@@ -79,6 +86,7 @@ impl<const D: usize> Sim<D> {
             ));
         }
         let n = self.particles.len();
+        self.reserve_rows(n, 0)?;
         self.rates.resize(n, Rates::default());
         self.k1.resize(n, Rates::default());
         Ok(())
@@ -118,10 +126,20 @@ impl<const D: usize> Sim<D> {
     /// undone.
     pub(super) fn boundaries_after_step(&mut self) -> Result<(Reflections, BoundaryEvents)> {
         let clock = Instant::now();
-        let (reflected, events) =
+        let next_id = self.next_id;
+        let acted =
             self.boundaries
                 .after_step(&mut self.particles, &mut self.gas, &mut self.next_id);
         self.timings.add(Stage::Boundaries, clock);
+        let (reflected, events) = match acted {
+            Ok(acted) => acted,
+            Err(e) => {
+                // Out of memory for the particles an inflow creates.
+                self.next_id = next_id;
+                self.restore();
+                return Err(e);
+            }
+        };
         self.boundaries.wrap(&mut self.particles.position);
         if self.gas == 0 {
             let t = self.time;
@@ -233,8 +251,11 @@ impl<const D: usize> Sim<D> {
         self.particles.clone_from(&self.saved);
         self.gas = self.saved_gas;
         self.rates_valid = false;
-        // The cell list must describe the restored positions.
-        let _ = self.rebuild_cells();
+        // The cell list must describe the restored positions; if the lists
+        // cannot be had (memory), the next step derives the state afresh.
+        if self.rebuild_cells().is_err() {
+            self.prepared = false;
+        }
     }
 
     /// One update from the saved state with the rates k1 (of the start of

@@ -48,6 +48,15 @@ pub(super) struct KickScratch<const D: usize> {
 }
 
 impl<const D: usize> KickScratch<D> {
+    /// Its per-row buffers, each to grow to room for `rows` rows, into `r`.
+    pub(super) fn buffers<'a>(&'a mut self, rows: usize, r: &mut crate::memory::Reservation<'a>) {
+        r.add(&mut self.velocity, rows);
+        r.add(&mut self.acceleration, rows);
+        r.add(&mut self.work, rows);
+        r.add(&mut self.half_energy, rows);
+        r.add(&mut self.reordered, rows);
+    }
+
     /// The work rates that the last closing half kick left for the next
     /// opening one, with its Δt (`None`: the next step computes its own).
     pub(super) fn carried(&self) -> Option<(f64, &[[f64; 2]])> {

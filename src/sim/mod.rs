@@ -16,6 +16,7 @@ mod checkpoint;
 mod derive;
 mod integrate;
 mod leapfrog;
+mod memory;
 mod setup;
 pub mod timestep;
 mod timings;
@@ -111,6 +112,9 @@ pub struct Sim<const D: usize> {
     rates_valid: bool,
     /// The leapfrog's compatible energy update (kept: no allocation per step).
     kick: leapfrog::KickScratch<D>,
+    /// The rows and pair-list slots a row that every per-row buffer was
+    /// last given room for ([`Sim::reserve_rows`]).
+    reserved: (usize, usize),
 }
 
 impl<const D: usize> Sim<D> {

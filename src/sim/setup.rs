@@ -23,6 +23,17 @@ impl<const D: usize> Sim<D> {
         boundaries: Boundaries<D>,
         scheme: SchemeConfig,
     ) -> Result<Self> {
+        Sim::with_threads(gas, domain, boundaries, scheme, 0)
+    }
+
+    /// [`Sim::new`] with `threads` worker threads (0: one per core).
+    pub(crate) fn with_threads(
+        gas: IdealGas,
+        domain: Domain<D>,
+        boundaries: Boundaries<D>,
+        scheme: SchemeConfig,
+        threads: usize,
+    ) -> Result<Self> {
         boundaries.validate().map_err(|e| e.prefixed("boundary"))?;
         scheme.validate().map_err(|e| e.prefixed("scheme"))?;
         let scheme = hydro::build::<D>(scheme);
@@ -49,7 +60,7 @@ impl<const D: usize> Sim<D> {
             saved_gas: 0,
             permute: PermuteScratch::default(),
             order: Vec::new(),
-            pool: build_pool(0)?,
+            pool: build_pool(threads)?,
             created: 0,
             removed: 0,
             reflections: Reflections::default(),
@@ -58,13 +69,15 @@ impl<const D: usize> Sim<D> {
             external_expected: false,
             timings: Timings::default(),
             rates_valid: false,
+            reserved: (0, 0),
             kick: Default::default(),
         })
     }
 
     /// Add a gas particle with specific internal energy `internal_energy`.
     /// Its smoothing length is the scheme's (η (m/ρ)^(1/D), or the given h).
-    /// Returns its id.
+    /// Returns its id. The columns grow fallibly ([`Error::OutOfMemory`]);
+    /// to add many particles, [`Sim::reserve`] room for them first.
     pub fn add_gas(
         &mut self,
         position: Vector<D>,
@@ -90,8 +103,7 @@ impl<const D: usize> Sim<D> {
             }
         }
         let id = self.next_id;
-        self.next_id += 1;
-        self.particles.push(
+        self.particles.try_push(
             id,
             NewParticle {
                 kind: Kind::Gas,
@@ -102,7 +114,8 @@ impl<const D: usize> Sim<D> {
                 internal_energy,
                 smoothing_length: self.scheme.smoothing_length(mass, density),
             },
-        );
+        )?;
+        self.next_id += 1;
         // Keep gas rows first: the new row goes where the boundary rows start.
         let last = self.particles.len() - 1;
         self.particles.swap(self.gas, last);
@@ -150,16 +163,18 @@ impl<const D: usize> Sim<D> {
         prepared
     }
 
-    /// The work of [`Sim::prepare`].
+    /// The work of [`Sim::prepare`]. Memory that is not there
+    /// ([`Error::OutOfMemory`]) leaves no boundary particles behind.
     fn prepare_now(&mut self) -> Result<()> {
-        if !self.boundary_ready {
-            self.boundaries
-                .create(&mut self.particles, self.scheme.as_ref(), &mut self.next_id)?;
-            self.boundary_ready = true;
+        let (rows, next_id) = (self.particles.len(), self.next_id);
+        if let Err(e) = self.create_rows() {
+            if !self.boundary_ready {
+                self.particles.truncate(rows);
+                self.next_id = next_id;
+            }
+            return Err(e);
         }
-        for &spec in self.scheme.columns() {
-            self.particles.add_column(spec);
-        }
+        self.boundary_ready = true;
         self.scheme.prepare(&self.particles, &self.eos);
         let n = self.particles.len();
         self.rates.resize(n, Rates::default());
@@ -170,6 +185,21 @@ impl<const D: usize> Sim<D> {
         self.rates_valid = false;
         self.prepared = true;
         Ok(())
+    }
+}
+
+impl<const D: usize> Sim<D> {
+    /// The boundary particles (once), the scheme's columns, and room in
+    /// every per-row buffer for the rows there are.
+    fn create_rows(&mut self) -> Result<()> {
+        if !self.boundary_ready {
+            self.boundaries
+                .create(&mut self.particles, self.scheme.as_ref(), &mut self.next_id)?;
+        }
+        for &spec in self.scheme.columns() {
+            self.particles.try_add_column(spec)?;
+        }
+        self.reserve_rows(self.particles.len(), 0)
     }
 }
 

@@ -30,7 +30,7 @@ pub fn build_pairs_with_sums<K: Kernel, const D: usize, const ADAPTIVE: bool>(
     pairs: &mut PairList,
     reach: f64,
     out: &mut Vec<WalkSums>,
-) {
+) -> crate::Result<()> {
     debug_assert!(reach >= K::SUPPORT);
     let (mass, hs) = (&p.mass, &p.smoothing_length);
     let dim = D as f64;
@@ -54,7 +54,7 @@ pub fn build_pairs_with_sums<K: Kernel, const D: usize, const ADAPTIVE: bool>(
                 s.dsum += mass[j] * (dim * f + q * K::df(q, D));
             }
         },
-    );
+    )
 }
 
 /// Summation density ρ_i = Σ_j m_j W(r_ij, h_i) with fixed h (particles of

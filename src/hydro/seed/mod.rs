@@ -169,14 +169,15 @@ impl<const D: usize> Seed<D> {
         p: &Particles<D>,
         pairs: &mut PairList,
         reach: f64,
-    ) {
+    ) -> crate::Result<()> {
         let walk = &mut self.walk;
         if self.config.smoothing == SmoothingRule::Adaptive {
-            density::build_pairs_with_sums::<K, D, true>(exec, cells, p, pairs, reach, walk);
+            density::build_pairs_with_sums::<K, D, true>(exec, cells, p, pairs, reach, walk)?;
         } else {
-            density::build_pairs_with_sums::<K, D, false>(exec, cells, p, pairs, reach, walk);
+            density::build_pairs_with_sums::<K, D, false>(exec, cells, p, pairs, reach, walk)?;
         }
         self.walk_generation = pairs.generation();
+        Ok(())
     }
 
     fn forces_with<K: Kernel>(
@@ -321,12 +322,30 @@ impl<const D: usize> Scheme<D> for Seed<D> {
         p: &Particles<D>,
         pairs: &mut PairList,
         reach: f64,
-    ) {
+    ) -> crate::Result<()> {
         if !self.sums_density() {
-            pairs.build(exec, cells, &p.position, &p.smoothing_length, reach);
-            return;
+            return pairs.build(exec, cells, &p.position, &p.smoothing_length, reach);
         }
         with_kernel!(self.kernel, K => self.build_pairs_with::<K>(exec, cells, p, pairs, reach))
+    }
+
+    /// The pair factors and max_j |μ_ij| per row, the walk's sums with
+    /// summation density, κ_ij per slot with the compatible energy update.
+    fn buffers<'a>(
+        &'a mut self,
+        rows: usize,
+        stride: usize,
+        r: &mut crate::memory::Reservation<'a>,
+    ) {
+        let (sums, compatible) = (self.sums_density(), self.config.compatible());
+        r.add(&mut self.factors, rows);
+        r.add(&mut self.max_mu, rows);
+        if sums {
+            r.add(&mut self.walk, rows);
+        }
+        if compatible {
+            r.add(&mut self.kappa, rows.saturating_mul(stride));
+        }
     }
 
     fn density(&self, n: &Neighbourhood<D>, p: &mut Particles<D>) -> DensityPass {
@@ -528,13 +547,15 @@ mod tests {
             .build()
             .unwrap();
         let mut pairs = PairList::default();
-        pairs.build(
-            Exec::new(&pool, n),
-            &cells,
-            &p.position,
-            &p.smoothing_length,
-            2.0,
-        );
+        pairs
+            .build(
+                Exec::new(&pool, n),
+                &cells,
+                &p.position,
+                &p.smoothing_length,
+                2.0,
+            )
+            .unwrap();
         (p, pairs, Geometry::new(&lo, &hi, [true]))
     }
 
@@ -772,7 +793,9 @@ mod force_tests {
             .unwrap();
         let exec = Exec::new(&pool, n);
         let mut pairs = PairList::default();
-        pairs.build(exec, &cells, &p.position, &p.smoothing_length, 2.0);
+        pairs
+            .build(exec, &cells, &p.position, &p.smoothing_length, 2.0)
+            .unwrap();
         let geometry = Geometry::new(&lo, &hi, [true]);
         let mut scheme = Seed::<1>::new(SchemeConfig {
             conductivity,
@@ -847,7 +870,9 @@ mod force_tests {
         let exec = Exec::new(&pool, n);
         let mut pairs = PairList::default();
         // Room for h to grow to 1.5 times its start: one pass suffices.
-        pairs.build(exec, &cells, &p.position, &p.smoothing_length, 3.0);
+        pairs
+            .build(exec, &cells, &p.position, &p.smoothing_length, 3.0)
+            .unwrap();
         let geometry = Geometry::new(&lo, &hi, [true]);
         let nb = Neighbourhood {
             exec,
