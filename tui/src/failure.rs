@@ -1,5 +1,7 @@
 //! The error of a command and its exit code: bad input exits 2, a run that
-//! fails exits 1 (`main` prints the message as `sphgas: error: …`).
+//! fails exits 1 (`main` prints the message as `sphgas: error: …`). A scene
+//! too large for the memory there is ([`sphgas::Error::OutOfMemory`]) is
+//! bad input: the same run with fewer particles (or more memory) works.
 
 /// A failed command: bad input (exit 2) or a failed run (exit 1).
 #[derive(Debug)]
@@ -32,6 +34,7 @@ impl From<sphgas::Error> for Failure {
                 | sphgas::Error::InvalidArgument { .. }
                 | sphgas::Error::Io(_)
                 | sphgas::Error::Checkpoint { .. }
+                | sphgas::Error::OutOfMemory { .. }
         );
         Failure {
             message: e.to_string(),

@@ -555,3 +555,119 @@ fn help_and_version_exit_0() {
         );
     }
 }
+
+// ----------------------------------------------------------------------------
+// Memory: a run too large for it is refused by name (exit 2), never aborted.
+// ----------------------------------------------------------------------------
+
+/// A 3D periodic box of gas at rest on a cubic lattice of `spacing`.
+fn box_3d(spacing: f64) -> String {
+    let periodic = "low = \"periodic\"\nhigh = \"periodic\"";
+    format!(
+        "name = \"box\"\ndimension = 3\nt_end = 0.1\n\
+         [domain]\nlo = [0.0, 0.0, 0.0]\nhi = [1.0, 1.0, 1.0]\n[gas]\ngamma = 1.4\n\
+         [boundary.x]\n{periodic}\n[boundary.y]\n{periodic}\n[boundary.z]\n{periodic}\n\
+         [[region]]\nlo = [0.0, 0.0, 0.0]\nhi = [1.0, 1.0, 1.0]\nspacing = {spacing}\n\
+         density = 1.0\npressure = 1.0\n"
+    )
+}
+
+/// `sphgas run SCENE --output DIR --quiet` under `ulimit -v KB` (none for
+/// `None`): its output, and whether DIR exists afterwards.
+fn run_limited(scene_text: &str, limit_kb: Option<u64>) -> (Output, bool) {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("box.toml");
+    std::fs::write(&scene, scene_text).unwrap();
+    let output = dir.path().join("out");
+    let mut cmd = match limit_kb {
+        Some(kb) => {
+            let mut sh = Command::new("sh");
+            sh.args(["-c", "ulimit -v \"$1\" && shift && exec \"$@\"", "sh"])
+                .arg(kb.to_string())
+                .arg(env!("CARGO_BIN_EXE_sphgas"));
+            sh
+        }
+        None => bin(),
+    };
+    let out = cmd
+        .env_remove("RUST_BACKTRACE")
+        .arg("run")
+        .arg(&scene)
+        .arg("--output")
+        .arg(&output)
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    (out, output.exists())
+}
+
+/// The issue's case: 2.9 million 3D particles (spacing 0.007; the estimate
+/// says 4.7 GB) under `ulimit -v` of 1 GB, which used to end in `memory
+/// allocation of 70180968 bytes failed` (exit 134). Refused before anything
+/// is built or written, with what it needs and what there is. The same
+/// scene at spacing 0.05 (8 000 particles, 13 MB) runs under the same limit.
+#[test]
+fn a_run_larger_than_the_address_space_is_refused_by_name() {
+    let limit_kb = 1 << 20;
+    let (out, wrote) = run_limited(&box_3d(0.007), Some(limit_kb));
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{:?}\n{stderr}", out.status);
+    assert!(
+        stderr.starts_with("sphgas: error: out of memory: the particles and their buffers need ")
+            && stderr.contains(" GB (2 924 207 particles × ")
+            && stderr.contains(" available (fewer particles: --particles)"),
+        "{stderr}"
+    );
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    assert!(!wrote, "the output directory was made");
+
+    let (out, wrote) = run_limited(&box_3d(0.05), Some(limit_kb));
+    assert_success(&out);
+    assert!(wrote);
+}
+
+/// Without a limit of its own the run is measured against the memory
+/// available (MemAvailable): 296 million particles (480 GB) are refused.
+#[test]
+fn a_run_larger_than_the_machine_is_refused_by_name() {
+    let (out, wrote) = run_limited(&box_3d(0.0015), None);
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{:?}\n{stderr}", out.status);
+    assert!(
+        stderr.starts_with("sphgas: error: out of memory: the particles and their buffers need ")
+            && stderr.contains(" available"),
+        "{stderr}"
+    );
+    assert!(!wrote);
+}
+
+/// The header line of a run (not --quiet) gives the particles and the
+/// estimate; the summary the estimate beside the peak resident memory.
+#[test]
+fn run_header_and_summary_give_the_memory() {
+    let out = run(&[
+        "run".as_ref(),
+        scene("walls_morris_1d.toml").as_os_str(),
+        "--particles".as_ref(),
+        "100".as_ref(),
+        "--t-end".as_ref(),
+        "0.01".as_ref(),
+        "--no-output".as_ref(),
+    ]);
+    assert_success(&out);
+    let stderr = text(&out.stderr);
+    let header = stderr.lines().next().unwrap_or_default();
+    assert!(
+        header.starts_with("sphgas: ")
+            && header.contains(" particles (100 gas + ")
+            && header.contains(" boundary), 1D, ~")
+            && header.contains(" estimated of "),
+        "{stderr}"
+    );
+    let stdout = text(&out.stdout);
+    let memory = summary_line(&stdout, "memory");
+    assert!(
+        memory.contains(" estimated, ") && memory.ends_with(" peak resident"),
+        "{memory}"
+    );
+}

@@ -12,7 +12,8 @@ use crate::scene::{build_sim, SceneSource};
 use crate::terminal::Signals;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use sphgas::{Scene, Simulation};
+use sphgas::memory::{format_bytes, format_count};
+use sphgas::{MemoryEstimate, Scene, Simulation};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -109,6 +110,14 @@ fn start(
         return Ok((scene, sim, record));
     }
     let scene = source.load(options.particles, options.t_end)?;
+    let estimate = scene.memory_estimate()?;
+    let available = available_memory();
+    if !options.quiet {
+        eprintln!("{}", header(&scene, &estimate, available));
+    }
+    if let Some(free) = available.filter(|&free| free < estimate.bytes) {
+        return Err(too_large(&estimate, free));
+    }
     let sim = build_sim(&scene, options.threads)?;
     let record = new_record(source, options, control, &scene, sim.as_ref())?;
     Ok((scene, sim, record))
@@ -139,6 +148,97 @@ pub(crate) fn new_record(
         checkpoint_every: control.checkpoint_every.map(|e| e.to_string()),
         checkpoint_dir: control.checkpoint_dir.clone(),
     })
+}
+
+/// The line `run` starts with (on stderr, before building): the scene, its
+/// particles and the memory they are estimated to take, of the memory
+/// available (`available`, bytes, where known).
+pub fn header(scene: &Scene, estimate: &MemoryEstimate, available: Option<u64>) -> String {
+    let mut line = format!(
+        "sphgas: {}: {} particles ({} gas + {} boundary), {}D, ~{} estimated",
+        scene.name.as_deref().unwrap_or("(unnamed)"),
+        format_count(estimate.particles() as u64),
+        format_count(estimate.gas as u64),
+        format_count(estimate.boundary as u64),
+        scene.dimension,
+        format_bytes(estimate.bytes)
+    );
+    if let Some(free) = available {
+        line += &format!(" of {} available", format_bytes(free));
+    }
+    line
+}
+
+/// The refusal of a run estimated to need more than the `available` bytes:
+/// bad input (exit 2), before anything is built or written.
+fn too_large(estimate: &MemoryEstimate, available: u64) -> Failure {
+    let e = sphgas::Error::OutOfMemory {
+        what: "the particles and their buffers".into(),
+        bytes: estimate.bytes,
+        particles: estimate.particles() as u64,
+    };
+    Failure {
+        message: format!(
+            "{e}, more than the {} available (fewer particles: --particles)",
+            format_bytes(available)
+        ),
+        bad_input: true,
+    }
+}
+
+/// The memory a run can have, in bytes: `MemAvailable` (/proc/meminfo),
+/// or less under a limit, of the cgroup (`memory.max` less
+/// `memory.current`) or of the address space (`ulimit -v`, less what the
+/// process maps already). None where none of them is known.
+pub fn available_memory() -> Option<u64> {
+    let kb = |file: &str, field: &str| -> Option<u64> {
+        let text = std::fs::read_to_string(file).ok()?;
+        let line = text.lines().find(|l| l.starts_with(field))?;
+        let kb: u64 = line[field.len()..]
+            .split_whitespace()
+            .next()?
+            .parse()
+            .ok()?;
+        Some(kb * 1024)
+    };
+    let meminfo = kb("/proc/meminfo", "MemAvailable:");
+    let address_space = address_space_limit()
+        .map(|limit| limit.saturating_sub(kb("/proc/self/status", "VmSize:").unwrap_or(0)));
+    [meminfo, cgroup_headroom(), address_space]
+        .into_iter()
+        .flatten()
+        .min()
+}
+
+/// The soft limit on the address space (`Max address space` of
+/// /proc/self/limits), if there is one.
+fn address_space_limit() -> Option<u64> {
+    let limits = std::fs::read_to_string("/proc/self/limits").ok()?;
+    let line = limits
+        .lines()
+        .find(|l| l.starts_with("Max address space"))?;
+    line["Max address space".len()..]
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
+}
+
+/// `memory.max` less `memory.current` of the process's cgroup (v2), if
+/// it has a limit.
+fn cgroup_headroom() -> Option<u64> {
+    let cgroup = std::fs::read_to_string("/proc/self/cgroup").ok()?;
+    let path = cgroup.lines().find_map(|l| l.strip_prefix("0::"))?;
+    let dir = Path::new("/sys/fs/cgroup").join(path.trim_start_matches('/'));
+    let read = |name: &str| -> Option<u64> {
+        std::fs::read_to_string(dir.join(name))
+            .ok()?
+            .trim()
+            .parse()
+            .ok()
+    };
+    // "max" (no limit) does not parse.
+    Some(read("memory.max")?.saturating_sub(read("memory.current")?))
 }
 
 /// Run a scene headless to its t_end (or resume one, see [`RunControl`]);

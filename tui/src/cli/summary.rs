@@ -3,6 +3,7 @@
 use crate::metrics::disk::DiskReference;
 use crate::metrics::{riemann, RunStats};
 use crate::ui::sig;
+use sphgas::memory::format_bytes;
 use sphgas::{L1Errors, RiemannReference};
 use sphgas::{Scene, Simulation, TimestepLimiter, Timings};
 use std::io::Write;
@@ -36,6 +37,16 @@ pub fn write_summary(
             threads.to_string()
         }
     )?;
+    if let Ok(estimate) = scene.memory_estimate() {
+        let peak = peak_resident().map_or(String::new(), |b| {
+            format!(", {} peak resident", format_bytes(b))
+        });
+        writeln!(
+            out,
+            "memory           ~{} estimated{peak}",
+            format_bytes(estimate.bytes)
+        )?;
+    }
     writeln!(out, "t                {}", sim.time())?;
     // The wall and energy criteria are listed only when they limited a step.
     let optional = [TimestepLimiter::Wall, TimestepLimiter::Energy];
@@ -89,6 +100,14 @@ pub fn write_summary(
         write_l1(out, &riemann::l1(&sim.snapshot(), exact), exact)?;
     }
     Ok(())
+}
+
+/// The process's peak resident memory (`VmHWM` of /proc/self/status), in bytes.
+pub fn peak_resident() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
 }
 
 /// The summary's line of L1 errors (`run`, `watch`, `measure`).
