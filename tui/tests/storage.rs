@@ -135,7 +135,7 @@ fn a_run_that_will_not_fit_is_refused_before_it_starts() {
     assert!(said.contains("--ignore-disk-space"), "{said}");
     let needed = kilobytes_after(&said, "needs up to");
     let free = kilobytes_after(&said, "), ");
-    assert!(needed > free && free <= 204.8, "{said}");
+    assert!(needed > free && free <= 205.0, "{said}");
     assert_eq!(files(&out_dir), Vec::<String>::new(), "nothing is written");
 }
 
@@ -167,10 +167,10 @@ fn the_estimate_bounds_what_the_run_writes() {
             .map(|s| format!("{s}.{format}"))
             .collect();
         assert_eq!(files(&out_dir), names);
-        // Measured: HDF5 as estimated (to the 100 B printed), CSV 446 kB
+        // Measured: HDF5 as estimated (to the 1 kB printed), CSV 446 kB
         // written against 561 kB estimated.
         assert!(
-            estimate >= low * written - 100.0 && estimate <= high * written + 100.0,
+            estimate >= low * written - 1000.0 && estimate <= high * written + 1000.0,
             "{format}: estimated {estimate} B, wrote {written} B"
         );
     }

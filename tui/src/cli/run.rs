@@ -510,7 +510,7 @@ fn disk_needs(
             bytes: each * count as u64,
             what: format!(
                 "{count} snapshots of {} in {}",
-                storage::human_bytes(each),
+                format_bytes(each),
                 names.join(", ")
             ),
         });
@@ -520,7 +520,7 @@ fn disk_needs(
         needs.push(Need {
             dir: path.parent().unwrap_or(Path::new(".")).to_path_buf(),
             bytes: 2 * size,
-            what: format!("the checkpoint, {} twice", storage::human_bytes(size)),
+            what: format!("the checkpoint, {} twice", format_bytes(size)),
         });
     }
     Ok(needs)

@@ -9,6 +9,7 @@
 //! is refused with the numbers, unless `--ignore-disk-space`.
 
 use crate::failure::Failure;
+use sphgas::memory::format_bytes;
 use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
 
@@ -19,17 +20,6 @@ pub struct Need {
     pub bytes: u64,
     /// What the bytes are, for the message (`12 snapshots of 96 kB`).
     pub what: String,
-}
-
-/// Bytes as a person reads them: `512 B`, `96.0 kB`, `1.25 MB`, `3.10 GB`.
-pub fn human_bytes(bytes: u64) -> String {
-    let b = bytes as f64;
-    match bytes {
-        0..=999 => format!("{bytes} B"),
-        1_000..=999_999 => format!("{:.1} kB", b / 1e3),
-        1_000_000..=999_999_999 => format!("{:.2} MB", b / 1e6),
-        _ => format!("{:.2} GB", b / 1e9),
-    }
 }
 
 /// The bytes free to an unprivileged writer on `dir`'s file system.
@@ -96,9 +86,9 @@ pub fn check(needs: &[Need], ignore_space: bool) -> Result<Vec<String>, Failure>
         let line = format!(
             "{}: needs up to {} ({}), {} free",
             dirs.join(" and "),
-            human_bytes(bytes),
+            format_bytes(bytes),
             what.join("; "),
-            human_bytes(free)
+            format_bytes(free)
         );
         if bytes > free && !ignore_space {
             return Err(Failure {
@@ -118,14 +108,6 @@ pub fn check(needs: &[Need], ignore_space: bool) -> Result<Vec<String>, Failure>
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn bytes_read_as_a_person_reads_them() {
-        assert_eq!(human_bytes(512), "512 B");
-        assert_eq!(human_bytes(96_000), "96.0 kB");
-        assert_eq!(human_bytes(1_250_000), "1.25 MB");
-        assert_eq!(human_bytes(3_100_000_000), "3.10 GB");
-    }
 
     #[test]
     fn a_writable_directory_passes_and_its_free_space_is_read() {
