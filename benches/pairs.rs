@@ -104,7 +104,7 @@ fn measure(
     let exec = Exec::new(pool, n);
     let t_cells = median_seconds(|| cells.rebuild(&x, &lo, &hi, [false; 2], edge).unwrap());
     let mut pairs = PairList::default();
-    let t_pairs = median_seconds(|| pairs.build(exec, &cells, &x, &h, REACH));
+    let t_pairs = median_seconds(|| pairs.build(exec, &cells, &x, &h, REACH).unwrap());
     let radius = |i: usize| if by_max { largest } else { REACH * h[i] };
     let tested: usize = (0..n).map(|i| cells.candidates(&x[i], radius(i))).sum();
     let (h_min, h_max) = h

@@ -70,7 +70,7 @@ fn limit_address_space(bytes: u64) {
 }
 
 fn unlimit_address_space() {
-    limit_address_space(libc::RLIM_INFINITY as u64);
+    limit_address_space(libc::RLIM_INFINITY);
 }
 
 /// A 3D periodic box of gas at rest on a cubic lattice of `spacing`.

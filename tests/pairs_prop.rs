@@ -121,7 +121,7 @@ fn build<const D: usize>(s: &Setup<D>, reach: f64, threads: usize) -> PairList {
         .unwrap();
     let mut pairs = PairList::default();
     let exec = Exec::new(&pool, s.position.len());
-    pairs.build(exec, &cells, &s.position, &s.h, reach);
+    pairs.build(exec, &cells, &s.position, &s.h, reach).unwrap();
     pairs
 }
 
@@ -167,16 +167,18 @@ fn check_gathering<const D: usize>(
     let exec = Exec::new(&pool, s.position.len());
     let mut pairs = PairList::default();
     let mut sums: Vec<(f64, f64)> = Vec::new();
-    pairs.build_gathering(
-        exec,
-        &cells,
-        &s.position,
-        &s.h,
-        reach,
-        &mut sums,
-        |i| ((reach * s.h[i]).powi(2), 0.0),
-        |acc, _j, r2| acc.1 += (acc.0 - r2).max(0.0),
-    );
+    pairs
+        .build_gathering(
+            exec,
+            &cells,
+            &s.position,
+            &s.h,
+            reach,
+            &mut sums,
+            |i| ((reach * s.h[i]).powi(2), 0.0),
+            |acc, _j, r2| acc.1 += (acc.0 - r2).max(0.0),
+        )
+        .unwrap();
     prop_assert!(pairs.generation() != plain.generation());
     let g = Geometry::new(&s.lo, &s.hi, s.periodic);
     for (i, gathered) in sums.iter().enumerate() {
