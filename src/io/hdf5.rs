@@ -691,11 +691,12 @@ mod tests {
             let size = |s: &Snapshot| crate::io::snapshot_size(format, s, &info).unwrap() as f64;
             let estimate = crate::io::snapshot_size_estimate(format, &start, &info).unwrap() as f64;
             if format == crate::io::Format::Csv {
-                // Measured: 230 B as written at the start, 963 B at full
-                // precision, estimated 1066 B from the start and 993 B
-                // from the full-precision state.
+                // Measured (with the 126 B comment line): 356 B as
+                // written at the start, 1089 B at full precision,
+                // estimated 1206 B from the start and 1133 B from the
+                // full-precision state.
                 let again = crate::io::snapshot_size_estimate(format, &full, &info).unwrap() as f64;
-                assert!(size(&start) < 0.3 * size(&full));
+                assert!(size(&start) < 0.4 * size(&full));
                 assert!(
                     (again / size(&full) - 1.0).abs() < 0.05,
                     "{again} {}",

@@ -5,6 +5,9 @@
 pub use sphgas::io::Format;
 use sphgas::io::{Provenance, SnapshotInfo};
 
+/// The git revision the binary was built from (tui/build.rs).
+pub const REVISION: &str = env!("SPHGAS_REVISION");
+
 /// `--format`'s parser: a format by name.
 pub fn parse_format(name: &str) -> Result<Format, String> {
     Format::from_name(name).map_err(|e| e.to_string())
@@ -16,7 +19,7 @@ pub fn provenance(scene: &str, sim: &dyn sphgas::Simulation) -> SnapshotInfo {
     sim.snapshot_info(Provenance {
         scene: scene.to_string(),
         scheme: sim.scheme_toml(),
-        revision: crate::cli::bench::REVISION.to_string(),
+        revision: REVISION.to_string(),
     })
 }
 

@@ -28,8 +28,7 @@ use table::Row;
 
 /// The tool column of our rows.
 pub const TOOL: &str = "sphgas";
-/// The git revision the binary was built from (tui/build.rs).
-pub const REVISION: &str = env!("SPHGAS_REVISION");
+pub use crate::formats::REVISION;
 
 #[derive(Args, Debug)]
 pub struct BenchArgs {
