@@ -122,6 +122,48 @@ impl Snapshot {
             .map(|(s, n)| (n > 0).then(|| s / n as f64))
             .collect()
     }
+
+    /// [`Self::radial_profile`] with cloud-in-cell weights: annulus b is
+    /// read at its centre R_b = (b + ½) ΔR, ΔR = `r_max`/`bins`, and a
+    /// particle at R counts there with the tent weight
+    /// max(0, 1 − |R − R_b|/ΔR) (the first annulus takes the particles
+    /// inside R_0 whole, as no annulus lies within). The result is the
+    /// weighted mean, continuous in the positions: a ring of particles that
+    /// drifts across an annulus' edge moves the profile by as much as it
+    /// moved, where the plain mean of the particles in each annulus jumps
+    /// (by 2 % in the seed's disk, for a ring oscillating by 10⁻⁴ about
+    /// R = 2). None where no particle has weight.
+    pub fn radial_profile_smooth(
+        &self,
+        centre: [f64; 2],
+        r_max: f64,
+        bins: usize,
+        value: impl Fn(usize) -> f64,
+    ) -> Vec<Option<f64>> {
+        let width = r_max / bins as f64;
+        let mut sum = vec![(0.0, 0.0); bins];
+        for k in 0..self.len() {
+            // s: the radius in annulus widths from the first centre.
+            let s = self.radius(k, centre) / width - 0.5;
+            if s < 0.0 {
+                sum[0].0 += value(k);
+                sum[0].1 += 1.0;
+                continue;
+            }
+            let b = s.floor();
+            let f = s - b;
+            let b = b as usize;
+            for (bin, w) in [(b, 1.0 - f), (b + 1, f)] {
+                if let Some(acc) = sum.get_mut(bin).filter(|_| w > 0.0) {
+                    acc.0 += w * value(k);
+                    acc.1 += w;
+                }
+            }
+        }
+        sum.into_iter()
+            .map(|(s, w)| (w > 0.0).then(|| s / w))
+            .collect()
+    }
 }
 
 /// Conserved totals of the gas. `wall_energy` (stored in Monaghan wall
@@ -158,5 +200,55 @@ impl Totals {
     }
     pub fn energy(&self) -> f64 {
         self.kinetic_energy + self.internal_energy + self.wall_energy + self.potential_energy
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 2D snapshot of particles on the x axis at `radii`, with densities.
+    fn on_axis(radii: &[f64], density: &[f64]) -> Snapshot {
+        Snapshot {
+            dimension: 2,
+            id: (0..radii.len() as u64).collect(),
+            position: radii.iter().flat_map(|&r| [r, 0.0]).collect(),
+            velocity: vec![0.0; 2 * radii.len()],
+            mass: vec![1.0; radii.len()],
+            density: density.to_vec(),
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn the_smooth_profile_is_continuous_where_the_binned_one_jumps() {
+        // Annuli of 1 out to 4 (centres 0.5, 1.5, 2.5, 3.5); a dense
+        // particle at R = 1.5 and a light one crossing the edge R = 2.
+        let profile = |r: f64, smooth: bool| {
+            let s = on_axis(&[1.5, r], &[2.0, 1.0]);
+            let value = |k: usize| s.density[k];
+            if smooth {
+                s.radial_profile_smooth([0.0, 0.0], 4.0, 4, value)
+            } else {
+                s.radial_profile([0.0, 0.0], 4.0, 4, value)
+            }
+        };
+        let (below, above) = (2.0 - 1e-9, 2.0 + 1e-9);
+        // The plain means jump: annulus 1 is (2 + 1)/2 just inside, 2 just outside.
+        assert_eq!(profile(below, false)[1], Some(1.5));
+        assert_eq!(profile(above, false)[1], Some(2.0));
+        for smooth in [profile(below, true), profile(above, true)] {
+            // Weights at R = 2: ½ in annuli 1 and 2; annulus 1 reads
+            // (2·1 + 1·½)/(1 + ½) = 5/3, annulus 2 reads the light one alone.
+            assert!((smooth[1].unwrap() - 5.0 / 3.0).abs() < 1e-8, "{smooth:?}");
+            assert_eq!(smooth[2], Some(1.0));
+            assert_eq!((smooth[0], smooth[3]), (None, None));
+        }
+        // Inside the first centre a particle counts whole in annulus 0;
+        // beyond the last centre it fades out at R_max + ½ ΔR.
+        let s = on_axis(&[0.2, 3.9, 4.6], &[3.0, 1.0, 5.0]);
+        let p = s.radial_profile_smooth([0.0, 0.0], 4.0, 4, |k| s.density[k]);
+        assert_eq!(p[0], Some(3.0));
+        assert_eq!(p[3], Some(1.0));
     }
 }

@@ -146,8 +146,11 @@ fn the_disk_keeps_its_profile_for_two_turns() {
         r.radial_speed
     );
     println!("Σ(t)/Σ(0) in annuli of 0.25: {:.3?}", r.ratios);
-    // Measured: 0.014 (the issue asks for 0.10; 0.019 after one turn).
-    assert!(r.profile < 0.02, "profile moved by {}", r.profile);
+    // Measured: 0.0084 (the issue asks for 0.10), the worst annulus at
+    // R = 3.75–4.0, where the edge's rarefaction has arrived. (0.014 with
+    // each annulus the plain mean of its particles, which jumped by 2 % in
+    // one step when a ring of particles crossed R = 2.0.)
+    assert!(r.profile < 0.009, "profile moved by {}", r.profile);
     assert_eq!(r.mass_change, 0.0, "mass");
     // Measured: 2.3e-5 (asked: 1e-3).
     let drift = r.angular_momentum_drift;
@@ -177,10 +180,11 @@ fn the_leapfrog_keeps_the_disk_and_its_angular_momentum() {
         "leapfrog: {} steps, profile within {:.4}, L_z drift {:.3e}, energy drift {:.3e}, fastest {:.3}",
         r.steps, r.profile, r.angular_momentum_drift, r.energy_drift, r.fastest
     );
-    // Measured: 203 steps (RK2 at 0.3: 406), profile 0.0139 (RK2 0.0144),
-    // L_z drift 7.3e-14 (RK2 2.3e-5).
-    assert!(r.steps < 210, "{} steps", r.steps);
-    assert!(r.profile < 0.0144, "profile moved by {}", r.profile);
+    // Measured: 143 steps (RK2 at 0.3: 406), profile 0.0084 (0.0139 and
+    // RK2's 0.0144 with the plain annulus means), L_z drift 7.2e-14 (RK2
+    // 2.3e-5).
+    assert!(r.steps < 150, "{} steps", r.steps);
+    assert!(r.profile < 0.009, "profile moved by {}", r.profile);
     assert!(
         r.angular_momentum_drift.abs() < 1e-12,
         "L_z drift {}",
@@ -192,6 +196,51 @@ fn the_leapfrog_keeps_the_disk_and_its_angular_momentum() {
         r.energy_drift
     );
     assert!(r.fastest < 0.5, "a particle at {} of 2 v_c + c", r.fastest);
+}
+
+/// Σ(R, t)/Σ(R, 0) over the two turns, read both ways: at the annuli's
+/// centres with cloud-in-cell weights (the profile of the tests) and as the
+/// plain mean of the particles inside each annulus, which jumps when a ring
+/// crosses an annulus' edge (prints the worst inner annulus of each every
+/// eighth of a turn; docs/validation.md, "How Σ(R) is read").
+/// `cargo test --release --test galactic_disk -- --ignored --nocapture profile_in_time`
+#[test]
+#[ignore]
+fn profile_in_time() {
+    let scene = Scene::from_toml(DISK).unwrap();
+    let mut sim = scene.build_sim::<2>().unwrap();
+    sim.prepare().unwrap();
+    let disk = DiskReference::of(&scene).unwrap();
+    let start = sim.snapshot();
+    let plain = |s: &Snapshot| {
+        s.radial_profile(CENTRE, R_MAX, sphgas::problem::disk::PROFILE_ANNULI, |k| {
+            s.density[k]
+        })
+    };
+    // The worst |ratio − 1| over the inner annuli and where it is.
+    let worst = |a: Vec<Option<f64>>, b: Vec<Option<f64>>| {
+        a.iter()
+            .zip(&b)
+            .take(PROFILE_INNER)
+            .enumerate()
+            .map(|(k, (a, b))| (k, (b.unwrap_or(0.0) / a.unwrap_or(f64::NAN) - 1.0).abs()))
+            .fold((0, 0.0f64), |w, x| if x.1 > w.1 { x } else { w })
+    };
+    println!("| t | cloud-in-cell: worst | annulus | plain means: worst | annulus |");
+    println!("|---:|---:|---:|---:|---:|");
+    let sixteenth = scene.t_end / 16.0;
+    for k in 1..=16 {
+        while sim.time() < k as f64 * sixteenth {
+            sim.step_until(k as f64 * sixteenth).unwrap();
+        }
+        let now = sim.snapshot();
+        let (a, e) = worst(
+            disk.surface_density_profile(&start),
+            disk.surface_density_profile(&now),
+        );
+        let (b, f) = worst(plain(&start), plain(&now));
+        println!("| {:.2} | {e:.4} | {a} | {f:.4} | {b} |", sim.time());
+    }
 }
 
 /// Speed against error: the two-turn run at several resolutions (prints a

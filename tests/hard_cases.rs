@@ -18,8 +18,8 @@ const SWITCH: &str = "viscosity.switch = \"morris_monaghan\"
 viscosity.balsara = true";
 
 /// Balsara's shear limiter alone, α_i = α f_i (opt-in; not the 2D default
-/// because the galactic disk's profile moves 0.031 in two turns with it,
-/// 0.014 without: tests/galactic_disk.rs asks < 0.02).
+/// because the galactic disk's profile moves 0.023 in two turns with it,
+/// 0.0084 without: tests/galactic_disk.rs asks < 0.009).
 const BALSARA: &str = "viscosity.switch = \"balsara\"";
 
 /// The seed's energy equation (eq. 8), the default before issue 12.

@@ -493,8 +493,8 @@ pub enum ViscositySwitch {
     /// Kelvin–Helmholtz mode grow 5.0× by t = 1.5 (1.35× with α = 1) and
     /// halves the Gresho vortex's L1(v_φ), with the seed strip's L1(ρ) as
     /// before, but it is not the default: the galactic disk's profile moves
-    /// 0.031 in two turns (0.014 with α = 1; docs/validation.md, "The
-    /// viscosity in 2D").
+    /// 0.023 in two turns (0.0084 with α = 1: the rarefaction from the edge
+    /// runs in less damped; docs/validation.md, "The viscosity in 2D").
     Balsara,
 }
 

@@ -500,11 +500,13 @@ impl DiskReference {
         t.mass_within / self.profile.total_mass()
     }
 
-    /// Σ(R): the mean density of the particles in each of
-    /// [`PROFILE_ANNULI`] equal annuli out to R_max (in 2D the density is
-    /// Σ); `None` for an empty annulus.
+    /// Σ(R) at the centres of [`PROFILE_ANNULI`] equal annuli out to
+    /// R_max: the particles' density (in 2D the density is Σ) averaged with
+    /// cloud-in-cell weights ([`Snapshot::radial_profile_smooth`]), so the
+    /// profile does not jump when the disk's rings drift across an
+    /// annulus' edge; `None` where no particle is near.
     pub fn surface_density_profile(&self, s: &Snapshot) -> Vec<Option<f64>> {
-        s.radial_profile(self.centre, self.radius(), PROFILE_ANNULI, |k| s.density[k])
+        s.radial_profile_smooth(self.centre, self.radius(), PROFILE_ANNULI, |k| s.density[k])
     }
 
     /// Σ(R, t)/Σ(R, 0) in every annulus: `None` for one empty at t = 0, 0

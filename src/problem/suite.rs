@@ -443,7 +443,7 @@ static CASES: &[Case] = &[
         scene_text: scene!("kelvin_helmholtz_seed"),
         full_particles: 120_000,
         resolutions: ONE,
-        judge: once!(judge_kelvin_helmholtz),
+        judge: once!(judge_kelvin_helmholtz_shown),
         keeps_its_scheme: true,
     },
     Case {
@@ -833,7 +833,24 @@ fn judge_seed_tube_free(run: &CaseRun) -> Result<Judgement> {
     })
 }
 
+/// The default scheme's Kelvin–Helmholtz case: the billows must roll up.
 fn judge_kelvin_helmholtz(run: &CaseRun) -> Result<Judgement> {
+    // The billows roll up: the seeded mode grows tenfold.
+    kelvin_helmholtz_judgement(run, Criterion::AtLeast(10.0))
+}
+
+/// The same shear layers with the seed's scheme, shown beside the
+/// default's (issue 12: "default scheme against the seed's scheme shown"):
+/// its growth is reported, not judged, since the seed's α = 1 everywhere is
+/// known to hold the billows back (1.0× at the quick tier); a criterion here
+/// would fail the suite whatever the default does.
+fn judge_kelvin_helmholtz_shown(run: &CaseRun) -> Result<Judgement> {
+    kelvin_helmholtz_judgement(run, Criterion::Report)
+}
+
+/// The growth of the seeded mode (reported) and its peak against the seed
+/// amplitude, judged by `roll_up`.
+fn kelvin_helmholtz_judgement(run: &CaseRun, roll_up: Criterion) -> Result<Judgement> {
     let scene = &run.scene;
     let (Some(kh), Some(layer)) = (scene.kelvin_helmholtz()?, scene.shear_layer()?) else {
         return Err(Error::scene(
@@ -862,12 +879,7 @@ fn judge_kelvin_helmholtz(run: &CaseRun) -> Result<Judgement> {
                 sigma / layer.growth_rate(),
                 Criterion::Report,
             ),
-            // The billows roll up: the seeded mode grows tenfold.
-            Measure::new(
-                "max mode amplitude / seed",
-                peak / a0,
-                Criterion::AtLeast(10.0),
-            ),
+            Measure::new("max mode amplitude / seed", peak / a0, roll_up),
         ],
         plots: vec![
             Plot {

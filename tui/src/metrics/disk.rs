@@ -39,16 +39,20 @@ pub(crate) mod tests {
     #[test]
     fn profile_error_is_the_worst_inner_annulus() {
         let d = disk_info();
-        // Annuli of 0.15 about (1, -1): particles at R = 0.1 (annulus 0),
-        // 1.0 (annulus 6) and 2.9 (annulus 19, beyond 0.8 R_max).
+        // Annuli of 0.15 about (1, -1), read at their centres with
+        // cloud-in-cell weights: particles at R = 0.1 (annuli 0 and 1),
+        // 1.0 (annuli 6 and 7) and 2.9 (annuli 18 and 19, beyond 0.8 R_max).
         let at = |r: f64, rho: f64| [1.0 + r, -1.0, 0.0, 0.0, 1.0, rho];
         let start = snapshot(&[at(0.1, 2.0), at(1.0, 1.0), at(2.9, 0.1)]);
         assert_eq!(d.profile_error(&start, &start), 0.0);
         // Annulus 6 falls by 10 %, the edge's annulus doubles (not counted).
         let now = snapshot(&[at(0.1, 2.0), at(1.0, 0.9), at(2.9, 0.2)]);
         assert!((d.profile_error(&start, &now) - 0.1).abs() < 1e-12);
-        // The inner particle leaves its annulus: that annulus is empty, 1.
+        // A move within the tents of annuli 0 and 1 changes nothing…
         let now = snapshot(&[at(0.2, 2.0), at(1.0, 1.0), at(2.9, 0.1)]);
+        assert_eq!(d.profile_error(&start, &now), 0.0);
+        // …but out of them it empties annuli 0 and 1: 1.
+        let now = snapshot(&[at(0.5, 2.0), at(1.0, 1.0), at(2.9, 0.1)]);
         assert_eq!(d.profile_error(&start, &now), 1.0);
     }
 }
