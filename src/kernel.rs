@@ -18,6 +18,8 @@ pub trait Kernel: Copy + Send + Sync + 'static {
     fn f(q: f64, dim: usize) -> f64;
     /// df/dq.
     fn df(q: f64, dim: usize) -> f64;
+    /// d²f/dq² (the adaptive solve's second-order density at a new h).
+    fn d2f(q: f64, dim: usize) -> f64;
 
     /// W(r, h).
     #[inline(always)]
@@ -72,6 +74,12 @@ impl Kernel for CubicSpline {
         let u = (1.0 - q).max(0.0);
         3.0 * u * u - 0.75 * t * t
     }
+    #[inline(always)]
+    fn d2f(q: f64, _dim: usize) -> f64 {
+        let t = (2.0 - q).max(0.0);
+        let u = (1.0 - q).max(0.0);
+        1.5 * t - 6.0 * u
+    }
 }
 
 /// Wendland C2 (Wendland 1995; Dehnen & Aly 2012) with support 2h:
@@ -109,6 +117,16 @@ impl Kernel for WendlandC2 {
         } else {
             // d/dq [t⁴(1 + 2q)] = −2t³(1 + 2q) + 2t⁴ = −5 q t³
             -5.0 * q * t * t * t
+        }
+    }
+    #[inline(always)]
+    fn d2f(q: f64, dim: usize) -> f64 {
+        // dt/dq = −½.
+        let t = (1.0 - 0.5 * q).max(0.0);
+        if dim == 1 {
+            3.0 * t * (q - t)
+        } else {
+            t * t * (7.5 * q - 5.0 * t)
         }
     }
 }
@@ -156,6 +174,18 @@ impl Kernel for WendlandC4 {
             -14.0 / 3.0 * q * (1.0 + 2.5 * q) * t2 * t2 * t
         }
     }
+
+    #[inline(always)]
+    fn d2f(q: f64, dim: usize) -> f64 {
+        // dt/dq = −½.
+        let t = (1.0 - 0.5 * q).max(0.0);
+        let t3 = t * t * t;
+        if dim == 1 {
+            -3.5 * t3 * ((1.0 + 4.0 * q) * t - 2.0 * q * (1.0 + 2.0 * q))
+        } else {
+            -14.0 / 3.0 * t3 * t * ((1.0 + 5.0 * q) * t - 2.5 * q * (1.0 + 2.5 * q))
+        }
+    }
 }
 
 /// The quintic spline M6 (Schoenberg 1946; Morris 1996) with support 3h:
@@ -192,6 +222,12 @@ impl Kernel for QuinticSpline {
         let (a, b, c) = ((3.0 - q).max(0.0), (2.0 - q).max(0.0), (1.0 - q).max(0.0));
         let (a2, b2, c2) = (a * a, b * b, c * c);
         -5.0 * a2 * a2 + 30.0 * b2 * b2 - 75.0 * c2 * c2
+    }
+
+    #[inline(always)]
+    fn d2f(q: f64, _dim: usize) -> f64 {
+        let (a, b, c) = ((3.0 - q).max(0.0), (2.0 - q).max(0.0), (1.0 - q).max(0.0));
+        20.0 * a * a * a - 120.0 * b * b * b + 300.0 * c * c * c
     }
 }
 
@@ -334,6 +370,14 @@ mod tests {
                     let e = 1e-6;
                     let fd = (K::f(q + e, dim) - K::f(q - e, dim)) / (2.0 * e);
                     assert!((fd - K::df(q, dim)).abs() < 1e-7, "{} q={q}", K::NAME);
+                    let fd2 = (K::df(q + e, dim) - K::df(q - e, dim)) / (2.0 * e);
+                    let scale = 1.0f64.max(K::d2f(q, dim).abs());
+                    assert!(
+                        (fd2 - K::d2f(q, dim)).abs() < 1e-6 * scale,
+                        "{} d2f q={q} dim={dim}: {fd2} against {}",
+                        K::NAME,
+                        K::d2f(q, dim)
+                    );
                     let h = 0.9;
                     let r = q * h;
                     let fdh = (K::w::<2>(r, h + e) - K::w::<2>(r, h - e)) / (2.0 * e);
@@ -341,6 +385,7 @@ mod tests {
                 }
                 assert_eq!(K::f(K::SUPPORT, dim), 0.0);
                 assert_eq!(K::df(K::SUPPORT, dim), 0.0);
+                assert_eq!(K::d2f(K::SUPPORT, dim), 0.0);
             }
         }
         check::<CubicSpline>();

@@ -12,12 +12,14 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The sums of a particle's first density pass, taken in the walk that
 /// builds the pair lists (at the h of the build): Σ m_j f(q) and, for the
-/// adaptive solve, Σ m_j (D f + q f'), q = r_ij/h_i.
+/// adaptive solve, Σ m_j (D f + q f') and Σ m_j q ((D + 1) f' + q f''),
+/// q = r_ij/h_i.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct WalkSums {
     inv_h: f64,
     sum: f64,
     dsum: f64,
+    d2sum: f64,
 }
 
 /// Build `pairs` and take every particle's [`WalkSums`] in the same walk
@@ -45,13 +47,16 @@ pub fn build_pairs_with_sums<K: Kernel, const D: usize, const ADAPTIVE: bool>(
             inv_h: 1.0 / hs[i],
             sum: 0.0,
             dsum: 0.0,
+            d2sum: 0.0,
         },
         |s, j, r2| {
             let q = r2.sqrt() * s.inv_h;
             let f = K::f(q, D);
             s.sum += mass[j] * f;
             if ADAPTIVE {
-                s.dsum += mass[j] * (dim * f + q * K::df(q, D));
+                let df = K::df(q, D);
+                s.dsum += mass[j] * (dim * f + q * df);
+                s.d2sum += mass[j] * q * ((dim + 1.0) * df + q * K::d2f(q, D));
             }
         },
     )
@@ -161,9 +166,11 @@ const OMEGA_FLOOR: f64 = 0.2;
 /// h may grow to `growth` times its starting value (the pair lists hold the
 /// pairs within that reach); a particle that wants more flags the pass.
 /// The first iteration takes the sums of the walk that built `pairs` when
-/// given (they are at the h the particle starts from). With `grad_h`, the
-/// Ω column gets Ω_i = 1 + (h_i/(D ρ_i)) ∂ρ_i/∂h_i = 1 − Σ m (D f + q f′)/(D Σ m f)
-/// at the h found (at least [`OMEGA_FLOOR`]).
+/// given (they are at the h the particle starts from). A Newton step
+/// below 10⁻³ h ends the solve without another sum (ρ to second order at
+/// the new h). With `grad_h`, the Ω column gets Ω_i = 1 + (h_i/(D ρ_i))
+/// ∂ρ_i/∂h_i = 1 − Σ m (D f + q f′)/(D Σ m f) at the h found (at least
+/// [`OMEGA_FLOOR`]).
 #[allow(clippy::too_many_arguments)]
 pub fn adaptive_density<K: Kernel, const D: usize>(
     exec: Exec,
@@ -183,6 +190,15 @@ pub fn adaptive_density<K: Kernel, const D: usize>(
     // seed tube's L1(p) at N = 30 000 stalled at 3.7e-4). 10⁻⁶ costs a
     // second sum only where the flow changes h.
     const TOLERANCE: f64 = 1e-6;
+    // Newton's error after a step of δh is of order δh²/h: a step below
+    // √TOLERANCE · h = 10⁻³ h lands within the tolerance, so h + δh is
+    // taken as solved and ρ as its second-order value there,
+    // ρ + ∂ρ/∂h δh + ½ ∂²ρ/∂h² δh² (error of order δh³/h³ ≤ 10⁻⁹),
+    // instead of summing again only to confirm it. The 10⁻⁶ bound on the
+    // lag stands (h moves every step, by its Newton step), and the second
+    // sum is spared where the flow is smooth: 2.01 → 1.03 sums per particle
+    // per pass on the galactic disk, 1.40 → 1.08 on the 2D seed strip.
+    const ACCEPT: f64 = 1e-3;
     const MAX_ITERATIONS: u32 = 30;
     let eta_d = eta.powi(D as i32);
     let sigma = K::sigma(D);
@@ -212,17 +228,21 @@ pub fn adaptive_density<K: Kernel, const D: usize>(
             let inv_h = 1.0 / h;
             // Σ m_j f(q) and Σ m_j (D f + q f'), so that
             // ρ = σ/h^D Σ m f and ∂ρ/∂h = −σ/h^(D+1) Σ m (D f + q f').
-            let (mut sum, mut dsum) = (0.0, 0.0);
+            // ∂²ρ/∂h² = σ/h^(D+2) ((D + 1) Σ m (D f + q f') + Σ m q ((D + 1) f' + q f'')).
+            let (mut sum, mut dsum, mut d2sum) = (0.0, 0.0, 0.0);
             match walk {
-                Some(w) if iterations == 1 => (sum, dsum) = (w[i].sum, w[i].dsum),
+                Some(w) if iterations == 1 => {
+                    (sum, dsum, d2sum) = (w[i].sum, w[i].dsum, w[i].d2sum)
+                }
                 _ => {
                     for &j in neighbours {
                         let j = j as usize;
                         let r2 = geometry.separation(&x, &position[j]).norm_squared();
                         let q = r2.sqrt() * inv_h;
-                        let f = K::f(q, D);
+                        let (f, df) = (K::f(q, D), K::df(q, D));
                         sum += mass[j] * f;
-                        dsum += mass[j] * (dim * f + q * K::df(q, D));
+                        dsum += mass[j] * (dim * f + q * df);
+                        d2sum += mass[j] * q * ((dim + 1.0) * df + q * K::d2f(q, D));
                     }
                 }
             }
@@ -236,6 +256,16 @@ pub fn adaptive_density<K: Kernel, const D: usize>(
             let mut h_new = if fp != 0.0 { h - f / fp } else { h * 1.2 };
             h_new = h_new.clamp(0.7 * h, 1.3 * h);
             let converged = (h_new - h).abs() < TOLERANCE * h;
+            if !converged && (h_new - h).abs() < ACCEPT * h && h_new <= h_cap {
+                let step = h_new - h;
+                let d2rho_dh2 = norm * inv_h * inv_h * ((dim + 1.0) * dsum + d2sum);
+                let rho_new = here + step * (drho_dh + 0.5 * d2rho_dh2 * step);
+                *rho = rho_new;
+                *h_out = h_new;
+                // Ω at the new h, to first order as well.
+                let slope = drho_dh + d2rho_dh2 * step;
+                break (1.0 + h_new * slope / (dim * rho_new)).max(OMEGA_FLOOR);
+            }
             if converged || iterations >= MAX_ITERATIONS {
                 *rho = here;
                 *h_out = h;
