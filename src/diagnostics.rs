@@ -131,8 +131,8 @@ impl Snapshot {
     /// weighted mean, continuous in the positions: a ring of particles that
     /// drifts across an annulus' edge moves the profile by as much as it
     /// moved, where the plain mean of the particles in each annulus jumps
-    /// (by 2 % in the seed's disk, for a ring oscillating by 10⁻⁴ about
-    /// R = 2). None where no particle has weight.
+    /// (by 2 % in one step in the seed's disk, when a ring near R = 2
+    /// crossed it). None where no particle has weight.
     pub fn radial_profile_smooth(
         &self,
         centre: [f64; 2],

@@ -22,6 +22,19 @@ pub struct WalkSums {
     d2sum: f64,
 }
 
+/// One neighbour's terms of the adaptive solve's three sums at q = r/h
+/// ([`WalkSums`]): m f, m (D f + q f′) and m q ((D + 1) f′ + q f″).
+#[inline(always)]
+fn adaptive_terms<K: Kernel, const D: usize>(m: f64, q: f64) -> [f64; 3] {
+    let dim = D as f64;
+    let (f, df) = (K::f(q, D), K::df(q, D));
+    [
+        m * f,
+        m * (dim * f + q * df),
+        m * q * ((dim + 1.0) * df + q * K::d2f(q, D)),
+    ]
+}
+
 /// Build `pairs` and take every particle's [`WalkSums`] in the same walk
 /// (with `ADAPTIVE`, the derivative sum too). The kernel's support is within
 /// the particle's own search, so these are the sums over its whole list.
@@ -35,7 +48,6 @@ pub fn build_pairs_with_sums<K: Kernel, const D: usize, const ADAPTIVE: bool>(
 ) -> crate::Result<()> {
     debug_assert!(reach >= K::SUPPORT);
     let (mass, hs) = (&p.mass, &p.smoothing_length);
-    let dim = D as f64;
     pairs.build_gathering(
         exec,
         cells,
@@ -51,12 +63,13 @@ pub fn build_pairs_with_sums<K: Kernel, const D: usize, const ADAPTIVE: bool>(
         },
         |s, j, r2| {
             let q = r2.sqrt() * s.inv_h;
-            let f = K::f(q, D);
-            s.sum += mass[j] * f;
             if ADAPTIVE {
-                let df = K::df(q, D);
-                s.dsum += mass[j] * (dim * f + q * df);
-                s.d2sum += mass[j] * q * ((dim + 1.0) * df + q * K::d2f(q, D));
+                let [a, b, c] = adaptive_terms::<K, D>(mass[j], q);
+                s.sum += a;
+                s.dsum += b;
+                s.d2sum += c;
+            } else {
+                s.sum += mass[j] * K::f(q, D);
             }
         },
     )
@@ -238,11 +251,10 @@ pub fn adaptive_density<K: Kernel, const D: usize>(
                     for &j in neighbours {
                         let j = j as usize;
                         let r2 = geometry.separation(&x, &position[j]).norm_squared();
-                        let q = r2.sqrt() * inv_h;
-                        let (f, df) = (K::f(q, D), K::df(q, D));
-                        sum += mass[j] * f;
-                        dsum += mass[j] * (dim * f + q * df);
-                        d2sum += mass[j] * q * ((dim + 1.0) * df + q * K::d2f(q, D));
+                        let [a, b, c] = adaptive_terms::<K, D>(mass[j], r2.sqrt() * inv_h);
+                        sum += a;
+                        dsum += b;
+                        d2sum += c;
                     }
                 }
             }
