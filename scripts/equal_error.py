@@ -15,14 +15,14 @@ import math
 import sys
 
 
-def line(rows, tool, scheme):
+def line(rows, tool, scheme, least=2):
     pts = sorted(
         (float(r["error"]), float(r["wall_median_s"]), int(r["particles"]))
         for r in rows
         if r["tool"] == tool and r["scheme"] == scheme and r["error"]
     )
-    if len(pts) < 2:
-        sys.exit(f"{tool}:{scheme}: need at least two runs with an error, found {len(pts)}")
+    if len(pts) < least:
+        sys.exit(f"{tool}:{scheme}: need at least {least} runs with an error, found {len(pts)}")
     return pts
 
 
@@ -40,7 +40,8 @@ def main():
         sys.exit(__doc__)
     rows = list(csv.DictReader(open(sys.argv[1], encoding="utf-8")))
     ref_tool, ref_scheme = sys.argv[2].split(":", 1)
-    ref = line(rows, ref_tool, ref_scheme)
+    # The reference's runs are points; the others' are lines to read them on.
+    ref = line(rows, ref_tool, ref_scheme, least=1)
     others = [a.split(":", 1) for a in sys.argv[3:]]
     curves = {f"{t}:{s}": line(rows, t, s) for t, s in others}
     head = f"| {ref_tool} {ref_scheme}: N | its error | its wall s |"
