@@ -46,6 +46,19 @@ pub enum Error {
 }
 
 impl Error {
+    /// Whether the error is the input's (a scene, an argument, a file, a
+    /// checkpoint, a size that does not fit in memory): the same call with
+    /// other input works. Commands exit 2 for these, 1 for a failed run.
+    pub fn is_bad_input(&self) -> bool {
+        matches!(
+            self,
+            Error::Scene { .. }
+                | Error::InvalidArgument { .. }
+                | Error::Io(_)
+                | Error::Checkpoint { .. }
+                | Error::OutOfMemory { .. }
+        )
+    }
     pub(crate) fn scene(key: impl Into<String>, reason: impl Into<String>) -> Self {
         Error::Scene {
             key: key.into(),

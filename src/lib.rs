@@ -26,6 +26,7 @@
 #![deny(unsafe_code)]
 
 pub mod boundary;
+pub mod decomposition;
 pub mod diagnostics;
 pub mod domain;
 pub mod eos;

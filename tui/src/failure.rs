@@ -28,17 +28,9 @@ impl std::fmt::Display for Failure {
 
 impl From<sphgas::Error> for Failure {
     fn from(e: sphgas::Error) -> Self {
-        let bad_input = matches!(
-            e,
-            sphgas::Error::Scene { .. }
-                | sphgas::Error::InvalidArgument { .. }
-                | sphgas::Error::Io(_)
-                | sphgas::Error::Checkpoint { .. }
-                | sphgas::Error::OutOfMemory { .. }
-        );
         Failure {
             message: e.to_string(),
-            bad_input,
+            bad_input: e.is_bad_input(),
         }
     }
 }

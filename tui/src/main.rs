@@ -1,7 +1,8 @@
 //! `sphgas`: run scenes headless (`run`), watch them live in the terminal
 //! (`watch`), run the hard-case suite (`suite`), time a scene against its
-//! error across resolutions and schemes (`bench`), or measure a snapshot's
-//! error (`measure`).
+//! error across resolutions and schemes (`bench`), measure a snapshot's
+//! error (`measure`), or split a scene across ranks with its cost model
+//! (`decompose`).
 
 mod app;
 mod cli;
@@ -14,7 +15,7 @@ mod terminal;
 mod ui;
 
 use clap::{Parser, Subcommand};
-use cli::{bench, measure, run, suite, watch};
+use cli::{bench, decompose, measure, run, suite, watch};
 use std::io::Write;
 use std::process::ExitCode;
 
@@ -47,6 +48,9 @@ enum Command {
     /// The scene's error measures of a snapshot file (ours or another
     /// code's), as `bench` measures its runs.
     Measure(measure::MeasureArgs),
+    /// How a scene splits across MPI ranks (orthogonal recursive bisection,
+    /// halos) and a model of a step's compute against its communication.
+    Decompose(decompose::DecomposeArgs),
 }
 
 fn main() -> ExitCode {
@@ -64,6 +68,7 @@ fn main() -> ExitCode {
         Command::Suite(args) => suite::suite(&args),
         Command::Bench(args) => bench::bench(&args),
         Command::Measure(args) => measure::measure(&args).map(|()| 0),
+        Command::Decompose(args) => decompose::decompose(&args),
     };
     match result {
         Ok(code) => ExitCode::from(code),

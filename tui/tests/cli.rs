@@ -671,7 +671,12 @@ fn a_bench_larger_than_the_machine_is_refused_by_name() {
     std::fs::write(&scene, box_3d(0.0015)).unwrap();
     let output = dir.path().join("bench");
     let out = bin()
-        .args(["bench", scene.to_str().unwrap(), "--output", output.to_str().unwrap()])
+        .args([
+            "bench",
+            scene.to_str().unwrap(),
+            "--output",
+            output.to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     let stderr = text(&out.stderr);
@@ -711,5 +716,80 @@ fn run_header_and_summary_give_the_memory() {
     assert!(
         memory.contains(" estimated, ") && memory.ends_with(" peak resident"),
         "{memory}"
+    );
+}
+
+/// `decompose`: one row a rank count, the counts adding up (the largest
+/// rank holds at least N/K), no halo on one rank and a halo on two, and a
+/// report file with the same text.
+#[test]
+fn decompose_splits_a_scene_and_writes_its_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let report = dir.path().join("ranks.md");
+    let s = scene("sod_seed_2d.toml");
+    let out = run(&[
+        "decompose".as_ref(),
+        s.as_os_str(),
+        "--particles".as_ref(),
+        "4000".as_ref(),
+        "--ranks".as_ref(),
+        "1,2,3".as_ref(),
+        "--cost-particles".as_ref(),
+        "500".as_ref(),
+        "--cost-steps".as_ref(),
+        "2".as_ref(),
+        "--report".as_ref(),
+        report.as_os_str(),
+    ]);
+    assert_success(&out);
+    let stdout = text(&out.stdout);
+    assert_eq!(std::fs::read_to_string(&report).unwrap(), stdout);
+    let rows: Vec<Vec<&str>> = stdout
+        .lines()
+        .filter(|l| l.starts_with("| ") && l[2..].starts_with(|c: char| c.is_ascii_digit()))
+        .map(|l| l.split('|').map(str::trim).collect())
+        .collect();
+    assert_eq!(rows.len(), 3, "{stdout}");
+    let gas: usize = stdout
+        .lines()
+        .find_map(|l| {
+            l.split(" gas particles in 2D")
+                .next()
+                .filter(|_| l.contains(" gas particles in 2D"))
+        })
+        .and_then(|n| n.parse().ok())
+        .expect("the particle count");
+    for (row, k) in rows.iter().zip([1usize, 2, 3]) {
+        assert_eq!(row[1], k.to_string());
+        let most: usize = row[2].parse().unwrap();
+        assert!(
+            most * k >= gas && most <= gas / k + 2,
+            "{k} ranks: {most} of {gas}"
+        );
+        let halo: usize = row[4].parse().unwrap();
+        assert_eq!(halo == 0, k == 1, "{k} ranks: halo {halo}");
+    }
+}
+
+#[test]
+fn decompose_refuses_a_bad_network() {
+    let s = scene("sod_seed_1d.toml");
+    assert_bad_input(
+        &[
+            "decompose".as_ref(),
+            s.as_os_str(),
+            "--network".as_ref(),
+            "lan:fast:1".as_ref(),
+        ],
+        &["--network", "LATENCY_US"],
+    );
+    assert_bad_input(
+        &[
+            "decompose".as_ref(),
+            s.as_os_str(),
+            "--ranks".as_ref(),
+            "0".as_ref(),
+        ],
+        &["--ranks"],
     );
 }

@@ -2,10 +2,12 @@
 //! they share and the summary both print at the end ([`summary`]); `suite`
 //! ([`suite`]), the hard cases, with its figures ([`plot`]); `bench`
 //! ([`bench`]), speed against error across resolutions, schemes and a
-//! peer's code, and `measure` ([`measure`]), a snapshot's error measures.
+//! peer's code, `measure` ([`measure`]), a snapshot's error measures, and
+//! `decompose` ([`decompose`]), a scene split across ranks and its cost model.
 
 pub mod bench;
 pub mod checkpoint;
+pub mod decompose;
 pub mod measure;
 pub mod plot;
 pub mod run;

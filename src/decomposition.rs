@@ -1,0 +1,503 @@
+//! Domain decomposition for a run across ranks (issue 15): orthogonal
+//! recursive bisection of the particles by their work, each rank a box of
+//! the domain, and per rank its halo — the particles of other ranks within
+//! the search reach of its own, which a distributed step must receive
+//! before each pass over the pair lists.
+//!
+//! Everything here is deterministic: the same positions, work and rank
+//! count give the same boxes, owners and halos on every rank and for any
+//! number of threads, so ranks can each compute the decomposition instead
+//! of receiving it.
+
+use crate::math::Vector;
+use crate::search::Geometry;
+use crate::{Error, Result};
+use std::ops::Range;
+
+/// An axis-aligned box of the domain owned by one rank (or by a node of the
+/// bisection: the union of its ranks' boxes).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RankBox<const D: usize> {
+    pub lo: Vector<D>,
+    pub hi: Vector<D>,
+}
+
+impl<const D: usize> RankBox<D> {
+    /// The distance from `x` to the box (0 inside), through the periodic
+    /// boundary on the axes where `geometry` wraps (x there in [lo, hi) of
+    /// the domain, as the engine keeps its positions).
+    pub fn distance(&self, x: &Vector<D>, geometry: &Geometry<D>) -> f64 {
+        let mut d2 = 0.0;
+        for a in 0..D {
+            let gap = |xa: f64| (self.lo[a] - xa).max(xa - self.hi[a]).max(0.0);
+            let mut g = gap(x[a]);
+            let period = geometry.period[a];
+            if period > 0.0 {
+                g = g.min(gap(x[a] - period)).min(gap(x[a] + period));
+            }
+            d2 += g * g;
+        }
+        d2.sqrt()
+    }
+}
+
+/// One node of the bisection tree: its box, the ranks below it, and the
+/// particles it holds as a range of [`Decomposition::order`].
+#[derive(Clone, Debug)]
+struct Node<const D: usize> {
+    bounds: RankBox<D>,
+    ranks: Range<usize>,
+    particles: Range<usize>,
+    /// The two halves (indices into the nodes), none for a rank's leaf.
+    children: Option<[usize; 2]>,
+}
+
+/// The particles of every rank, by orthogonal recursive bisection: the box
+/// holding `k` ranks is cut across its longest side where the work on the
+/// lower side reaches ⌊k/2⌋/k of the box's work, and each half is cut again
+/// until every box holds one rank.
+#[derive(Clone, Debug)]
+pub struct Decomposition<const D: usize> {
+    nodes: Vec<Node<D>>,
+    /// Particle indices, those of each node contiguous (the leaves' in rank
+    /// order), sorted along each node's cut axis.
+    order: Vec<u32>,
+    /// Rank of every particle.
+    owner: Vec<u32>,
+    /// The leaf of every rank.
+    leaf: Vec<usize>,
+}
+
+impl<const D: usize> Decomposition<D> {
+    /// Split the particles at `position`, of work `work` (for instance the
+    /// length of each one's neighbour list; 1 each balances the counts),
+    /// into `ranks` boxes that tile `domain` (widened to every position on
+    /// an axis that does not wrap, so that free particles outside the box
+    /// have an owner). Errors name the bad argument.
+    pub fn bisect(
+        position: &[Vector<D>],
+        work: &[f64],
+        domain: &RankBox<D>,
+        ranks: usize,
+    ) -> Result<Self> {
+        if ranks == 0 {
+            return Err(Error::arg("ranks", "must be at least 1"));
+        }
+        if work.len() != position.len() {
+            return Err(Error::arg(
+                "work",
+                format!("{} values for {} particles", work.len(), position.len()),
+            ));
+        }
+        if position.len() >= u32::MAX as usize || ranks >= u32::MAX as usize {
+            return Err(Error::arg("ranks", "more than u32 indices hold"));
+        }
+        let mut bounds = *domain;
+        for (i, (x, w)) in position.iter().zip(work).enumerate() {
+            if !(w.is_finite() && *w >= 0.0) {
+                return Err(Error::arg("work", format!("particle {i} has work {w}")));
+            }
+            for a in 0..D {
+                if !x[a].is_finite() {
+                    return Err(Error::arg(
+                        "position",
+                        format!("particle {i} has x[{a}] = {}", x[a]),
+                    ));
+                }
+                bounds.lo[a] = bounds.lo[a].min(x[a]);
+                bounds.hi[a] = bounds.hi[a].max(x[a]);
+            }
+        }
+        let mut d = Decomposition {
+            nodes: Vec::with_capacity(2 * ranks - 1),
+            order: (0..position.len() as u32).collect(),
+            owner: vec![0; position.len()],
+            leaf: vec![0; ranks],
+        };
+        d.nodes.push(Node {
+            bounds,
+            ranks: 0..ranks,
+            particles: 0..position.len(),
+            children: None,
+        });
+        // Breadth first over a growing list: nodes are cut in creation order.
+        let mut next = 0;
+        while next < d.nodes.len() {
+            d.cut(next, position, work);
+            next += 1;
+        }
+        for (n, node) in d.nodes.iter().enumerate() {
+            if node.children.is_none() {
+                let r = node.ranks.start;
+                d.leaf[r] = n;
+                for &i in &d.order[node.particles.clone()] {
+                    d.owner[i as usize] = r as u32;
+                }
+            }
+        }
+        Ok(d)
+    }
+
+    /// Cut node `n` in two if it holds more than one rank.
+    fn cut(&mut self, n: usize, position: &[Vector<D>], work: &[f64]) {
+        let Node {
+            bounds,
+            ranks,
+            particles,
+            ..
+        } = self.nodes[n].clone();
+        let k = ranks.len();
+        if k < 2 {
+            return;
+        }
+        let extent = bounds.hi - bounds.lo;
+        let axis = (0..D).fold(0, |b, a| if extent[a] > extent[b] { a } else { b });
+        let slice = &mut self.order[particles.clone()];
+        // The key includes the index: every order is total, so the sort
+        // gives the same result whatever its algorithm.
+        slice.sort_unstable_by(|&i, &j| {
+            position[i as usize][axis]
+                .total_cmp(&position[j as usize][axis])
+                .then(i.cmp(&j))
+        });
+        let lower_ranks = k / 2;
+        let total: f64 = slice.iter().map(|&i| work[i as usize]).sum();
+        let target = total * lower_ranks as f64 / k as f64;
+        // The fewest particles whose work reaches the target (by count
+        // when there is no work at all).
+        let mut split = 0;
+        if total > 0.0 {
+            let mut sum = 0.0;
+            while split < slice.len() && sum < target {
+                sum += work[slice[split] as usize];
+                split += 1;
+            }
+        } else {
+            split = slice.len() * lower_ranks / k;
+        }
+        let at = |s: usize| position[slice[s] as usize][axis];
+        let cut = if split == 0 {
+            bounds.lo[axis]
+        } else if split == slice.len() {
+            bounds.hi[axis]
+        } else {
+            0.5 * (at(split - 1) + at(split))
+        };
+        let (mut lower, mut upper) = (bounds, bounds);
+        lower.hi[axis] = cut;
+        upper.lo[axis] = cut;
+        let first = self.nodes.len();
+        let mid = ranks.start + lower_ranks;
+        let pmid = particles.start + split;
+        self.nodes.push(Node {
+            bounds: lower,
+            ranks: ranks.start..mid,
+            particles: particles.start..pmid,
+            children: None,
+        });
+        self.nodes.push(Node {
+            bounds: upper,
+            ranks: mid..ranks.end,
+            particles: pmid..particles.end,
+            children: None,
+        });
+        self.nodes[n].children = Some([first, first + 1]);
+    }
+
+    /// Number of ranks.
+    pub fn ranks(&self) -> usize {
+        self.leaf.len()
+    }
+
+    /// The rank that owns each particle.
+    pub fn owner(&self) -> &[u32] {
+        &self.owner
+    }
+
+    /// The box of rank `r`.
+    pub fn bounds(&self, r: usize) -> &RankBox<D> {
+        &self.nodes[self.leaf[r]].bounds
+    }
+
+    /// The particles of rank `r`, in increasing index.
+    pub fn owned(&self, r: usize) -> Vec<u32> {
+        let mut v = self.order[self.nodes[self.leaf[r]].particles.clone()].to_vec();
+        v.sort_unstable();
+        v
+    }
+
+    /// The halo of every rank: the particles j of other ranks with a
+    /// particle i of the rank within `radius[j]` or `radius[i]` of them (the
+    /// pair lists' r_ij < reach·max(h_i, h_j), with `radius` = reach·h),
+    /// found conservatively from the rank's box: j is in the halo of r if
+    /// its distance to r's box is below max(radius[j], the largest radius of
+    /// r's particles). Each halo is in increasing index. Distances wrap
+    /// through the periodic boundary where `geometry` does.
+    pub fn halos(
+        &self,
+        position: &[Vector<D>],
+        radius: &[f64],
+        geometry: &Geometry<D>,
+    ) -> Vec<Vec<u32>> {
+        assert_eq!(
+            position.len(),
+            self.owner.len(),
+            "positions of the decomposition"
+        );
+        assert_eq!(radius.len(), self.owner.len(), "a radius per particle");
+        // The largest radius below each node, children before parents.
+        let mut widest = vec![0.0f64; self.nodes.len()];
+        for n in (0..self.nodes.len()).rev() {
+            widest[n] = match self.nodes[n].children {
+                Some([a, b]) => widest[a].max(widest[b]),
+                None => self.order[self.nodes[n].particles.clone()]
+                    .iter()
+                    .map(|&i| radius[i as usize])
+                    .fold(0.0, f64::max),
+            };
+        }
+        let mut halos = vec![Vec::new(); self.ranks()];
+        let mut stack = Vec::new();
+        for (j, x) in position.iter().enumerate() {
+            let own = self.owner[j] as usize;
+            stack.push(0usize);
+            while let Some(n) = stack.pop() {
+                let node = &self.nodes[n];
+                if node.bounds.distance(x, geometry) >= radius[j].max(widest[n]) {
+                    continue;
+                }
+                match node.children {
+                    Some([a, b]) => {
+                        stack.push(b);
+                        stack.push(a);
+                    }
+                    None if node.ranks.start != own => halos[node.ranks.start].push(j as u32),
+                    None => {}
+                }
+            }
+        }
+        halos
+    }
+}
+
+/// What a decomposition costs a distributed step, over the ranks: the
+/// largest and mean owned work, halo and number of ranks a rank receives
+/// from (the messages of one exchange).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DecompositionStats {
+    pub ranks: usize,
+    pub owned_max: usize,
+    pub owned_mean: f64,
+    /// Largest owned work over the mean (1: perfectly balanced).
+    pub imbalance: f64,
+    pub halo_max: usize,
+    pub halo_mean: f64,
+    /// Largest halo over its rank's owned count.
+    pub halo_per_owned_max: f64,
+    pub sources_max: usize,
+    pub sources_mean: f64,
+}
+
+impl DecompositionStats {
+    /// The statistics of `d` with the halos `halos` (of [`Decomposition::halos`]).
+    pub fn of<const D: usize>(d: &Decomposition<D>, work: &[f64], halos: &[Vec<u32>]) -> Self {
+        let k = d.ranks();
+        let mut owned = vec![0usize; k];
+        let mut load = vec![0.0f64; k];
+        for (i, &r) in d.owner().iter().enumerate() {
+            owned[r as usize] += 1;
+            load[r as usize] += work[i];
+        }
+        let sources: Vec<usize> = halos
+            .iter()
+            .map(|h| {
+                let mut from: Vec<u32> = h.iter().map(|&j| d.owner()[j as usize]).collect();
+                from.sort_unstable();
+                from.dedup();
+                from.len()
+            })
+            .collect();
+        let mean = |v: &[usize]| v.iter().sum::<usize>() as f64 / k as f64;
+        let mean_load = load.iter().sum::<f64>() / k as f64;
+        DecompositionStats {
+            ranks: k,
+            owned_max: *owned.iter().max().unwrap_or(&0),
+            owned_mean: mean(&owned),
+            imbalance: if mean_load > 0.0 {
+                load.iter().fold(0.0f64, |m, &l| m.max(l)) / mean_load
+            } else {
+                1.0
+            },
+            halo_max: halos.iter().map(Vec::len).max().unwrap_or(0),
+            halo_mean: halos.iter().map(Vec::len).sum::<usize>() as f64 / k as f64,
+            halo_per_owned_max: halos
+                .iter()
+                .zip(&owned)
+                .map(|(h, &o)| h.len() as f64 / o.max(1) as f64)
+                .fold(0.0, f64::max),
+            sources_max: *sources.iter().max().unwrap_or(&0),
+            sources_mean: mean(&sources),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lattice2(n: usize) -> Vec<Vector<2>> {
+        let dx = 1.0 / n as f64;
+        (0..n * n)
+            .map(|k| {
+                Vector::<2>::new(
+                    (k % n) as f64 * dx + 0.5 * dx,
+                    (k / n) as f64 * dx + 0.5 * dx,
+                )
+            })
+            .collect()
+    }
+
+    fn unit2() -> RankBox<2> {
+        RankBox {
+            lo: Vector::<2>::new(0.0, 0.0),
+            hi: Vector::<2>::new(1.0, 1.0),
+        }
+    }
+
+    /// Every particle has one owner, every rank a share of the work within
+    /// one particle's of the mean, and the boxes tile the domain.
+    #[test]
+    fn bisection_balances_the_work_and_tiles_the_domain() {
+        let x = lattice2(30);
+        let work = vec![1.0; x.len()];
+        for k in [1usize, 2, 3, 5, 7, 16] {
+            let d = Decomposition::bisect(&x, &work, &unit2(), k).unwrap();
+            let mut count = vec![0usize; k];
+            for (i, &r) in d.owner().iter().enumerate() {
+                count[r as usize] += 1;
+                let b = d.bounds(r as usize);
+                assert!(
+                    (0..2).all(|a| b.lo[a] <= x[i][a] && x[i][a] <= b.hi[a]),
+                    "{k} ranks: particle {i} outside its box"
+                );
+            }
+            let mean = x.len() as f64 / k as f64;
+            // Each cut is off by at most one particle, ⌈log2 k⌉ cuts deep.
+            let depth = (k as f64).log2().ceil();
+            assert!(
+                count
+                    .iter()
+                    .all(|&c| (c as f64 - mean).abs() <= depth + 1.0),
+                "{k} ranks: {count:?}"
+            );
+            let area: f64 = (0..k)
+                .map(|r| {
+                    let b = d.bounds(r);
+                    (b.hi[0] - b.lo[0]) * (b.hi[1] - b.lo[1])
+                })
+                .sum();
+            assert!((area - 1.0).abs() < 1e-12, "{k} ranks: boxes cover {area}");
+            let owned: usize = (0..k).map(|r| d.owned(r).len()).sum();
+            assert_eq!(owned, x.len());
+        }
+    }
+
+    /// The halo found through the tree is the brute-force one: every j of
+    /// another rank closer to the box than max(radius_j, the rank's widest).
+    #[test]
+    fn halos_match_brute_force_with_and_without_wrapping() {
+        let mut x = lattice2(24);
+        // Jitter, and a wider radius for some particles.
+        for (k, p) in x.iter_mut().enumerate() {
+            let s = ((k * 7919) % 101) as f64 / 101.0 - 0.5;
+            p[0] = (p[0] + 0.01 * s).rem_euclid(1.0);
+            p[1] = (p[1] + 0.013 * s).rem_euclid(1.0);
+        }
+        let radius: Vec<f64> = (0..x.len())
+            .map(|k| if k % 17 == 0 { 0.15 } else { 0.09 })
+            .collect();
+        let work: Vec<f64> = (0..x.len()).map(|k| 1.0 + (k % 3) as f64).collect();
+        for wrap in [[false, false], [true, false], [true, true]] {
+            let geometry = Geometry::new(&unit2().lo, &unit2().hi, wrap);
+            for k in [2usize, 3, 6, 9] {
+                let d = Decomposition::bisect(&x, &work, &unit2(), k).unwrap();
+                let halos = d.halos(&x, &radius, &geometry);
+                for r in 0..k {
+                    let widest = d
+                        .owned(r)
+                        .iter()
+                        .map(|&i| radius[i as usize])
+                        .fold(0.0, f64::max);
+                    let brute: Vec<u32> = (0..x.len() as u32)
+                        .filter(|&j| d.owner()[j as usize] as usize != r)
+                        .filter(|&j| {
+                            d.bounds(r).distance(&x[j as usize], &geometry)
+                                < radius[j as usize].max(widest)
+                        })
+                        .collect();
+                    assert_eq!(halos[r], brute, "{wrap:?}, {k} ranks, rank {r}");
+                    // And it holds every partner of the rank's pairs.
+                    for &i in &d.owned(r) {
+                        for j in 0..x.len() {
+                            let rij = geometry.separation(&x[i as usize], &x[j]).norm();
+                            if d.owner()[j] as usize != r && rij < radius[i as usize].max(radius[j])
+                            {
+                                assert!(
+                                    halos[r].binary_search(&(j as u32)).is_ok(),
+                                    "pair {i}-{j} missed by rank {r}"
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_work_moves_the_cuts() {
+        // All the work in the left tenth: two ranks split it there.
+        let x = lattice2(20);
+        let work: Vec<f64> = x
+            .iter()
+            .map(|p| if p[0] < 0.1 { 10.0 } else { 0.0 })
+            .collect();
+        let d = Decomposition::bisect(&x, &work, &unit2(), 2).unwrap();
+        assert!(d.bounds(0).hi[0] < 0.1, "cut at {}", d.bounds(0).hi[0]);
+        let stats = DecompositionStats::of(
+            &d,
+            &work,
+            &d.halos(
+                &x,
+                &vec![0.05; x.len()],
+                &Geometry::new(&unit2().lo, &unit2().hi, [false; 2]),
+            ),
+        );
+        assert!(stats.imbalance < 1.03, "imbalance {}", stats.imbalance);
+    }
+
+    #[test]
+    fn bad_input_names_the_argument() {
+        let x = lattice2(4);
+        let e = Decomposition::bisect(&x, &[1.0; 3], &unit2(), 2).unwrap_err();
+        assert!(e.to_string().contains("`work`"), "{e}");
+        let e = Decomposition::bisect(&x, &[1.0; 16], &unit2(), 0).unwrap_err();
+        assert!(e.to_string().contains("`ranks`"), "{e}");
+        let mut y = x.clone();
+        y[3][1] = f64::NAN;
+        let e = Decomposition::bisect(&y, &[1.0; 16], &unit2(), 2).unwrap_err();
+        assert!(e.to_string().contains("particle 3"), "{e}");
+        let e = Decomposition::bisect(&x, &[-1.0; 16], &unit2(), 2).unwrap_err();
+        assert!(e.to_string().contains("work -1"), "{e}");
+    }
+
+    #[test]
+    fn the_same_input_gives_the_same_decomposition() {
+        let x = lattice2(16);
+        let work = vec![1.0; x.len()];
+        let a = Decomposition::bisect(&x, &work, &unit2(), 5).unwrap();
+        let b = Decomposition::bisect(&x, &work, &unit2(), 5).unwrap();
+        assert_eq!(a.owner(), b.owner());
+        assert!((0..5).all(|r| a.bounds(r) == b.bounds(r)));
+    }
+}
