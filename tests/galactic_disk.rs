@@ -198,6 +198,35 @@ fn the_leapfrog_keeps_the_disk_and_its_angular_momentum() {
     assert!(r.fastest < 0.5, "a particle at {} of 2 v_c + c", r.fastest);
 }
 
+/// The disk's cheap setting (docs/performance.md, "The disk at a smaller
+/// error than the old revision's"): the Wendland C2 kernel (21 neighbours
+/// instead of the quintic spline's 41) at Courant 0.8 keeps the profile
+/// and L_z below the errors of the revision before the speed work
+/// (346518e: 0.0151 and 2.3e-5 in 406 RK2 steps).
+#[test]
+fn the_wendland_c2_kernel_at_courant_0_8_keeps_the_disk() {
+    let text = format!("{DISK}\n[scheme]\nkernel = \"wendland_c2\"\ncourant = 0.8\n");
+    let r = two_turns_of(&text, None);
+    println!(
+        "Wendland C2, Courant 0.8: {} steps, profile within {:.4}, L_z drift {:.3e}, energy drift {:.3e}, fastest {:.3}",
+        r.steps, r.profile, r.angular_momentum_drift, r.energy_drift, r.fastest
+    );
+    // Measured: 151 steps, profile 0.0104, L_z drift 7e-14.
+    assert!(r.steps < 155, "{} steps", r.steps);
+    assert!(r.profile < 0.011, "profile moved by {}", r.profile);
+    assert!(
+        r.angular_momentum_drift.abs() < 1e-12,
+        "L_z drift {}",
+        r.angular_momentum_drift
+    );
+    assert!(
+        r.energy_drift.abs() < ENERGY_DRIFT,
+        "energy drift {}",
+        r.energy_drift
+    );
+    assert_eq!(r.mass_change, 0.0, "mass");
+}
+
 /// Σ(R, t)/Σ(R, 0) over the two turns, read both ways: at the annuli's
 /// centres with cloud-in-cell weights (the profile of the tests) and as the
 /// plain mean of the particles inside each annulus, which jumps when a ring
