@@ -50,6 +50,8 @@ struct Node<const D: usize> {
     particles: Range<usize>,
     /// The two halves (indices into the nodes), none for a rank's leaf.
     children: Option<[usize; 2]>,
+    /// The cut between them: its axis and coordinate (the lower half below it).
+    cut: (usize, f64),
 }
 
 /// The particles of every rank, by orthogonal recursive bisection: the box
@@ -119,6 +121,7 @@ impl<const D: usize> Decomposition<D> {
             ranks: 0..ranks,
             particles: 0..position.len(),
             children: None,
+            cut: (0, 0.0),
         });
         // Breadth first over a growing list: nodes are cut in creation order.
         let mut next = 0;
@@ -194,14 +197,17 @@ impl<const D: usize> Decomposition<D> {
             ranks: ranks.start..mid,
             particles: particles.start..pmid,
             children: None,
+            cut: (0, 0.0),
         });
         self.nodes.push(Node {
             bounds: upper,
             ranks: mid..ranks.end,
             particles: pmid..particles.end,
             children: None,
+            cut: (0, 0.0),
         });
         self.nodes[n].children = Some([first, first + 1]);
+        self.nodes[n].cut = (axis, cut);
     }
 
     /// Number of ranks.
@@ -217,6 +223,38 @@ impl<const D: usize> Decomposition<D> {
     /// The box of rank `r`.
     pub fn bounds(&self, r: usize) -> &RankBox<D> {
         &self.nodes[self.leaf[r]].bounds
+    }
+
+    /// The rank whose region holds the point `x`: down the tree, the lower
+    /// half of each cut below its coordinate, the upper half from it on.
+    /// Every point has one, outside the boxes too (the outermost boxes
+    /// reach on to infinity), so a particle that moves has an owner.
+    pub fn locate(&self, x: &Vector<D>) -> usize {
+        let mut n = 0;
+        while let Some([lower, upper]) = self.nodes[n].children {
+            let (axis, cut) = self.nodes[n].cut;
+            n = if x[axis] < cut { lower } else { upper };
+        }
+        self.nodes[n].ranks.start
+    }
+
+    /// The region of rank `r` ([`Decomposition::locate`]'s): its box, with
+    /// the sides on the outside of the whole decomposition moved to
+    /// infinity on the axes that do not wrap (`wrapping`).
+    pub fn region(&self, r: usize, wrapping: [bool; D]) -> RankBox<D> {
+        let (root, mut b) = (&self.nodes[0].bounds, *self.bounds(r));
+        for a in 0..D {
+            if wrapping[a] {
+                continue;
+            }
+            if b.lo[a] <= root.lo[a] {
+                b.lo[a] = f64::NEG_INFINITY;
+            }
+            if b.hi[a] >= root.hi[a] {
+                b.hi[a] = f64::INFINITY;
+            }
+        }
+        b
     }
 
     /// The particles of rank `r`, in increasing index.
@@ -399,6 +437,53 @@ mod tests {
             assert!((area - 1.0).abs() < 1e-12, "{k} ranks: boxes cover {area}");
             let owned: usize = (0..k).map(|r| d.owned(r).len()).sum();
             assert_eq!(owned, x.len());
+        }
+    }
+
+    /// A point belongs to a rank whose box holds it (the bisection's owner
+    /// unless it lies on a cut: a lattice has rows on them, which the
+    /// bisection may split by index, `locate` puts above), and a point
+    /// outside the domain to the one whose region reaches it.
+    #[test]
+    fn a_point_is_located_in_its_rank_region() {
+        let x = lattice2(30);
+        let work = vec![1.0; x.len()];
+        let geometry = Geometry::new(&unit2().lo, &unit2().hi, [false, false]);
+        for k in [1usize, 2, 3, 5, 7] {
+            let d = Decomposition::bisect(&x, &work, &unit2(), k).unwrap();
+            let mut off_owner = 0;
+            for (i, &r) in d.owner().iter().enumerate() {
+                let at = d.locate(&x[i]);
+                let b = d.bounds(at);
+                assert!(
+                    (0..2).all(|a| b.lo[a] <= x[i][a] && x[i][a] <= b.hi[a]),
+                    "{k} ranks: particle {i} located outside the box of rank {at}"
+                );
+                if at != r as usize {
+                    off_owner += 1;
+                    let on_cut = (0..2).any(|a| x[i][a] == b.lo[a] || x[i][a] == b.hi[a]);
+                    assert!(
+                        on_cut,
+                        "{k} ranks: particle {i} off every cut, not its owner's"
+                    );
+                }
+            }
+            assert!(off_owner < x.len() / 10, "{k} ranks: {off_owner} on cuts");
+            for p in [[-3.0, 0.5], [0.5, 7.0], [2.0, -2.0], [0.999, 0.001]] {
+                let p = Vector::<2>::new(p[0], p[1]);
+                let r = d.locate(&p);
+                let region = d.region(r, [false, false]);
+                assert_eq!(region.distance(&p, &geometry), 0.0, "{k} ranks: {p:?}");
+                let others = (0..k).filter(|&q| q != r);
+                for q in others {
+                    let b = d.bounds(q);
+                    let inside = (0..2).all(|a| b.lo[a] < p[a] && p[a] < b.hi[a]);
+                    assert!(
+                        !inside,
+                        "{k} ranks: {p:?} inside rank {q}'s box, located in {r}"
+                    );
+                }
+            }
         }
     }
 

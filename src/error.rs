@@ -43,6 +43,16 @@ pub enum Error {
         bytes: u64,
         particles: u64,
     },
+    /// Another part of a distributed run ([`crate::partition`]) failed:
+    /// its number, its error's message and whether that error was the
+    /// input's ([`Error::is_bad_input`]). Every part keeps the state before
+    /// the step.
+    #[error("part {part} of the run stopped: {message}")]
+    Part {
+        part: usize,
+        message: String,
+        bad_input: bool,
+    },
 }
 
 impl Error {
@@ -50,6 +60,9 @@ impl Error {
     /// checkpoint, a size that does not fit in memory): the same call with
     /// other input works. Commands exit 2 for these, 1 for a failed run.
     pub fn is_bad_input(&self) -> bool {
+        if let Error::Part { bad_input, .. } = self {
+            return *bad_input;
+        }
         matches!(
             self,
             Error::Scene { .. }

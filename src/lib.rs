@@ -41,6 +41,7 @@ pub mod math;
 pub mod memory;
 pub mod parallel;
 pub mod particles;
+pub mod partition;
 pub mod potential;
 pub mod problem;
 pub mod search;

@@ -25,16 +25,22 @@ pub enum Kind {
     /// state, drifts with its last velocity), still a neighbour of the gas
     /// near the side, deleted one kernel support beyond it.
     OutflowBuffer = 4,
+    /// A copy of a gas particle that another part of a distributed run owns
+    /// (see [`crate::partition`]), at the edge of this part's halo: a
+    /// neighbour with the state its owner sent; this part neither moves it
+    /// nor derives its state.
+    Halo = 5,
 }
 
 impl Kind {
     /// Every kind, in the order of their codes (`Kind as u8`).
-    pub const ALL: [Kind; 5] = [
+    pub const ALL: [Kind; 6] = [
         Kind::Gas,
         Kind::MorrisWall,
         Kind::MonaghanWall,
         Kind::InflowBuffer,
         Kind::OutflowBuffer,
+        Kind::Halo,
     ];
     /// The kind of code `code` (`Kind as u8`), if there is one.
     pub fn from_code(code: u8) -> Option<Kind> {
@@ -308,6 +314,65 @@ impl<const D: usize> Particles<D> {
         }
     }
 
+    /// f64s a row takes in [`Particles::pack_row`]: id and kind, position
+    /// and velocity, the six scalars, the extra columns.
+    pub fn packed_len(&self) -> usize {
+        2 + 2 * D + 6 + self.extra.len()
+    }
+
+    /// Append row `i` to `out` as [`Particles::packed_len`] f64s (the id's
+    /// bits, the kind's code, then every column in the order of
+    /// [`Particles::push_packed`]), for a row that crosses to another part
+    /// of a distributed run.
+    pub fn pack_row(&self, i: usize, out: &mut Vec<f64>) {
+        out.push(f64::from_bits(self.id[i]));
+        out.push(self.kind[i] as u8 as f64);
+        out.extend(self.position[i].iter().copied());
+        out.extend(self.velocity[i].iter().copied());
+        out.extend([
+            self.mass[i],
+            self.density[i],
+            self.internal_energy[i],
+            self.pressure[i],
+            self.sound_speed[i],
+            self.smoothing_length[i],
+        ]);
+        out.extend(self.extra.iter().map(|c| c.values[i]));
+    }
+
+    /// Append a row packed by [`Particles::pack_row`] of particles with the
+    /// same extra columns. The caller has made room
+    /// ([`Particles::try_reserve`]). An error names what is wrong with it.
+    pub fn push_packed(&mut self, row: &[f64]) -> Result<()> {
+        if row.len() != self.packed_len() {
+            return Err(crate::Error::arg(
+                "row",
+                format!("{} values, a row here has {}", row.len(), self.packed_len()),
+            ));
+        }
+        let code = row[1];
+        let kind = (code >= 0.0 && code.fract() == 0.0)
+            .then(|| Kind::from_code(code as u8))
+            .flatten()
+            .ok_or_else(|| crate::Error::arg("row", format!("particle kind {code}")))?;
+        let vector = |at: usize| Vector::<D>::from_fn(|a, _| row[at + a]);
+        let s = 2 + 2 * D;
+        self.id.push(row[0].to_bits());
+        self.kind.push(kind);
+        self.position.push(vector(2));
+        self.velocity.push(vector(2 + D));
+        self.mass.push(row[s]);
+        self.density.push(row[s + 1]);
+        self.internal_energy.push(row[s + 2]);
+        self.pressure.push(row[s + 3]);
+        self.sound_speed.push(row[s + 4]);
+        self.smoothing_length.push(row[s + 5]);
+        for (c, &v) in self.extra.iter_mut().zip(&row[s + 6..]) {
+            c.values.push(v);
+        }
+        Ok(())
+    }
+
     /// Keep the first `len` rows of every column.
     pub fn truncate(&mut self, len: usize) {
         each_column!(self, col => col.truncate(len));
@@ -429,6 +494,47 @@ mod tests {
             .collect();
         v.sort_by_key(|r| r.0);
         v
+    }
+
+    /// A packed row comes back as it went, extra columns and kind included;
+    /// a row of another width or kind code is refused by name.
+    #[test]
+    fn a_packed_row_is_the_row_it_was_made_from() {
+        let mut p = particles();
+        let alpha = p.add_column(ColumnSpec {
+            name: "alpha",
+            initial: 0.5,
+            output: true,
+        });
+        p.extra[alpha].values[3] = 0.25;
+        p.pressure[3] = 7.0;
+        p.kind[2] = Kind::Halo;
+        let mut q = Particles::<1>::default();
+        q.add_column(p.extra[alpha].spec);
+        let mut row = Vec::new();
+        for i in [3, 0, 2] {
+            row.clear();
+            p.pack_row(i, &mut row);
+            assert_eq!(row.len(), p.packed_len());
+            q.push_packed(&row).unwrap();
+        }
+        assert_eq!(q.id, vec![13, 10, 12]);
+        assert_eq!(q.kind, vec![Kind::MorrisWall, Kind::Gas, Kind::Halo]);
+        assert_eq!(q.pressure[0], 7.0);
+        assert_eq!(q.column("alpha").unwrap(), &[0.25, 0.5, 0.5]);
+        assert_eq!(q.velocity[1], p.velocity[0]);
+        let short = &row[..row.len() - 1];
+        assert!(q.push_packed(short).is_err());
+        let mut bad = row.clone();
+        bad[1] = 9.0;
+        assert!(matches!(
+            q.push_packed(&bad),
+            Err(crate::Error::InvalidArgument { .. })
+        ));
+        assert_eq!(q.len(), 3, "nothing pushed by a refused row");
+        for (code, kind) in Kind::ALL.iter().enumerate() {
+            assert_eq!(*kind as u8 as usize, code);
+        }
     }
 
     #[test]

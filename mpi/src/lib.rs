@@ -1,10 +1,13 @@
-//! sphgas across MPI ranks (issue 15). What is here so far: the halo
-//! exchange of a decomposition ([`sphgas::decomposition`]) over MPI — every
-//! rank sends each other rank the particles of its own within that rank's
-//! search reach, decided from its own particles and the ranks' boxes alone —
-//! and the checks that it delivers exactly the halo the decomposition
-//! defines. The distributed step itself is not built yet (mpi/README.md).
+//! sphgas across MPI ranks (issue 15): [`partition::MpiPartition`], the
+//! [`sphgas::partition::Partition`] that makes a simulation on every rank
+//! step as one (rows to their owners, copies of the neighbours' particles
+//! in, the time step and every whole-step decision reduced), the gathering
+//! of the ranks' snapshots and totals, and the halo exchange's check
+//! against the decomposition's own halo ([`exchange_halos`]).
 
+pub mod partition;
+
+use mpi::collective::SystemOperation;
 use mpi::datatype::{Partition, PartitionMut};
 use mpi::traits::*;
 use mpi::Count;
@@ -193,4 +196,106 @@ fn density<K: Kernel, const D: usize>(
                 .sum()
         })
         .collect())
+}
+
+/// Every rank's snapshot (of the gas it owns) made one on `root`, in id
+/// order as one process's: `Some` on the root, `None` elsewhere. The ranks'
+/// snapshots have the same columns.
+pub fn gather_snapshot<C: Communicator>(
+    comm: &C,
+    root: i32,
+    s: &sphgas::Snapshot,
+) -> Option<sphgas::Snapshot> {
+    let d = s.dimension;
+    let width = 1 + 2 * d + 6 + s.extra.len();
+    let mut mine = Vec::with_capacity(s.len() * width);
+    for k in 0..s.len() {
+        mine.push(f64::from_bits(s.id[k]));
+        mine.extend_from_slice(&s.position[k * d..(k + 1) * d]);
+        mine.extend_from_slice(&s.velocity[k * d..(k + 1) * d]);
+        mine.extend([
+            s.density[k],
+            s.pressure[k],
+            s.internal_energy[k],
+            s.mass[k],
+            s.smoothing_length[k],
+            s.sound_speed[k],
+        ]);
+        mine.extend(s.extra.iter().map(|(_, v)| v[k]));
+    }
+    let count = mine.len() as Count;
+    let process = comm.process_at_rank(root);
+    if comm.rank() != root {
+        process.gather_into(&count);
+        process.gather_varcount_into(&mine[..]);
+        return None;
+    }
+    let mut counts = vec![0 as Count; comm.size() as usize];
+    process.gather_into_root(&count, &mut counts[..]);
+    let at: Vec<Count> = counts
+        .iter()
+        .scan(0, |a, &n| {
+            let here = *a;
+            *a += n;
+            Some(here)
+        })
+        .collect();
+    let mut all = vec![0.0f64; counts.iter().sum::<Count>() as usize];
+    {
+        let mut into = PartitionMut::new(&mut all[..], &counts[..], &at[..]);
+        process.gather_varcount_into_root(&mine[..], &mut into);
+    }
+    let mut rows: Vec<&[f64]> = all.chunks_exact(width).collect();
+    rows.sort_by_key(|r| r[0].to_bits());
+    let column = |c: usize| rows.iter().map(|r| r[c]).collect::<Vec<f64>>();
+    let s0 = 1 + 2 * d;
+    Some(sphgas::Snapshot {
+        dimension: d,
+        time: s.time,
+        id: rows.iter().map(|r| r[0].to_bits()).collect(),
+        position: rows
+            .iter()
+            .flat_map(|r| r[1..1 + d].iter().copied())
+            .collect(),
+        velocity: rows
+            .iter()
+            .flat_map(|r| r[1 + d..1 + 2 * d].iter().copied())
+            .collect(),
+        density: column(s0),
+        pressure: column(s0 + 1),
+        internal_energy: column(s0 + 2),
+        mass: column(s0 + 3),
+        smoothing_length: column(s0 + 4),
+        sound_speed: column(s0 + 5),
+        extra: s
+            .extra
+            .iter()
+            .enumerate()
+            .map(|(k, (name, _))| (name.clone(), column(s0 + 6 + k)))
+            .collect(),
+    })
+}
+
+/// Every rank's totals summed (on every rank).
+pub fn sum_totals<C: Communicator>(comm: &C, t: &sphgas::Totals) -> sphgas::Totals {
+    let mut local = vec![
+        t.mass,
+        t.kinetic_energy,
+        t.internal_energy,
+        t.wall_energy,
+        t.potential_energy,
+    ];
+    local.extend(t.momentum.iter().copied());
+    let mut sum = vec![0.0f64; local.len()];
+    comm.all_reduce_into(&local[..], &mut sum[..], SystemOperation::sum());
+    let mut out = t.clone();
+    out.mass = sum[0];
+    out.kinetic_energy = sum[1];
+    out.internal_energy = sum[2];
+    out.wall_energy = sum[3];
+    out.potential_energy = sum[4];
+    for (m, v) in out.momentum.iter_mut().zip(&sum[5..]) {
+        *m = *v;
+    }
+    out
 }

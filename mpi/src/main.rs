@@ -1,11 +1,12 @@
-//! `sphgas-mpi`: sphgas across MPI ranks (issue 15). So far one command,
-//! `halo-check`, which splits a scene across the ranks it runs on and
-//! checks that the halo exchange over MPI delivers every rank exactly the
-//! halo the decomposition defines. Errors are reported once (by the lowest
-//! rank that has one) and every rank exits with the same code: 2 for bad
-//! input, 1 for a failed check.
+//! `sphgas-mpi`: sphgas across MPI ranks (issue 15). `run` steps a scene
+//! with its gas split across the ranks it runs on ([`MpiPartition`]) and
+//! writes the snapshots `sphgas run` writes, gathered on rank 0;
+//! `halo-check` checks the halo exchange against the decomposition's own
+//! halo. Errors are reported once (by the rank that failed, the lowest if
+//! several did) and every rank exits with the same code: 2 for bad input,
+//! 1 for a failed run or check.
 //!
-//! `mpirun -np 3 sphgas-mpi halo-check examples/scenes/sod_seed_2d.toml`
+//! `mpirun -np 2 sphgas-mpi run examples/scenes/sod_seed_2d.toml --output out/strip`
 
 use clap::{Parser, Subcommand};
 use mpi::collective::SystemOperation;
@@ -13,7 +14,8 @@ use mpi::traits::*;
 use sphgas::decomposition::{Decomposition, RankBox};
 use sphgas::search::Geometry;
 use sphgas::Scene;
-use sphgas_mpi::{exchange_halos, summation_density, HaloParticle};
+use sphgas_mpi::partition::MpiPartition;
+use sphgas_mpi::{exchange_halos, gather_snapshot, sum_totals, summation_density, HaloParticle};
 
 /// The largest relative difference allowed between a rank's summation
 /// density and one process's: the sums' order differs, nothing else.
@@ -30,6 +32,30 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Run a scene with its gas split across the ranks (orthogonal
+    /// recursive bisection of the initial gas by count): the snapshots of
+    /// `sphgas run` (snapshot_0000.csv, one per output time, final.csv),
+    /// gathered and written by rank 0, and one summary line.
+    Run {
+        /// Scene file (TOML).
+        scene: PathBuf,
+        /// Rescale the scene to about N gas particles (as `sphgas run --particles`).
+        #[arg(long, value_name = "N")]
+        particles: Option<usize>,
+        /// Folder for the snapshots (none written without it).
+        #[arg(long, value_name = "DIR")]
+        output: Option<PathBuf>,
+        /// Worker threads per rank.
+        #[arg(long, default_value_t = 1)]
+        threads: usize,
+        /// Stop at this time instead of the scene's t_end.
+        #[arg(long, value_name = "T")]
+        t_end: Option<f64>,
+        /// One process without a partition (the reference a distributed
+        /// run is compared with); only on one rank.
+        #[arg(long)]
+        serial: bool,
+    },
     /// Split the scene's gas across the ranks (orthogonal recursive
     /// bisection), exchange the halos over MPI and check each rank received
     /// exactly its halo, bit for bit, and that the summation density of its
@@ -43,17 +69,30 @@ enum Command {
     },
 }
 
-/// A failed command: its message and exit code.
+/// A failed command: its message and exit code, and whether the failure
+/// was another rank's (reported there).
 struct Failure {
     message: String,
     code: u8,
+    elsewhere: bool,
 }
 
 impl From<sphgas::Error> for Failure {
     fn from(e: sphgas::Error) -> Self {
         Failure {
             code: if e.is_bad_input() { 2 } else { 1 },
+            elsewhere: matches!(e, sphgas::Error::Part { .. }),
             message: e.to_string(),
+        }
+    }
+}
+
+impl Failure {
+    fn bad_input(message: String) -> Self {
+        Failure {
+            message,
+            code: 2,
+            elsewhere: false,
         }
     }
 }
@@ -67,6 +106,24 @@ fn main() -> ExitCode {
     let result = match Cli::try_parse() {
         Ok(cli) => match cli.command {
             Command::HaloCheck { scene, particles } => halo_check(&world, &scene, particles),
+            Command::Run {
+                scene,
+                particles,
+                output,
+                threads,
+                t_end,
+                serial,
+            } => run(
+                &world,
+                &RunArgs {
+                    scene,
+                    particles,
+                    output,
+                    threads,
+                    t_end,
+                    serial,
+                },
+            ),
         },
         Err(e) => {
             if world.rank() == 0 {
@@ -80,24 +137,204 @@ fn main() -> ExitCode {
 }
 
 /// Every rank's outcome made one: the largest exit code of all ranks, the
-/// message printed once, by the lowest rank that failed.
+/// message printed once, by the lowest rank that failed of its own (a
+/// rank stopped by another's failure does not repeat it).
 fn agree<C: Communicator>(comm: &C, failure: Option<&Failure>) -> u8 {
     let mine = failure.map_or(0i32, |f| f.code as i32);
     let mut code = 0i32;
     comm.all_reduce_into(&mine, &mut code, SystemOperation::max());
-    let failed_at = if failure.is_some() {
-        comm.rank()
-    } else {
-        comm.size()
+    let failed_at = match failure {
+        Some(f) if !f.elsewhere => comm.rank(),
+        Some(_) => comm.size() + comm.rank(),
+        None => 2 * comm.size(),
     };
     let mut first = 0i32;
     comm.all_reduce_into(&failed_at, &mut first, SystemOperation::min());
     if let Some(f) = failure {
-        if first == comm.rank() {
+        if first % comm.size() == comm.rank() && first < 2 * comm.size() {
             eprintln!("sphgas-mpi: error: {}", f.message);
         }
     }
     code as u8
+}
+
+struct RunArgs {
+    scene: PathBuf,
+    particles: Option<usize>,
+    output: Option<PathBuf>,
+    threads: usize,
+    t_end: Option<f64>,
+    serial: bool,
+}
+
+fn run(comm: &mpi::topology::SimpleCommunicator, args: &RunArgs) -> Result<(), Failure> {
+    let mut scene = Scene::from_file(&args.scene)?;
+    if let Some(n) = args.particles {
+        scene.set_particle_count(n)?;
+    }
+    if let Some(t) = args.t_end {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(Failure::bad_input(format!("--t-end {t}: must be positive")));
+        }
+        scene.t_end = t;
+        scene.output_times.retain(|&o| o < t);
+    }
+    if args.serial && comm.size() > 1 {
+        return Err(Failure::bad_input(format!(
+            "--serial runs on one rank, not {}",
+            comm.size()
+        )));
+    }
+    match scene.dimension {
+        1 => run_in::<1>(comm, &scene, args),
+        2 => run_in::<2>(comm, &scene, args),
+        3 => run_in::<3>(comm, &scene, args),
+        d => Err(Failure::bad_input(format!("dimension {d}"))),
+    }
+}
+
+/// Every rank's result of a local action (writing a file on rank 0) made
+/// one, so that no rank steps on into a collective call that another has
+/// left: `Err` on every rank if any failed.
+fn together<C: Communicator>(comm: &C, result: Result<(), Failure>) -> Result<(), Failure> {
+    let mine = result.as_ref().err().map_or(0i32, |f| f.code as i32);
+    let mut code = 0i32;
+    comm.all_reduce_into(&mine, &mut code, SystemOperation::max());
+    match result {
+        Err(f) => Err(f),
+        Ok(()) if code != 0 => Err(Failure {
+            message: "another rank failed".into(),
+            code: code as u8,
+            elsewhere: true,
+        }),
+        Ok(()) => Ok(()),
+    }
+}
+
+fn run_in<const D: usize>(
+    comm: &mpi::topology::SimpleCommunicator,
+    scene: &Scene,
+    args: &RunArgs,
+) -> Result<(), Failure> {
+    use sphgas::BoundaryKind::{Inflow, Outflow, Recycle};
+    let mut sim = scene.build_sim::<D>()?;
+    let b = sim.boundaries();
+    if let Some(kind) = [Inflow, Outflow, Recycle].into_iter().find(|&k| b.any(k)) {
+        return Err(Failure::bad_input(format!(
+            "scene: `boundary`: {kind:?} sides do not run across ranks yet (they create \
+             particles, whose ids must be unique across ranks)"
+        )));
+    }
+    sim.set_threads(args.threads)?;
+    let clock = std::time::Instant::now();
+    let mut stats = None;
+    let mut depth = 0;
+    if !args.serial {
+        let p = sim.particles();
+        let gas: Vec<_> = (0..p.len())
+            .filter(|&i| p.kind[i].is_gas())
+            .map(|i| p.position[i])
+            .collect();
+        let domain = RankBox {
+            lo: sim.domain().lo,
+            hi: sim.domain().hi,
+        };
+        let wrapping = sim.boundaries().wrapping();
+        let geometry = Geometry::new(&domain.lo, &domain.hi, wrapping);
+        let split =
+            Decomposition::bisect(&gas, &vec![1.0; gas.len()], &domain, comm.size() as usize)?;
+        depth = sim.halo_depth();
+        let part = MpiPartition::new(
+            comm,
+            split,
+            geometry,
+            wrapping,
+            sim.search_reach(),
+            sim.support(),
+            depth,
+        )?;
+        stats = Some(part.stats());
+        sim.set_partition(Box::new(part))?;
+    }
+    sim.prepare()?;
+    let provenance = sphgas::io::Provenance {
+        scene: scene.name.clone().unwrap_or_default(),
+        scheme: sim.scheme().to_toml(),
+        revision: format!("sphgas-mpi {}", env!("CARGO_PKG_VERSION")),
+    };
+    let info = sphgas::Simulation::snapshot_info(&sim, provenance);
+    let write = |sim: &sphgas::Sim<D>, name: &str| -> Result<(), Failure> {
+        let snapshot = gather_snapshot(comm, 0, &sim.snapshot());
+        let written = match (&args.output, snapshot) {
+            (Some(dir), Some(s)) => std::fs::create_dir_all(dir)
+                .map_err(|e| sphgas::Error::Io(format!("{}: {e}", dir.display())))
+                .and_then(|()| {
+                    sphgas::io::write_snapshot_file(
+                        &dir.join(format!("{name}.csv")),
+                        sphgas::io::Format::Csv,
+                        &s,
+                        &info,
+                    )
+                })
+                .map_err(Failure::from),
+            _ => Ok(()),
+        };
+        together(comm, written)
+    };
+    write(&sim, "snapshot_0000")?;
+    let mut last = None;
+    for (k, &t) in scene.output_times.iter().enumerate() {
+        if let Some(info) = sim.advance_to(t)? {
+            last = Some(info);
+        }
+        write(&sim, &format!("snapshot_{:04}", k + 1))?;
+    }
+    if let Some(info) = sim.advance_to(scene.t_end)? {
+        last = Some(info);
+    }
+    write(&sim, "final")?;
+    let totals = sum_totals(comm, &sim.totals());
+    let exchanged = stats
+        .and_then(|s| s.lock().ok().map(|s| *s))
+        .unwrap_or_default();
+    // The largest rank's copies per exchange and exchange seconds, the
+    // migrations summed.
+    let per_exchange = exchanged.copies as f64 / exchanged.exchanges.max(1) as f64;
+    let mut largest = [0.0f64; 2];
+    comm.all_reduce_into(
+        &[per_exchange, exchanged.seconds][..],
+        &mut largest[..],
+        SystemOperation::max(),
+    );
+    let mut migrated = 0u64;
+    comm.all_reduce_into(&exchanged.migrated, &mut migrated, SystemOperation::sum());
+    let mut gas = 0u64;
+    comm.all_reduce_into(
+        &(sim.snapshot().len() as u64),
+        &mut gas,
+        SystemOperation::sum(),
+    );
+    if comm.rank() == 0 {
+        let steps = last.map_or(0, |i| i.step);
+        println!(
+            "{gas} gas particles in {D}D on {} rank(s){}: t = {} after {steps} steps in {:.3} s; \
+             mass {:.15e}, energy {:.15e}",
+            comm.size(),
+            if args.serial { " (serial)" } else { "" },
+            sim.time(),
+            clock.elapsed().as_secs_f64(),
+            totals.mass,
+            totals.energy(),
+        );
+        if !args.serial {
+            println!(
+                "exchanges: {} (depth {} bands), at most {:.0} copies a rank an exchange, \
+                 {migrated} particles migrated, at most {:.3} s in exchanges and reductions",
+                exchanged.exchanges, depth, largest[0], largest[1]
+            );
+        }
+    }
+    Ok(())
 }
 
 fn halo_check<C: Communicator>(
@@ -116,6 +353,7 @@ fn halo_check<C: Communicator>(
         d => Err(Failure {
             message: format!("dimension {d}"),
             code: 2,
+            elsewhere: false,
         }),
     }
 }
@@ -210,6 +448,7 @@ fn check<C: Communicator, const D: usize>(comm: &C, scene: &Scene) -> Result<(),
                  {worst_all:e} (relative)"
             ),
             code: 1,
+            elsewhere: false,
         });
     }
     let mut owned = 0u64;
@@ -218,6 +457,7 @@ fn check<C: Communicator, const D: usize>(comm: &C, scene: &Scene) -> Result<(),
         return Err(Failure {
             message: format!("the ranks own {owned} of {} particles", all.len()),
             code: 1,
+            elsewhere: false,
         });
     }
     if !ok {
@@ -228,6 +468,7 @@ fn check<C: Communicator, const D: usize>(comm: &C, scene: &Scene) -> Result<(),
                 expected.len()
             ),
             code: 1,
+            elsewhere: false,
         });
     }
     Ok(())

@@ -5,43 +5,10 @@
 //! scene is reported once and every rank exits 2. Every run has a timeout:
 //! a hang fails the test.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+mod common;
 
-fn scene(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../examples/scenes")
-        .join(name)
-}
-
-/// `mpirun -np ranks sphgas-mpi args…`, killed after two minutes.
-fn mpirun(ranks: usize, args: &[&std::ffi::OsStr]) -> Output {
-    let mut child = Command::new("mpirun")
-        .args(["--oversubscribe", "-np", &ranks.to_string()])
-        .arg(env!("CARGO_BIN_EXE_sphgas-mpi"))
-        .args(args)
-        // Open MPI refuses to run as root (CI) without these.
-        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
-        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("mpirun (Open MPI: apt-get install openmpi-bin libopenmpi-dev)");
-    let start = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if start.elapsed() > Duration::from_secs(120) {
-            child.kill().unwrap();
-            panic!("mpirun -np {ranks} {args:?}: no end after 120 s");
-        }
-        std::thread::sleep(Duration::from_millis(50));
-    }
-    child.wait_with_output().unwrap()
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
+use common::{mpirun, scene, text};
+use std::path::Path;
 
 #[track_caller]
 fn every_rank_gets_its_halo(path: &Path, ranks: usize) {

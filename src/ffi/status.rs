@@ -41,6 +41,9 @@ impl From<Error> for Failure {
             // A checkpoint the C API cannot use is a file problem until the
             // checkpoint calls get a status of their own.
             Error::Io(_) | Error::Checkpoint { .. } => SPHGAS_ERROR_IO,
+            // Another rank's failure: this one cannot step on (the C API
+            // has no distributed runs yet; the message names the rank).
+            Error::Part { .. } => SPHGAS_ERROR_NOT_READY,
         };
         Failure {
             status,

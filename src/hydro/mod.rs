@@ -41,6 +41,27 @@ pub struct Rates<const D: usize> {
     pub heat_rate: f64,
 }
 
+impl<const D: usize> Rates<D> {
+    /// f64s the rates take in [`Rates::pack`].
+    pub const PACKED_LEN: usize = D + 3;
+
+    /// Append the rates to `out` (acceleration, dρ/dt, dE/dt, heat rate).
+    pub fn pack(&self, out: &mut Vec<f64>) {
+        out.extend(self.acceleration.iter().copied());
+        out.extend([self.density_rate, self.energy_rate, self.heat_rate]);
+    }
+
+    /// The rates [`Rates::pack`] wrote at the start of `packed`.
+    pub fn unpack(packed: &[f64]) -> Self {
+        Rates {
+            acceleration: Vector::<D>::from_fn(|a, _| packed[a]),
+            density_rate: packed[D],
+            energy_rate: packed[D + 1],
+            heat_rate: packed[D + 2],
+        }
+    }
+}
+
 impl<const D: usize> Default for Rates<D> {
     fn default() -> Self {
         Rates {
@@ -220,12 +241,15 @@ pub trait Scheme<const D: usize>: Send {
         a: &[Vector<D>],
         out: &mut [[f64; 2]],
     );
-    /// The time-step criteria from the rates of the last force pass.
+    /// The time-step criteria from the rates of the last force pass, over
+    /// the rows whose `owned` value is not 0 when it is given (a part of a
+    /// distributed run: [`crate::partition`]), else over every row.
     fn timestep(
         &self,
         exec: Exec,
         particles: &Particles<D>,
         rates: &[Rates<D>],
+        owned: Option<&[f64]>,
     ) -> TimestepCriteria;
     /// What the scheme keeps from one step to the next outside the particle
     /// columns (by row where it is per particle), named, for a checkpoint;

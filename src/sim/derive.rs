@@ -47,10 +47,13 @@ impl<const D: usize> Sim<D> {
             self.timings.newton_iterations += pass.iterations;
             self.timings.density_particles += pass.particles;
             rounds += 1;
-            if !pass.needs_wider_lists || rounds >= MAX_ROUNDS {
+            // Another round re-solves every h: on all parts or none.
+            let wider = self.any_part(pass.needs_wider_lists)?;
+            if !wider || rounds >= MAX_ROUNDS {
                 break;
             }
         }
+        self.after_density_pass()?;
         let exec = Exec::new(&self.pool, self.particles.len());
         if sums {
             self.check_state(exec, true)?;

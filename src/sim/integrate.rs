@@ -37,6 +37,9 @@ impl<const D: usize> Sim<D> {
             Integrator::Kdk => self.step_kdk(t_limit),
         };
         self.timings.total += clock.elapsed().as_secs_f64();
+        if let Err(e) = &result {
+            self.abandon(e);
+        }
         result
     }
 
@@ -57,7 +60,7 @@ impl<const D: usize> Sim<D> {
         std::mem::swap(&mut self.k1, &mut self.rates);
         self.advance_stage(dt, Update::Predict);
         self.boundaries.wrap(&mut self.particles.position);
-        if let Err(e) = self.derive() {
+        if let Err(e) = self.exchange().and_then(|()| self.derive()) {
             self.restore();
             return Err(e);
         }
@@ -67,7 +70,7 @@ impl<const D: usize> Sim<D> {
         }
         self.advance_stage(dt, Update::Correct);
         let (reflected, events) = self.boundaries_after_step()?;
-        if let Err(e) = self.derive() {
+        if let Err(e) = self.exchange().and_then(|()| self.derive()) {
             self.restore();
             return Err(e);
         }
@@ -99,7 +102,7 @@ impl<const D: usize> Sim<D> {
         &mut self,
         t_limit: f64,
     ) -> Result<(f64, TimestepLimiter, TimestepCriteria)> {
-        let (mut dt, mut limiter, criteria) = self.timestep();
+        let (mut dt, mut limiter, criteria) = self.timestep()?;
         if self.time + dt >= t_limit {
             dt = t_limit - self.time;
             limiter = TimestepLimiter::Output;

@@ -57,6 +57,11 @@ impl<const D: usize> KickScratch<D> {
         r.add(&mut self.reordered, rows);
     }
 
+    /// E after the opening half kick, by row (empty when there is none).
+    pub(super) fn half_energy_mut(&mut self) -> &mut Vec<f64> {
+        &mut self.half_energy
+    }
+
     /// The work rates that the last closing half kick left for the next
     /// opening one, with its Δt (`None`: the next step computes its own).
     pub(super) fn carried(&self) -> Option<(f64, &[[f64; 2]])> {
@@ -105,7 +110,7 @@ impl<const D: usize> Sim<D> {
             self.reorder_drifted(compatible);
         }
         self.boundaries.wrap(&mut self.particles.position);
-        if let Err(e) = self.derive() {
+        if let Err(e) = self.exchange().and_then(|()| self.derive()) {
             self.restore();
             return Err(e);
         }
@@ -121,12 +126,20 @@ impl<const D: usize> Sim<D> {
         let (reflected, events) = self.boundaries_after_step()?;
         // Outflow buffers that left are dropped uncounted: the row count
         // tells (the pair lists and κ must describe the rows).
-        let rows_changed = reflected.count > 0
+        let changed_here = reflected.count > 0
             || events.created > 0
             || events.removed > 0
             || self.particles.len() != rows;
+        // On one part or another: every part derives afresh, as one process would.
+        let rows_changed = match self.any_part(changed_here) {
+            Ok(changed) => changed,
+            Err(e) => {
+                self.restore();
+                return Err(e);
+            }
+        };
         let derived = if rows_changed {
-            self.derive()
+            self.exchange().and_then(|()| self.derive())
         } else {
             self.after_kick()
         };

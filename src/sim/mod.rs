@@ -17,6 +17,7 @@ mod derive;
 mod integrate;
 mod leapfrog;
 mod memory;
+mod parts;
 mod relax;
 mod setup;
 pub mod timestep;
@@ -117,6 +118,9 @@ pub struct Sim<const D: usize> {
     /// The rows and pair-list slots a row that every per-row buffer was
     /// last given room for ([`Sim::reserve_rows`]).
     reserved: (usize, usize),
+    /// The other parts of a distributed run, when this is one
+    /// ([`crate::partition`]).
+    partition: Option<Box<dyn crate::partition::Partition<D>>>,
 }
 
 impl<const D: usize> Sim<D> {
@@ -167,24 +171,36 @@ impl<const D: usize> Sim<D> {
         self.timings
     }
 
-    /// Gas particles' data, in id order, with the scheme's output columns.
+    /// Gas particles' data, in id order, with the scheme's output columns
+    /// (of a part of a distributed run: the gas it owns).
     pub fn snapshot(&self) -> Snapshot {
+        if self.partition.is_some() {
+            return Snapshot::from_particles(&self.owned_rows().0, self.time);
+        }
         Snapshot::from_particles(&self.particles, self.time)
     }
 
     /// Conserved totals: the energy stored in the boundaries (the Monaghan
     /// wall repulsion) counts as wall energy, the gas's energy in an external
     /// potential (if it has one) as potential energy.
+    /// Of a part of a distributed run: the totals of what it owns.
     pub fn totals(&self) -> Totals {
-        let mut t = Totals::of(&self.particles);
+        if self.partition.is_some() {
+            let (p, gas) = self.owned_rows();
+            return self.totals_of(&p, gas);
+        }
+        self.totals_of(&self.particles, self.gas)
+    }
+
+    /// [`Sim::totals`] of `p`, whose rows `0..gas` are gas.
+    fn totals_of(&self, p: &Particles<D>, gas: usize) -> Totals {
+        let mut t = Totals::of(p);
         if let Some(external) = &self.external {
-            let p = &self.particles;
-            let gas = self.gas;
             t.potential_energy = external
                 .potential_energy(&p.position[..gas], &p.mass[..gas])
                 .unwrap_or(0.0);
         }
-        if let Some(stored) = self.boundaries.energy(&self.particles, self.gas) {
+        if let Some(stored) = self.boundaries.energy(p, gas) {
             t.wall_energy += stored;
         }
         t

@@ -71,6 +71,7 @@ impl<const D: usize> Sim<D> {
             rates_valid: false,
             reserved: (0, 0),
             kick: Default::default(),
+            partition: None,
         })
     }
 
@@ -160,6 +161,9 @@ impl<const D: usize> Sim<D> {
         let clock = std::time::Instant::now();
         let prepared = self.prepare_now();
         self.timings.total += clock.elapsed().as_secs_f64();
+        if let Err(e) = &prepared {
+            self.abandon(e);
+        }
         prepared
     }
 
@@ -180,6 +184,7 @@ impl<const D: usize> Sim<D> {
         self.rates.resize(n, Rates::default());
         self.k1.resize(n, Rates::default());
         self.boundaries.wrap(&mut self.particles.position);
+        self.exchange()?;
         self.derive()?;
         self.reorder()?;
         self.rates_valid = false;

@@ -76,13 +76,23 @@ pub fn choose(
 }
 
 impl<const D: usize> Sim<D> {
-    /// Δt from the rates at the start of the step, with the scheme's criteria.
-    pub(super) fn timestep(&self) -> (f64, TimestepLimiter, TimestepCriteria) {
-        let exec = self.exec();
-        let criteria = self.scheme.timestep(exec, &self.particles, &self.rates);
-        let dt_boundary = self.boundaries.timestep(exec, &self.particles, self.gas);
+    /// Δt from the rates at the start of the step, with the scheme's
+    /// criteria (of a part of a distributed run: over its own rows, then
+    /// over all parts).
+    pub(super) fn timestep(&mut self) -> crate::Result<(f64, TimestepLimiter, TimestepCriteria)> {
+        let (criteria, dt_boundary) = {
+            let exec = self.exec();
+            let criteria = self
+                .scheme
+                .timestep(exec, &self.particles, &self.rates, self.owned());
+            // Over the positions of the gas, copies included: the copies'
+            // originals are another part's, at the same positions.
+            let dt_boundary = self.boundaries.timestep(exec, &self.particles, self.gas);
+            (criteria, dt_boundary)
+        };
+        let (criteria, dt_boundary) = self.reduce_timestep(criteria, dt_boundary)?;
         let (dt, limiter) = choose(&criteria, dt_boundary, self.scheme.courant());
-        (dt, limiter, criteria)
+        Ok((dt, limiter, criteria))
     }
 }
 

@@ -459,7 +459,13 @@ impl<const D: usize> Scheme<D> for Seed<D> {
         Ok(())
     }
 
-    fn timestep(&self, exec: Exec, p: &Particles<D>, rates: &[Rates<D>]) -> TimestepCriteria {
+    fn timestep(
+        &self,
+        exec: Exec,
+        p: &Particles<D>,
+        rates: &[Rates<D>],
+        owned: Option<&[f64]>,
+    ) -> TimestepCriteria {
         let (alpha, beta) = (self.config.viscosity.alpha, self.config.viscosity.beta);
         let length = 0.5 * self.kernel.support();
         let max_mu = &self.max_mu;
@@ -467,6 +473,9 @@ impl<const D: usize> Scheme<D> for Seed<D> {
             p.len(),
             (f64::INFINITY, f64::INFINITY, 0.0, 0.0),
             |i| {
+                if owned.is_some_and(|o| o[i] == 0.0) {
+                    return (f64::INFINITY, f64::INFINITY, 0.0, 0.0);
+                }
                 let h = length * p.smoothing_length[i];
                 let c = p.sound_speed[i];
                 let a = rates[i].acceleration.norm();
@@ -487,7 +496,8 @@ impl<const D: usize> Scheme<D> for Seed<D> {
                 f64::INFINITY,
                 |i| {
                     let loss = -rates[i].energy_rate;
-                    if p.kind[i].evolves() && loss > 0.0 {
+                    let copy = owned.is_some_and(|o| o[i] == 0.0);
+                    if p.kind[i].evolves() && loss > 0.0 && !copy {
                         c_u * p.internal_energy[i] / loss
                     } else {
                         f64::INFINITY
@@ -670,7 +680,7 @@ mod tests {
                 "{r:?}"
             );
         }
-        let c = scheme.timestep(Exec::new(&pool, p.len()), &p, &rates);
+        let c = scheme.timestep(Exec::new(&pool, p.len()), &p, &rates, None);
         assert_eq!(c.max_mu, 0.0, "a uniform flow has no approaching pairs");
         let h = 2.0 / 64.0;
         assert!((c.dt_courant - h / (2.2 * p.sound_speed[0])).abs() < 1e-15);
@@ -695,7 +705,7 @@ mod tests {
                 ..fixed_h()
             });
             scheme.max_mu = vec![0.0; p.len()];
-            scheme.timestep(Exec::new(&pool, p.len()), &p, &rates)
+            scheme.timestep(Exec::new(&pool, p.len()), &p, &rates, None)
         };
         let (cubic, quintic) = (
             criteria(KernelKind::CubicSpline),
@@ -742,7 +752,7 @@ mod tests {
             .sum();
         assert!(dp.abs() < 1e-12, "dP/dt = {dp}");
         assert!(de.abs() < 1e-12, "dE/dt = {de}");
-        let c = scheme.timestep(Exec::new(&pool, p.len()), &p, &rates);
+        let c = scheme.timestep(Exec::new(&pool, p.len()), &p, &rates, None);
         assert!(c.max_mu > 0.0);
     }
 }

@@ -1,0 +1,493 @@
+//! [`MpiPartition`]: a [`sphgas::partition::Partition`] over an MPI
+//! communicator, so that a [`sphgas::Sim`] on every rank steps as one
+//! simulation of the whole gas.
+//!
+//! The regions are those of a [`Decomposition`] of the initial gas (fixed
+//! for the run); a particle belongs to the rank whose region holds it
+//! ([`Decomposition::locate`]). Every rank builds the whole scene; the first
+//! exchange keeps each rank's own particles and every boundary particle
+//! (walls are fixed and few: each rank keeps them all, and owns those in
+//! its region). At every exchange:
+//!
+//! 1. every rank's largest h (gas and walls) is reduced: H;
+//! 2. owned gas outside the region goes to its owner, with the state saved
+//!    at the start of the step, the first stage's rates and the half-kick
+//!    energy (one all-to-all of counts, one of records);
+//! 3. every rank sends each other rank copies of its own particles within
+//!    `depth` bands of width w = reach · H of that rank's region, where
+//!    reach is the scheme's pair reach in units of h (growth of h within a
+//!    list set included). A band-k copy is needed by the sums of band k − 1:
+//!    the owned particles' rates need band 1's state and derived fields,
+//!    band 1's derived fields (summation density) band 2's positions, the
+//!    compatible energy update band 1's rates, and so on
+//!    ([`sphgas::Sim::halo_depth`]).
+//!    Copies of the outermost band are [`Kind::Halo`] rows (state as sent,
+//!    not derived here: their own neighbourhoods are cut off); the inner
+//!    ones are gas rows that this rank derives as their owner does.
+//!
+//! Every call starts with a reduction of the ranks' status, so a rank that
+//! failed ([`MpiPartition::abandon`]) stops every other at its next call
+//! with its message, never a hang.
+
+use mpi::collective::SystemOperation;
+use mpi::datatype::{Partition as Split, PartitionMut};
+use mpi::topology::SimpleCommunicator;
+use mpi::traits::*;
+use mpi::Count;
+use sphgas::decomposition::{Decomposition, RankBox};
+use sphgas::hydro::{Rates, TimestepCriteria};
+use sphgas::particles::{Kind, Particles};
+use sphgas::partition::{Partition, Rows, OWNED};
+use sphgas::search::Geometry;
+use sphgas::{Error, Result, Vector};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+/// What the exchanges have moved, for the summary.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ExchangeStats {
+    pub exchanges: u64,
+    /// Owned gas particles that moved to another rank.
+    pub migrated: u64,
+    /// Copies received, summed over exchanges.
+    pub copies: u64,
+    /// Wall seconds in the exchanges and reductions (waiting included).
+    pub seconds: f64,
+}
+
+/// A rank's side of a distributed run.
+pub struct MpiPartition<const D: usize> {
+    comm: Comm,
+    rank: usize,
+    size: usize,
+    decomposition: Decomposition<D>,
+    /// Every rank's region (outer sides at infinity where nothing wraps).
+    regions: Vec<RankBox<D>>,
+    geometry: Geometry<D>,
+    /// The pair lists' reach in units of max(h_i, h_j), and the kernel's
+    /// support: h may grow by reach/support within one exchange.
+    reach: f64,
+    support: f64,
+    depth: usize,
+    /// The first exchange: every rank holds the whole scene.
+    first: bool,
+    /// The largest h of the last exchange (H).
+    widest_h: f64,
+    /// A failure has been agreed: every call fails with it.
+    failed: Option<Error>,
+    /// Reused buffers: records to send by rank, counts, received records,
+    /// the rows being rebuilt.
+    send: Vec<Vec<f64>>,
+    flat: Vec<f64>,
+    recv: Vec<f64>,
+    stage: Vec<f64>,
+    /// Shared with whoever asked ([`MpiPartition::stats`]): the partition
+    /// itself moves into the simulation.
+    stats: Arc<Mutex<ExchangeStats>>,
+}
+
+/// The communicator, moved with the simulation that holds it. The engine
+/// calls a partition only from the thread that steps the simulation (its
+/// worker threads never do), so MPI sees one thread at a time; a host that
+/// steps from another thread than the one that initialised MPI must ask for
+/// at least `MPI_THREAD_SERIALIZED`.
+struct Comm(SimpleCommunicator);
+
+// SAFETY: see `Comm`: the handle is used by one thread at a time, never
+// concurrently; MPI handles are not tied to the thread that made them.
+unsafe impl Send for Comm {}
+
+impl<const D: usize> MpiPartition<D> {
+    /// The partition of `comm`'s ranks over `decomposition` (one region a
+    /// rank), for pairs within `reach` · max(h_i, h_j) of a kernel of
+    /// support `support`, `depth` bands deep ([`sphgas::Sim::halo_depth`]).
+    pub fn new(
+        comm: &SimpleCommunicator,
+        decomposition: Decomposition<D>,
+        geometry: Geometry<D>,
+        wrapping: [bool; D],
+        reach: f64,
+        support: f64,
+        depth: usize,
+    ) -> Result<Self> {
+        let size = comm.size() as usize;
+        if decomposition.ranks() != size {
+            return Err(Error::InvalidArgument {
+                name: "decomposition".into(),
+                reason: format!("{} regions for {size} ranks", decomposition.ranks()),
+            });
+        }
+        if !(reach >= support && support > 0.0 && depth >= 1) {
+            return Err(Error::InvalidArgument {
+                name: "reach".into(),
+                reason: format!("reach {reach}, support {support}, depth {depth}"),
+            });
+        }
+        let regions = (0..size)
+            .map(|r| decomposition.region(r, wrapping))
+            .collect();
+        Ok(MpiPartition {
+            comm: Comm(comm.duplicate()),
+            rank: comm.rank() as usize,
+            size,
+            decomposition,
+            regions,
+            geometry,
+            reach,
+            support,
+            depth,
+            first: true,
+            widest_h: 0.0,
+            failed: None,
+            send: vec![Vec::new(); size],
+            flat: Vec::new(),
+            recv: Vec::new(),
+            stage: Vec::new(),
+            stats: Arc::default(),
+        })
+    }
+
+    /// What the exchanges have done so far, readable after the partition
+    /// has moved into its simulation.
+    pub fn stats(&self) -> Arc<Mutex<ExchangeStats>> {
+        Arc::clone(&self.stats)
+    }
+
+    fn count(&self, f: impl FnOnce(&mut ExchangeStats)) {
+        if let Ok(mut s) = self.stats.lock() {
+            f(&mut s);
+        }
+    }
+
+    pub fn depth(&self) -> usize {
+        self.depth
+    }
+
+    /// The ranks' status: `Err` with the failed rank's error if one has
+    /// called [`Partition::abandon`] (or this one did).
+    fn check(&mut self) -> Result<()> {
+        if let Some(e) = &self.failed {
+            return Err(e.clone());
+        }
+        self.agree(None)
+    }
+
+    /// One reduction of the ranks' status; `mine` is this rank's failure.
+    /// The lowest failed rank's message is broadcast; every rank then holds
+    /// the same [`Error::Part`] (the failed rank its own error).
+    fn agree(&mut self, mine: Option<&Error>) -> Result<()> {
+        let comm = &self.comm.0;
+        let me = if mine.is_some() {
+            self.rank as i32
+        } else {
+            self.size as i32
+        };
+        let mut first = 0i32;
+        comm.all_reduce_into(&me, &mut first, SystemOperation::min());
+        if first as usize >= self.size {
+            return Ok(());
+        }
+        let root = comm.process_at_rank(first);
+        let (mut bytes, mut head) = (Vec::new(), [0u64; 2]);
+        if first as usize == self.rank {
+            let e = mine.expect("the failed rank has its error");
+            bytes = e.to_string().into_bytes();
+            head = [bytes.len() as u64, e.is_bad_input() as u64];
+        }
+        root.broadcast_into(&mut head[..]);
+        bytes.resize(head[0] as usize, 0);
+        root.broadcast_into(&mut bytes[..]);
+        let error = match mine {
+            Some(e) if first as usize == self.rank => e.clone(),
+            _ => Error::Part {
+                part: first as usize,
+                message: String::from_utf8_lossy(&bytes).into_owned(),
+                bad_input: head[1] != 0,
+            },
+        };
+        self.failed = Some(error.clone());
+        Err(error)
+    }
+
+    /// The band of a copy of a particle at `x` for rank `r`: 1 within w of
+    /// its region, 2 within 2w, …; `None` beyond the last.
+    fn band(&self, x: &Vector<D>, r: usize, width: f64) -> Option<usize> {
+        let d = self.regions[r].distance(x, &self.geometry);
+        let band = (d / width).floor() as usize + 1;
+        (band <= self.depth).then_some(band)
+    }
+
+    /// Send `self.send[r]` to every rank r (an all-to-all of counts, then
+    /// of the values); the received values, grouped by source rank in
+    /// increasing rank, land in `self.recv`.
+    fn all_to_all(&mut self) {
+        let comm = &self.comm.0;
+        let counts: Vec<Count> = self.send.iter().map(|s| s.len() as Count).collect();
+        let mut incoming = vec![0 as Count; self.size];
+        comm.all_to_all_into(&counts[..], &mut incoming[..]);
+        let offsets = |c: &[Count]| {
+            c.iter()
+                .scan(0, |at, &n| {
+                    let here = *at;
+                    *at += n;
+                    Some(here)
+                })
+                .collect::<Vec<Count>>()
+        };
+        let (send_at, recv_at) = (offsets(&counts), offsets(&incoming));
+        self.flat.clear();
+        for s in &self.send {
+            self.flat.extend_from_slice(s);
+        }
+        let total: Count = incoming.iter().sum();
+        self.recv.clear();
+        self.recv.resize(total as usize, 0.0);
+        let out = Split::new(&self.flat[..], &counts[..], &send_at[..]);
+        let mut into = PartitionMut::new(&mut self.recv[..], &incoming[..], &recv_at[..]);
+        comm.all_to_all_varcount_into(&out, &mut into);
+    }
+}
+
+/// The layout of a record: a particle row, its saved row, its rates and
+/// its half-kick energy.
+#[derive(Clone, Copy)]
+struct Record {
+    row: usize,
+    owned_at: usize,
+}
+
+impl Record {
+    fn of<const D: usize>(p: &Particles<D>) -> Result<Self> {
+        let k = p
+            .extra
+            .iter()
+            .position(|c| c.spec.name == OWNED)
+            .ok_or_else(|| Error::NotReady("the particles have no `owned` column".into()))?;
+        Ok(Record {
+            row: p.packed_len(),
+            owned_at: 2 + 2 * D + 6 + k,
+        })
+    }
+    fn len<const D: usize>(&self) -> usize {
+        2 * self.row + Rates::<D>::PACKED_LEN + 1
+    }
+}
+
+/// Append row `i`'s record to `out`, marked owned or not, of kind `kind`
+/// if given.
+fn pack<const D: usize>(
+    rows: &Rows<'_, D>,
+    layout: Record,
+    i: usize,
+    owned: bool,
+    kind: Option<Kind>,
+    out: &mut Vec<f64>,
+) {
+    let start = out.len();
+    rows.particles.pack_row(i, out);
+    out[start + layout.owned_at] = owned as u8 as f64;
+    if let Some(k) = kind {
+        out[start + 1] = k as u8 as f64;
+    }
+    if rows.saved.len() == rows.particles.len() {
+        rows.saved.pack_row(i, out);
+    } else {
+        out.extend_from_within(start..start + layout.row);
+    }
+    rows.rates[i].pack(out);
+    out.push(rows.half_energy.get(i).copied().unwrap_or(0.0));
+}
+
+impl<const D: usize> Partition<D> for MpiPartition<D> {
+    fn exchange(&mut self, rows: Rows<'_, D>) -> Result<()> {
+        self.check()?;
+        let clock = Instant::now();
+        let result = self.exchange_rows(rows);
+        let seconds = clock.elapsed().as_secs_f64();
+        self.count(|s| {
+            s.seconds += seconds;
+            s.exchanges += 1;
+        });
+        result
+    }
+
+    fn after_density(&mut self, p: &Particles<D>, gas: usize) -> Result<()> {
+        // Copies within the halo were derived from complete neighbourhoods
+        // as long as h stayed within the reach the bands were cut for.
+        let limit = self.widest_h * self.reach / self.support;
+        match (0..gas).find(|&i| p.smoothing_length[i] > limit * (1.0 + 1e-12)) {
+            None => Ok(()),
+            Some(i) => Err(Error::NotReady(format!(
+                "particle {}'s h grew to {} in one evaluation, beyond the {limit} that \
+                 rank {}'s halo was cut for",
+                p.id[i], p.smoothing_length[i], self.rank
+            ))),
+        }
+    }
+
+    fn timestep(
+        &mut self,
+        c: TimestepCriteria,
+        boundary: Option<f64>,
+    ) -> Result<(TimestepCriteria, Option<f64>)> {
+        self.check()?;
+        let clock = Instant::now();
+        let comm = &self.comm.0;
+        let small = [
+            c.dt_force,
+            c.dt_courant,
+            c.dt_energy,
+            boundary.unwrap_or(f64::INFINITY),
+        ];
+        let large = [c.max_mu, c.max_signal_speed];
+        let (mut s, mut l) = ([0.0f64; 4], [0.0f64; 2]);
+        comm.all_reduce_into(&small[..], &mut s[..], SystemOperation::min());
+        comm.all_reduce_into(&large[..], &mut l[..], SystemOperation::max());
+        let seconds = clock.elapsed().as_secs_f64();
+        self.count(|s| s.seconds += seconds);
+        let criteria = TimestepCriteria {
+            dt_force: s[0],
+            dt_courant: s[1],
+            dt_energy: s[2],
+            max_mu: l[0],
+            max_signal_speed: l[1],
+        };
+        Ok((criteria, boundary.map(|_| s[3])))
+    }
+
+    fn any(&mut self, flag: bool) -> Result<bool> {
+        self.check()?;
+        let mut any = 0i32;
+        self.comm
+            .0
+            .all_reduce_into(&(flag as i32), &mut any, SystemOperation::max());
+        Ok(any != 0)
+    }
+
+    fn abandon(&mut self, error: &Error) {
+        if self.failed.is_none() {
+            let _ = self.agree(Some(error));
+        }
+    }
+}
+
+impl<const D: usize> MpiPartition<D> {
+    fn exchange_rows(&mut self, mut rows: Rows<'_, D>) -> Result<()> {
+        let layout = Record::of(rows.particles)?;
+        let width = layout.len::<D>();
+        let p = &*rows.particles;
+        let n = p.len();
+        let gas = *rows.gas;
+        let owned = p.column(OWNED).expect("checked by Record::of");
+        let mine = |i: usize| owned[i] != 0.0;
+        // 1. H over every rank's own gas and the walls.
+        let local_h = (0..n)
+            .filter(|&i| (i < gas && mine(i)) || (i >= gas && p.kind[i] != Kind::Halo))
+            .map(|i| p.smoothing_length[i])
+            .fold(0.0f64, f64::max);
+        let mut widest = 0.0f64;
+        self.comm
+            .0
+            .all_reduce_into(&local_h, &mut widest, SystemOperation::max());
+        self.widest_h = widest;
+        let band_width = self.reach * widest;
+        // 2. Owned gas to its owner (on the first exchange every rank has
+        //    every particle: each keeps its own, none is sent).
+        let mut keep = Vec::with_capacity(gas);
+        let mut migrated = 0u64;
+        for s in &mut self.send {
+            s.clear();
+        }
+        for i in (0..gas).filter(|&i| mine(i)) {
+            let owner = self.decomposition.locate(&p.position[i]);
+            if owner == self.rank {
+                keep.push(i);
+            } else if !self.first {
+                pack(&rows, layout, i, true, None, &mut self.send[owner]);
+                migrated += 1;
+            }
+        }
+        self.all_to_all();
+        // The rank's own rows, as records: kept, then arrived.
+        self.stage.clear();
+        for &i in &keep {
+            pack(&rows, layout, i, true, None, &mut self.stage);
+        }
+        self.stage.extend_from_slice(&self.recv);
+        let own_records = self.stage.len() / width;
+        // 3. Copies of the rank's own particles for every other rank.
+        for s in &mut self.send {
+            s.clear();
+        }
+        for k in 0..own_records {
+            let record = &self.stage[k * width..(k + 1) * width];
+            let x = Vector::<D>::from_fn(|a, _| record[2 + a]);
+            for r in (0..self.size).filter(|&r| r != self.rank) {
+                if let Some(band) = self.band(&x, r, band_width) {
+                    let out = &mut self.send[r];
+                    let start = out.len();
+                    out.extend_from_slice(record);
+                    out[start + layout.owned_at] = 0.0;
+                    if band == self.depth {
+                        out[start + 1] = Kind::Halo as u8 as f64;
+                        out[start + layout.row + 1] = Kind::Halo as u8 as f64;
+                    }
+                }
+            }
+        }
+        self.all_to_all();
+        // Gas copies after the own rows, then the walls, then the outer
+        // band's copies (boundary rows).
+        let copies = self.recv.len() / width;
+        self.count(|s| {
+            s.copies += copies as u64;
+            s.migrated += migrated;
+        });
+        let halo_code = Kind::Halo as u8 as f64;
+        for k in 0..copies {
+            let record = &self.recv[k * width..(k + 1) * width];
+            if record[1] != halo_code {
+                self.stage.extend_from_slice(record);
+            }
+        }
+        let gas_rows = self.stage.len() / width;
+        for i in (gas..n).filter(|&i| p.kind[i] != Kind::Halo) {
+            let here = self.decomposition.locate(&p.position[i]) == self.rank;
+            pack(&rows, layout, i, here, None, &mut self.stage);
+        }
+        for k in 0..copies {
+            let record = &self.recv[k * width..(k + 1) * width];
+            if record[1] == halo_code {
+                self.stage.extend_from_slice(record);
+            }
+        }
+        // Rebuild every buffer kept by row from the records.
+        let with_saved = rows.saved.len() == n && n > 0;
+        let with_half = rows.half_energy.len() == n && n > 0;
+        let total = self.stage.len() / width;
+        rows.particles.truncate(0);
+        rows.particles.try_reserve(total)?;
+        if with_saved {
+            rows.saved.truncate(0);
+            rows.saved.try_reserve(total)?;
+        }
+        rows.rates.clear();
+        rows.half_energy.clear();
+        for record in self.stage.chunks_exact(width) {
+            rows.particles.push_packed(&record[..layout.row])?;
+            if with_saved {
+                rows.saved
+                    .push_packed(&record[layout.row..2 * layout.row])?;
+            }
+            let rates = &record[2 * layout.row..];
+            rows.rates.push(Rates::unpack(rates));
+            if with_half {
+                rows.half_energy.push(record[width - 1]);
+            }
+        }
+        *rows.gas = gas_rows;
+        let _ = &mut rows;
+        self.first = false;
+        Ok(())
+    }
+}
