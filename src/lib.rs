@@ -47,6 +47,7 @@ pub mod problem;
 pub mod search;
 pub mod sim;
 
+pub use boundary::flow::ID_GENERATION;
 pub use boundary::{Boundaries, BoundaryKind, InflowState, Repulsion};
 pub use diagnostics::{Snapshot, Totals};
 pub use domain::{Domain, Side};

@@ -11,6 +11,8 @@
 //!   reach — rows with everything the step keeps by row (the state saved at
 //!   the start of the step, the first stage's rates, the leapfrog's half-kick
 //!   energy), so that a copy takes part in the sums exactly as its original;
+//!   and again before another density round for wider lists (h that outgrew
+//!   the lists outgrew the copies' bands too);
 //! - the time step's criteria and every decision one part takes that
 //!   changes the whole step (another density round for wider lists, a
 //!   boundary that changed rows) are reduced over the parts.
@@ -66,8 +68,9 @@ pub struct Rows<'a, const D: usize> {
 /// other part's next call then returns [`crate::Error::Part`] with the
 /// failed part's message, so that all stop, none waits for ever.
 pub trait Partition<const D: usize>: Send {
-    /// Rows to owners, copies in (see [`Rows`]); the owned rows' order is
-    /// free, copies' [`OWNED`] is 0.
+    /// Rows to owners, copies in (see [`Rows`]): the own gas rows first (in
+    /// any order), then the gas copies, then the boundary rows; copies'
+    /// [`OWNED`] is 0.
     fn exchange(&mut self, rows: Rows<'_, D>) -> Result<()>;
     /// After the density pass of an evaluation: the part checks that the
     /// copies it derived are its owners' (for instance that h did not
@@ -86,4 +89,25 @@ pub trait Partition<const D: usize>: Send {
     /// the others (at their next call). Nothing when the failure was
     /// another part's, told by this partition.
     fn abandon(&mut self, error: &crate::Error);
+}
+
+/// Values a gas particle takes in [`Distribute::gather`]: its position and
+/// velocity (`D` each), mass, density and specific internal energy.
+pub const fn gas_record_len(dimension: usize) -> usize {
+    2 * dimension + 3
+}
+
+/// How a simulation configured through the C API becomes one part of a
+/// distributed run (the crate `sphgas-mpi`'s `sphgas_mpi_create`). The
+/// handle calls it when it builds the simulation (`sphgas_prepare` or the
+/// first step), on every part at once.
+pub trait Distribute<const D: usize>: Send {
+    /// Every part's gas as one, in part order: `mine` is this part's gas
+    /// ([`gas_record_len`] values a particle, in the order added), or the
+    /// message of the error this part's build met. If any part failed,
+    /// every part gets an error (the failed part's message).
+    fn gather(&mut self, mine: std::result::Result<&[f64], &str>) -> Result<Vec<f64>>;
+    /// The partition of `sim`, which holds the gathered gas (its boundary
+    /// particles not made yet).
+    fn partition(&mut self, sim: &crate::Sim<D>) -> Result<Box<dyn Partition<D>>>;
 }

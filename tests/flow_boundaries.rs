@@ -3,7 +3,7 @@
 //! particle is accounted for. And walls parallel to a uniform flow: they must
 //! not drag the inviscid gas.
 
-use sphgas::{Scene, Simulation};
+use sphgas::{Scene, Simulation, ID_GENERATION};
 use std::collections::HashSet;
 
 /// A uniform flow (ρ = 1, p = 1, γ = 1.4, v = 1 along x) filling the unit
@@ -206,9 +206,15 @@ fn recycle_checks(text: &str, d: usize, n: usize) {
             "created {}",
             f.created
         );
-        // Ids are never reused: the live ids are the newest ones.
+        // Ids are never reused: each re-entering particle continues the
+        // id of the one it replaces by one generation, so the live ids'
+        // origins are the initial ids and their generations count the
+        // particles created.
         let snap = f.sim.snapshot();
-        assert!(snap.id.iter().all(|&id| id < (n0 as u64) + f.created));
+        let origins: HashSet<u64> = snap.id.iter().map(|&id| id % ID_GENERATION).collect();
+        assert_eq!(origins, (0..n0 as u64).collect::<HashSet<u64>>());
+        let generations: u64 = snap.id.iter().map(|&id| id / ID_GENERATION).sum();
+        assert_eq!(generations, f.created);
     }
 }
 

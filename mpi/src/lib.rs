@@ -5,6 +5,7 @@
 //! of the ranks' snapshots and totals, and the halo exchange's check
 //! against the decomposition's own halo ([`exchange_halos`]).
 
+pub mod ffi;
 pub mod partition;
 
 use mpi::collective::SystemOperation;
@@ -94,15 +95,6 @@ pub fn exchange_halos<C: Communicator, const D: usize>(
     }
     let mut incoming = vec![0 as Count; size];
     comm.all_to_all_into(&counts[..], &mut incoming[..]);
-    let offsets = |c: &[Count]| {
-        c.iter()
-            .scan(0, |at, &n| {
-                let here = *at;
-                *at += n;
-                Some(here)
-            })
-            .collect::<Vec<Count>>()
-    };
     let (send_at, recv_at) = (offsets(&counts), offsets(&incoming));
     let total: Count = incoming.iter().sum();
     let mut recv = vec![0.0f64; total as usize];
@@ -198,6 +190,23 @@ fn density<K: Kernel, const D: usize>(
         .collect())
 }
 
+/// Where each rank's part starts in a buffer of parts of `counts` values
+/// (the exclusive prefix sum), into `at`.
+pub(crate) fn offsets_into(counts: &[Count], at: &mut Vec<Count>) {
+    at.clear();
+    at.extend(counts.iter().scan(0, |sum, &n| {
+        let here = *sum;
+        *sum += n;
+        Some(here)
+    }));
+}
+
+pub(crate) fn offsets(counts: &[Count]) -> Vec<Count> {
+    let mut at = Vec::with_capacity(counts.len());
+    offsets_into(counts, &mut at);
+    at
+}
+
 /// Every rank's snapshot (of the gas it owns) made one on `root`, in id
 /// order as one process's: `Some` on the root, `None` elsewhere. The ranks'
 /// snapshots have the same columns.
@@ -232,14 +241,7 @@ pub fn gather_snapshot<C: Communicator>(
     }
     let mut counts = vec![0 as Count; comm.size() as usize];
     process.gather_into_root(&count, &mut counts[..]);
-    let at: Vec<Count> = counts
-        .iter()
-        .scan(0, |a, &n| {
-            let here = *a;
-            *a += n;
-            Some(here)
-        })
-        .collect();
+    let at = offsets(&counts);
     let mut all = vec![0.0f64; counts.iter().sum::<Count>() as usize];
     {
         let mut into = PartitionMut::new(&mut all[..], &counts[..], &at[..]);

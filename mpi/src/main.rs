@@ -216,43 +216,14 @@ fn run_in<const D: usize>(
     scene: &Scene,
     args: &RunArgs,
 ) -> Result<(), Failure> {
-    use sphgas::BoundaryKind::{Inflow, Outflow, Recycle};
     let mut sim = scene.build_sim::<D>()?;
-    let b = sim.boundaries();
-    if let Some(kind) = [Inflow, Outflow, Recycle].into_iter().find(|&k| b.any(k)) {
-        return Err(Failure::bad_input(format!(
-            "scene: `boundary`: {kind:?} sides do not run across ranks yet (they create \
-             particles, whose ids must be unique across ranks)"
-        )));
-    }
     sim.set_threads(args.threads)?;
     let clock = std::time::Instant::now();
     let mut stats = None;
     let mut depth = 0;
     if !args.serial {
-        let p = sim.particles();
-        let gas: Vec<_> = (0..p.len())
-            .filter(|&i| p.kind[i].is_gas())
-            .map(|i| p.position[i])
-            .collect();
-        let domain = RankBox {
-            lo: sim.domain().lo,
-            hi: sim.domain().hi,
-        };
-        let wrapping = sim.boundaries().wrapping();
-        let geometry = Geometry::new(&domain.lo, &domain.hi, wrapping);
-        let split =
-            Decomposition::bisect(&gas, &vec![1.0; gas.len()], &domain, comm.size() as usize)?;
-        depth = sim.halo_depth();
-        let part = MpiPartition::new(
-            comm,
-            split,
-            geometry,
-            wrapping,
-            sim.search_reach(),
-            sim.support(),
-            depth,
-        )?;
+        let part = MpiPartition::for_sim(comm, &sim)?;
+        depth = part.depth();
         stats = Some(part.stats());
         sim.set_partition(Box::new(part))?;
     }

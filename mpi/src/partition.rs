@@ -29,6 +29,7 @@
 //! failed ([`MpiPartition::abandon`]) stops every other at its next call
 //! with its message, never a hang.
 
+use crate::offsets_into;
 use mpi::collective::SystemOperation;
 use mpi::datatype::{Partition as Split, PartitionMut};
 use mpi::topology::SimpleCommunicator;
@@ -39,7 +40,7 @@ use sphgas::hydro::{Rates, TimestepCriteria};
 use sphgas::particles::{Kind, Particles};
 use sphgas::partition::{Partition, Rows, OWNED};
 use sphgas::search::Geometry;
-use sphgas::{Error, Result, Vector};
+use sphgas::{Error, Result, Sim, Vector};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
@@ -81,6 +82,12 @@ pub struct MpiPartition<const D: usize> {
     flat: Vec<f64>,
     recv: Vec<f64>,
     stage: Vec<f64>,
+    drift: Vec<f64>,
+    keep: Vec<usize>,
+    counts: Vec<Count>,
+    incoming: Vec<Count>,
+    send_at: Vec<Count>,
+    recv_at: Vec<Count>,
     /// Shared with whoever asked ([`MpiPartition::stats`]): the partition
     /// itself moves into the simulation.
     stats: Arc<Mutex<ExchangeStats>>,
@@ -143,8 +150,43 @@ impl<const D: usize> MpiPartition<D> {
             flat: Vec::new(),
             recv: Vec::new(),
             stage: Vec::new(),
+            drift: Vec::new(),
+            keep: Vec::new(),
+            counts: Vec::new(),
+            incoming: Vec::new(),
+            send_at: Vec::new(),
+            recv_at: Vec::new(),
             stats: Arc::default(),
         })
+    }
+
+    /// The partition of `sim`'s gas (which every rank holds whole, before
+    /// its first derivation) across `comm`'s ranks: orthogonal recursive
+    /// bisection of the gas by count, for the pair reach, kernel support
+    /// and halo depth of `sim`'s scheme.
+    pub fn for_sim(comm: &SimpleCommunicator, sim: &Sim<D>) -> Result<Self> {
+        let p = sim.particles();
+        let gas: Vec<Vector<D>> = (0..p.len())
+            .filter(|&i| p.kind[i].is_gas())
+            .map(|i| p.position[i])
+            .collect();
+        let domain = RankBox {
+            lo: sim.domain().lo,
+            hi: sim.domain().hi,
+        };
+        let wrapping = sim.boundaries().wrapping();
+        let geometry = Geometry::new(&domain.lo, &domain.hi, wrapping);
+        let split =
+            Decomposition::bisect(&gas, &vec![1.0; gas.len()], &domain, comm.size() as usize)?;
+        MpiPartition::new(
+            comm,
+            split,
+            geometry,
+            wrapping,
+            sim.search_reach(),
+            sim.support(),
+            sim.halo_depth(),
+        )
     }
 
     /// What the exchanges have done so far, readable after the partition
@@ -172,41 +214,13 @@ impl<const D: usize> MpiPartition<D> {
         self.agree(None)
     }
 
-    /// One reduction of the ranks' status; `mine` is this rank's failure.
-    /// The lowest failed rank's message is broadcast; every rank then holds
-    /// the same [`Error::Part`] (the failed rank its own error).
+    /// [`agree`] over this partition's communicator; a failure is kept.
     fn agree(&mut self, mine: Option<&Error>) -> Result<()> {
-        let comm = &self.comm.0;
-        let me = if mine.is_some() {
-            self.rank as i32
-        } else {
-            self.size as i32
-        };
-        let mut first = 0i32;
-        comm.all_reduce_into(&me, &mut first, SystemOperation::min());
-        if first as usize >= self.size {
-            return Ok(());
+        let agreed = agree(&self.comm.0, mine);
+        if let Err(e) = &agreed {
+            self.failed = Some(e.clone());
         }
-        let root = comm.process_at_rank(first);
-        let (mut bytes, mut head) = (Vec::new(), [0u64; 2]);
-        if first as usize == self.rank {
-            let e = mine.expect("the failed rank has its error");
-            bytes = e.to_string().into_bytes();
-            head = [bytes.len() as u64, e.is_bad_input() as u64];
-        }
-        root.broadcast_into(&mut head[..]);
-        bytes.resize(head[0] as usize, 0);
-        root.broadcast_into(&mut bytes[..]);
-        let error = match mine {
-            Some(e) if first as usize == self.rank => e.clone(),
-            _ => Error::Part {
-                part: first as usize,
-                message: String::from_utf8_lossy(&bytes).into_owned(),
-                bad_input: head[1] != 0,
-            },
-        };
-        self.failed = Some(error.clone());
-        Err(error)
+        agreed
     }
 
     /// The band of a copy of a particle at `x` for rank `r`: 1 within w of
@@ -222,30 +236,56 @@ impl<const D: usize> MpiPartition<D> {
     /// increasing rank, land in `self.recv`.
     fn all_to_all(&mut self) {
         let comm = &self.comm.0;
-        let counts: Vec<Count> = self.send.iter().map(|s| s.len() as Count).collect();
-        let mut incoming = vec![0 as Count; self.size];
-        comm.all_to_all_into(&counts[..], &mut incoming[..]);
-        let offsets = |c: &[Count]| {
-            c.iter()
-                .scan(0, |at, &n| {
-                    let here = *at;
-                    *at += n;
-                    Some(here)
-                })
-                .collect::<Vec<Count>>()
-        };
-        let (send_at, recv_at) = (offsets(&counts), offsets(&incoming));
+        self.counts.clear();
+        self.counts
+            .extend(self.send.iter().map(|s| s.len() as Count));
+        self.incoming.clear();
+        self.incoming.resize(self.size, 0);
+        comm.all_to_all_into(&self.counts[..], &mut self.incoming[..]);
+        offsets_into(&self.counts, &mut self.send_at);
+        offsets_into(&self.incoming, &mut self.recv_at);
         self.flat.clear();
         for s in &self.send {
             self.flat.extend_from_slice(s);
         }
-        let total: Count = incoming.iter().sum();
+        let total: Count = self.incoming.iter().sum();
         self.recv.clear();
         self.recv.resize(total as usize, 0.0);
-        let out = Split::new(&self.flat[..], &counts[..], &send_at[..]);
-        let mut into = PartitionMut::new(&mut self.recv[..], &incoming[..], &recv_at[..]);
+        let out = Split::new(&self.flat[..], &self.counts[..], &self.send_at[..]);
+        let mut into = PartitionMut::new(&mut self.recv[..], &self.incoming[..], &self.recv_at[..]);
         comm.all_to_all_varcount_into(&out, &mut into);
     }
+}
+
+/// One reduction of the ranks' status; `mine` is this rank's failure.
+/// The lowest failed rank's message is broadcast; every rank then returns
+/// the same [`Error::Part`] (the failed rank its own error). Collective.
+pub fn agree<C: Communicator>(comm: &C, mine: Option<&Error>) -> Result<()> {
+    let (rank, size) = (comm.rank(), comm.size());
+    let me = if mine.is_some() { rank } else { size };
+    let mut first = 0i32;
+    comm.all_reduce_into(&me, &mut first, SystemOperation::min());
+    if first >= size {
+        return Ok(());
+    }
+    let root = comm.process_at_rank(first);
+    let (mut bytes, mut head) = (Vec::new(), [0u64; 2]);
+    if first == rank {
+        let e = mine.expect("the failed rank has its error");
+        bytes = e.to_string().into_bytes();
+        head = [bytes.len() as u64, e.is_bad_input() as u64];
+    }
+    root.broadcast_into(&mut head[..]);
+    bytes.resize(head[0] as usize, 0);
+    root.broadcast_into(&mut bytes[..]);
+    Err(match mine {
+        Some(e) if first == rank => e.clone(),
+        _ => Error::Part {
+            part: first as usize,
+            message: String::from_utf8_lossy(&bytes).into_owned(),
+            bad_input: head[1] != 0,
+        },
+    })
 }
 
 /// The layout of a record: a particle row, its saved row, its rates and
@@ -372,7 +412,7 @@ impl<const D: usize> Partition<D> for MpiPartition<D> {
 }
 
 impl<const D: usize> MpiPartition<D> {
-    fn exchange_rows(&mut self, mut rows: Rows<'_, D>) -> Result<()> {
+    fn exchange_rows(&mut self, rows: Rows<'_, D>) -> Result<()> {
         let layout = Record::of(rows.particles)?;
         let width = layout.len::<D>();
         let p = &*rows.particles;
@@ -380,6 +420,9 @@ impl<const D: usize> MpiPartition<D> {
         let gas = *rows.gas;
         let owned = p.column(OWNED).expect("checked by Record::of");
         let mine = |i: usize| owned[i] != 0.0;
+        // Rows that have one owner: gas and the flow sides' drifting buffer
+        // particles (walls are fixed: every rank keeps them all).
+        let travels = |i: usize| i < gas || p.kind[i].drifts();
         // 1. H over every rank's own gas and the walls.
         let local_h = (0..n)
             .filter(|&i| (i < gas && mine(i)) || (i >= gas && p.kind[i] != Kind::Halo))
@@ -391,36 +434,57 @@ impl<const D: usize> MpiPartition<D> {
             .all_reduce_into(&local_h, &mut widest, SystemOperation::max());
         self.widest_h = widest;
         let band_width = self.reach * widest;
-        // 2. Owned gas to its owner (on the first exchange every rank has
-        //    every particle: each keeps its own, none is sent).
-        let mut keep = Vec::with_capacity(gas);
+        // 2. Own rows to their owner (on the first exchange every rank has
+        //    every particle: each keeps its own, none is sent). Copies are
+        //    dropped: they come again in step 3.
+        self.keep.clear();
         let mut migrated = 0u64;
         for s in &mut self.send {
             s.clear();
         }
-        for i in (0..gas).filter(|&i| mine(i)) {
+        for i in (0..n).filter(|&i| travels(i) && mine(i)) {
             let owner = self.decomposition.locate(&p.position[i]);
             if owner == self.rank {
-                keep.push(i);
+                self.keep.push(i);
             } else if !self.first {
                 pack(&rows, layout, i, true, None, &mut self.send[owner]);
-                migrated += 1;
+                migrated += (i < gas) as u64;
             }
         }
         self.all_to_all();
-        // The rank's own rows, as records: kept, then arrived.
+        // The rank's own rows, as records, kept then arrived: gas in
+        // `stage`, drifting boundary rows in `drift`.
+        let gas_code = Kind::Gas as u8 as f64;
+        let halo_code = Kind::Halo as u8 as f64;
         self.stage.clear();
-        for &i in &keep {
-            pack(&rows, layout, i, true, None, &mut self.stage);
+        self.drift.clear();
+        for &i in &self.keep {
+            let out = if i < gas {
+                &mut self.stage
+            } else {
+                &mut self.drift
+            };
+            pack(&rows, layout, i, true, None, out);
         }
-        self.stage.extend_from_slice(&self.recv);
-        let own_records = self.stage.len() / width;
-        // 3. Copies of the rank's own particles for every other rank.
+        for record in self.recv.chunks_exact(width) {
+            let out = if record[1] == gas_code {
+                &mut self.stage
+            } else {
+                &mut self.drift
+            };
+            out.extend_from_slice(record);
+        }
+        let (own_gas, own_drift) = (self.stage.len() / width, self.drift.len() / width);
+        // 3. Copies of the rank's own particles for every other rank; gas
+        //    in the outermost band as `Kind::Halo` (drifting rows are never
+        //    derived: they keep their kind).
         for s in &mut self.send {
             s.clear();
         }
-        for k in 0..own_records {
-            let record = &self.stage[k * width..(k + 1) * width];
+        let own = self.stage[..own_gas * width]
+            .chunks_exact(width)
+            .chain(self.drift[..own_drift * width].chunks_exact(width));
+        for record in own {
             let x = Vector::<D>::from_fn(|a, _| record[2 + a]);
             for r in (0..self.size).filter(|&r| r != self.rank) {
                 if let Some(band) = self.band(&x, r, band_width) {
@@ -428,35 +492,35 @@ impl<const D: usize> MpiPartition<D> {
                     let start = out.len();
                     out.extend_from_slice(record);
                     out[start + layout.owned_at] = 0.0;
-                    if band == self.depth {
-                        out[start + 1] = Kind::Halo as u8 as f64;
-                        out[start + layout.row + 1] = Kind::Halo as u8 as f64;
+                    if band == self.depth && record[1] == gas_code {
+                        out[start + 1] = halo_code;
+                        out[start + layout.row + 1] = halo_code;
                     }
                 }
             }
         }
         self.all_to_all();
-        // Gas copies after the own rows, then the walls, then the outer
-        // band's copies (boundary rows).
         let copies = self.recv.len() / width;
         self.count(|s| {
             s.copies += copies as u64;
             s.migrated += migrated;
         });
-        let halo_code = Kind::Halo as u8 as f64;
-        for k in 0..copies {
-            let record = &self.recv[k * width..(k + 1) * width];
-            if record[1] != halo_code {
+        // The rows: own gas, gas copies; the walls; drifting rows, own then
+        // copies; the outer band's copies.
+        for record in self.recv.chunks_exact(width) {
+            if record[1] == gas_code {
                 self.stage.extend_from_slice(record);
+            } else if record[1] != halo_code {
+                self.drift.extend_from_slice(record);
             }
         }
         let gas_rows = self.stage.len() / width;
-        for i in (gas..n).filter(|&i| p.kind[i] != Kind::Halo) {
+        for i in (gas..n).filter(|&i| p.kind[i].is_wall()) {
             let here = self.decomposition.locate(&p.position[i]) == self.rank;
             pack(&rows, layout, i, here, None, &mut self.stage);
         }
-        for k in 0..copies {
-            let record = &self.recv[k * width..(k + 1) * width];
+        self.stage.extend_from_slice(&self.drift);
+        for record in self.recv.chunks_exact(width) {
             if record[1] == halo_code {
                 self.stage.extend_from_slice(record);
             }
@@ -479,14 +543,12 @@ impl<const D: usize> MpiPartition<D> {
                 rows.saved
                     .push_packed(&record[layout.row..2 * layout.row])?;
             }
-            let rates = &record[2 * layout.row..];
-            rows.rates.push(Rates::unpack(rates));
+            rows.rates.push(Rates::unpack(&record[2 * layout.row..]));
             if with_half {
                 rows.half_energy.push(record[width - 1]);
             }
         }
         *rows.gas = gas_rows;
-        let _ = &mut rows;
         self.first = false;
         Ok(())
     }

@@ -5,8 +5,9 @@
 //! process's (the sums run in another order on a rank, nothing else);
 //! one rank is byte for byte one process; two runs on the same ranks write
 //! the same bytes; a rank whose step fails stops every rank with its error,
-//! printed once; sides that create particles are refused by name. Every run
-//! has a timeout: a hang fails the test.
+//! printed once; the flow sides (recycle, inflow, outflow) create the same
+//! particles with the same ids as one process. Every run has a timeout: a
+//! hang fails the test.
 
 mod common;
 
@@ -213,14 +214,18 @@ fn a_rank_whose_step_fails_stops_every_rank_with_its_error() {
     );
 }
 
+/// The seed's in = out flow: particles leave at x = 1 and re-enter at
+/// x = 0 as new particles (new ids) on whichever rank holds them; a dense
+/// slab leaves and the inflow state replaces it.
 #[test]
-fn sides_that_create_particles_are_refused_by_name() {
-    let out = mpirun(
-        2,
-        &["run".as_ref(), scene("inflow_outflow_2d.toml").as_os_str()],
-    );
-    let stderr = text(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert_eq!(stderr.matches("sphgas-mpi: error:").count(), 1, "{stderr}");
-    assert!(stderr.contains("do not run across ranks yet"), "{stderr}");
+fn a_recycled_flow_on_ranks_is_one_process() {
+    agrees_with_one_process("recycle", "recycle_2d.toml", &[]);
+}
+
+/// Inflow and outflow sides: buffer particles upstream join the gas and
+/// are replaced, gas downstream leaves into the outflow buffer; both kinds
+/// of buffer particle have one owner and travel between ranks as gas does.
+#[test]
+fn inflow_and_outflow_on_ranks_are_one_process() {
+    agrees_with_one_process("inflow", "inflow_outflow_2d.toml", &["--t-end", "1.2"]);
 }

@@ -26,9 +26,32 @@ pub struct FlowSetup<const D: usize> {
     pub inflow_depth: [f64; D],
 }
 
+/// The ids a flow boundary gives: a particle it creates continues the id of
+/// the one it replaces (a recycled particle, an inflow buffer particle that
+/// joined the gas) plus one generation, `ID_GENERATION` = 2⁴⁰. The id so
+/// depends on nothing but the particle's own history, not on the order of
+/// the rows, so ranks that hold the rows in other orders give the same ids
+/// as one process ([`crate::partition`]). Ids stay unique while the ids
+/// given at set-up are below 2⁴⁰ ([`crate::Sim::add_gas`] refuses
+/// more): each particle has at most one successor, and a successor's id
+/// keeps its origin (`id % ID_GENERATION`) and counts its generation
+/// (`id / ID_GENERATION`, at most 2²⁴ − 1).
+pub const ID_GENERATION: u64 = 1 << 40;
+
+/// The id of the particle created in place of particle `id`.
+fn successor(id: u64) -> Result<u64> {
+    id.checked_add(ID_GENERATION).ok_or_else(|| {
+        Error::NotReady(format!(
+            "particle {id} (origin {}) has been replaced {} times, the most ids allow",
+            id % ID_GENERATION,
+            id / ID_GENERATION
+        ))
+    })
+}
+
 /// Row `i` left through side `side` of recycling axis `a` by `beyond`: it
 /// re-enters the same distance inside the opposite side as a new particle
-/// (new id) with the inflow state.
+/// (its id's [`successor`]) with the inflow state.
 #[allow(clippy::too_many_arguments)]
 fn recycle<const D: usize>(
     p: &mut Particles<D>,
@@ -39,20 +62,19 @@ fn recycle<const D: usize>(
     state: &InflowState<D>,
     domain: &Domain<D>,
     setup: &FlowSetup<D>,
-    next_id: &mut u64,
-) {
+) -> Result<()> {
+    p.id[i] = successor(p.id[i])?;
     p.position[i][a] = match side {
         Side::Low => domain.hi[a] - beyond,
         Side::High => domain.lo[a] + beyond,
     };
-    p.id[i] = *next_id;
-    *next_id += 1;
     p.velocity[i] = state.velocity;
     p.density[i] = state.density;
     p.internal_energy[i] = setup.gas.internal_energy(state.density, state.pressure);
     if !setup.fixed_smoothing {
         p.smoothing_length[i] = setup.eta * (p.mass[i] / state.density).powf(1.0 / D as f64);
     }
+    Ok(())
 }
 
 /// After a step, before positions are wrapped, with rows `0..*gas` gas:
@@ -61,21 +83,28 @@ fn recycle<const D: usize>(
 ///   kernel support beyond the side are deleted;
 /// - gas that escaped through a `free` side is removed ([`free::escaped`]);
 /// - gas that left through a `recycle` side re-enters at the opposite side,
-///   the same distance inside, as a new particle (new id) with the inflow state;
+///   the same distance inside, as a new particle with the inflow state;
 /// - an inflow buffer particle that entered the box becomes gas (counted as
-///   created), and a new buffer particle (new id) takes its place one buffer
-///   depth upstream.
+///   created), and a new buffer particle takes its place one buffer depth
+///   upstream.
 ///
-/// Rows stay compact and gas first. Returns what was created and removed.
+/// New particles' ids are their predecessors' [`successor`]s. Rows stay
+/// compact and gas first. Only rows that are this process's own count in
+/// the events (`owned`, by row, when the gas is split across ranks:
+/// [`crate::partition::OWNED`]). Returns what was created and removed.
 pub fn apply_flow_boundaries<const D: usize>(
     p: &mut Particles<D>,
     gas: &mut usize,
     boundaries: &Boundaries<D>,
     domain: &Domain<D>,
     setup: &FlowSetup<D>,
-    next_id: &mut u64,
 ) -> Result<BoundaryEvents> {
     let mut events = BoundaryEvents::default();
+    let owned = p
+        .extra
+        .iter()
+        .position(|c| c.spec.name == crate::partition::OWNED);
+    let counts = |p: &Particles<D>, i: usize| owned.is_none_or(|k| p.extra[k].values[i] != 0.0);
     let mut i = 0;
     while i < *gas {
         let mut remove = false;
@@ -96,23 +125,25 @@ pub fn apply_flow_boundaries<const D: usize>(
                 BoundaryKind::Recycle => {
                     let state =
                         boundaries.inflow[a].expect("validated: recycle has an inflow state");
-                    recycle(p, i, a, side, beyond, &state, domain, setup, next_id);
-                    events.created += 1;
-                    events.removed += 1;
+                    recycle(p, i, a, side, beyond, &state, domain, setup)?;
+                    if counts(p, i) {
+                        events.created += 1;
+                        events.removed += 1;
+                    }
                 }
                 _ => {}
             }
         }
         if remove {
+            events.removed += counts(p, i) as usize;
             p.remove_gas(i, *gas);
             *gas -= 1;
-            events.removed += 1;
         } else if demote {
+            events.removed += counts(p, i) as usize;
             // The row moves to the start of the boundary rows.
             p.swap(i, *gas - 1);
             *gas -= 1;
             p.kind[*gas] = Kind::OutflowBuffer;
-            events.removed += 1;
         } else {
             i += 1;
         }
@@ -141,13 +172,17 @@ pub fn apply_flow_boundaries<const D: usize>(
                     let mut upstream = x;
                     upstream[a] -= side.inward() * setup.inflow_depth[a];
                     let (mass, h) = (p.mass[i], p.smoothing_length[i]);
+                    let id = successor(p.id[i])?;
+                    events.created += counts(p, i) as usize;
+                    // The new buffer particle is its predecessor's part's
+                    // (when the gas is split): a copy's successor a copy.
+                    let part = owned.map(|k| p.extra[k].values[i]);
                     // Promote: the row joins the gas rows.
                     p.kind[i] = Kind::Gas;
                     p.swap(i, *gas);
                     *gas += 1;
-                    events.created += 1;
                     p.try_push(
-                        *next_id,
+                        id,
                         NewParticle {
                             kind: Kind::InflowBuffer,
                             position: upstream,
@@ -160,7 +195,11 @@ pub fn apply_flow_boundaries<const D: usize>(
                             smoothing_length: h,
                         },
                     )?;
-                    *next_id += 1;
+                    if let (Some(k), Some(v)) = (owned, part) {
+                        if let Some(last) = p.extra[k].values.last_mut() {
+                            *last = v;
+                        }
+                    }
                 }
             }
             _ => {}
@@ -358,10 +397,8 @@ mod tests {
         let mut p = Particles::<1>::default();
         push(&mut p, 0, Kind::Gas, 0.5, 0.5);
         push(&mut p, 1, Kind::Gas, 1.05, 0.7);
-        let (mut gas, mut next_id) = (2, 2);
-        let events =
-            apply_flow_boundaries(&mut p, &mut gas, &b, &unit_box(), &setup(), &mut next_id)
-                .unwrap();
+        let mut gas = 2;
+        let events = apply_flow_boundaries(&mut p, &mut gas, &b, &unit_box(), &setup()).unwrap();
         assert_eq!(
             events,
             BoundaryEvents {
@@ -369,8 +406,12 @@ mod tests {
                 removed: 1
             }
         );
-        assert_eq!((gas, next_id, p.len()), (2, 3, 2));
-        assert_eq!(p.id[1], 2, "a new id");
+        assert_eq!((gas, p.len()), (2, 2));
+        assert_eq!(
+            p.id[1],
+            1 + ID_GENERATION,
+            "a new id, its predecessor's successor"
+        );
         assert!((p.position[1][0] - 0.05).abs() < 1e-15);
         assert_eq!(p.velocity[1][0], 0.5);
         assert_eq!(p.density[1], 2.0);
@@ -391,10 +432,8 @@ mod tests {
         push(&mut p, 1, Kind::Gas, 1.5, 1.0);
         push(&mut p, 2, Kind::Gas, -0.5, -1.0);
         push(&mut p, 3, Kind::MorrisWall, -0.05, 0.0);
-        let (mut gas, mut next_id) = (3, 4);
-        let events =
-            apply_flow_boundaries(&mut p, &mut gas, &b, &unit_box(), &setup(), &mut next_id)
-                .unwrap();
+        let mut gas = 3;
+        let events = apply_flow_boundaries(&mut p, &mut gas, &b, &unit_box(), &setup()).unwrap();
         assert_eq!(
             events,
             BoundaryEvents {
@@ -428,10 +467,8 @@ mod tests {
         push(&mut p, 1, Kind::Gas, 1.01, 1.0); // crossed the outflow side
         push(&mut p, 2, Kind::InflowBuffer, 0.02, 1.0); // entered the box
         push(&mut p, 3, Kind::OutflowBuffer, 1.5, 1.0); // beyond its support: deleted
-        let (mut gas, mut next_id) = (2, 4);
-        let events =
-            apply_flow_boundaries(&mut p, &mut gas, &b, &unit_box(), &setup(), &mut next_id)
-                .unwrap();
+        let mut gas = 2;
+        let events = apply_flow_boundaries(&mut p, &mut gas, &b, &unit_box(), &setup()).unwrap();
         assert_eq!(
             events,
             BoundaryEvents {
@@ -439,14 +476,49 @@ mod tests {
                 removed: 1
             }
         );
-        assert_eq!((gas, next_id, p.len()), (2, 5, 4));
+        assert_eq!((gas, p.len()), (2, 4));
         assert_eq!(p.id[..2], [0, 2], "the inflow particle joined the gas");
         assert!(p.kind[..2].iter().all(|k| k.is_gas()));
         assert_eq!((p.id[2], p.kind[2]), (1, Kind::OutflowBuffer));
-        assert_eq!((p.id[3], p.kind[3]), (4, Kind::InflowBuffer));
+        assert_eq!(
+            (p.id[3], p.kind[3]),
+            (2 + ID_GENERATION, Kind::InflowBuffer),
+            "the new buffer particle continues the promoted one's id"
+        );
         assert!(
             (p.position[3][0] - (0.02 - 0.1)).abs() < 1e-15,
             "one depth upstream"
         );
+    }
+
+    #[test]
+    fn created_ids_do_not_depend_on_row_order_and_run_out_with_an_error() {
+        let mut b = Boundaries::<1>::default();
+        b.low[0] = BoundaryKind::Recycle;
+        b.high[0] = BoundaryKind::Recycle;
+        b.inflow[0] = Some(InflowState {
+            density: 1.0,
+            pressure: 1.0,
+            velocity: Vector::<1>::new(1.0),
+        });
+        let ids = |order: [usize; 3]| {
+            let mut p = Particles::<1>::default();
+            let x = [1.01, 0.5, 1.02];
+            for k in order {
+                push(&mut p, k as u64, Kind::Gas, x[k], 1.0);
+            }
+            let mut gas = 3;
+            apply_flow_boundaries(&mut p, &mut gas, &b, &unit_box(), &setup()).unwrap();
+            let mut ids: Vec<u64> = p.id.clone();
+            ids.sort();
+            ids
+        };
+        let expected = vec![1, ID_GENERATION, 2 + ID_GENERATION];
+        assert_eq!(ids([0, 1, 2]), expected);
+        assert_eq!(ids([2, 1, 0]), expected);
+        let mut p = Particles::<1>::default();
+        push(&mut p, u64::MAX - 3, Kind::Gas, 1.01, 1.0);
+        let err = apply_flow_boundaries(&mut p, &mut 1, &b, &unit_box(), &setup()).unwrap_err();
+        assert!(err.to_string().contains("replaced 16777215 times"), "{err}");
     }
 }

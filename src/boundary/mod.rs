@@ -453,7 +453,6 @@ impl<const D: usize> BoundarySet<D> {
         &self,
         particles: &mut Particles<D>,
         gas: &mut usize,
-        next_id: &mut u64,
     ) -> Result<(Reflections, BoundaryEvents)> {
         let reflected = if self.has_walls {
             walls::reflect_at_walls(particles, *gas, &self.kinds, &self.domain)
@@ -461,14 +460,7 @@ impl<const D: usize> BoundarySet<D> {
             Reflections::default()
         };
         let events = if self.has_events {
-            flow::apply_flow_boundaries(
-                particles,
-                gas,
-                &self.kinds,
-                &self.domain,
-                &self.flow,
-                next_id,
-            )?
+            flow::apply_flow_boundaries(particles, gas, &self.kinds, &self.domain, &self.flow)?
         } else {
             BoundaryEvents::default()
         };

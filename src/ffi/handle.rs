@@ -20,6 +20,7 @@ use crate::hydro::{
 };
 use crate::io::checkpoint::CheckpointFile;
 use crate::math::{Vector, AXIS_NAMES};
+use crate::partition::{gas_record_len, Distribute};
 use crate::potential::{
     CentralPull, ExternalAcceleration, Potential, PotentialComponent, QuasiIsothermalHalo,
 };
@@ -103,6 +104,22 @@ impl SphgasSim {
         })
     }
 
+    /// An empty simulation of dimension `D` (as sphgas_create()'s) that is
+    /// one part of a distributed run: when it is built, `distribute` gathers
+    /// every part's particles and gives it its partition
+    /// ([`crate::partition::Distribute`]; the crate `sphgas-mpi`).
+    pub fn distributed(distribute: AnyDistribute) -> Self {
+        let inner = match distribute {
+            AnyDistribute::D1(d) => AnySim::D1(Box::new(Inner::<1>::new().with(d))),
+            AnyDistribute::D2(d) => AnySim::D2(Box::new(Inner::<2>::new().with(d))),
+            AnyDistribute::D3(d) => AnySim::D3(Box::new(Inner::<3>::new().with(d))),
+        };
+        SphgasSim {
+            inner,
+            poisoned: None,
+        }
+    }
+
     pub(crate) fn dimension(&self) -> usize {
         match self.inner {
             AnySim::D1(_) => 1,
@@ -110,6 +127,13 @@ impl SphgasSim {
             AnySim::D3(_) => 3,
         }
     }
+}
+
+/// A [`Distribute`] of the dimension chosen at run time.
+pub enum AnyDistribute {
+    D1(Box<dyn Distribute<1>>),
+    D2(Box<dyn Distribute<2>>),
+    D3(Box<dyn Distribute<3>>),
 }
 
 /// Gas particles added before the simulation is built, column-wise like the
@@ -229,6 +253,8 @@ pub(crate) struct Inner<const D: usize> {
     /// Whether the derived fields (pressure, h, c) describe the current
     /// particles: false after particles were added to a built simulation.
     prepared: bool,
+    /// One part of a distributed run: how it becomes one when built.
+    distribute: Option<Box<dyn Distribute<D>>>,
 }
 
 /// An engine refusal of an argument in the C API's words: the argument's
@@ -265,7 +291,13 @@ impl<const D: usize> Inner<D> {
             pending: PendingGas::default(),
             sim: None,
             prepared: false,
+            distribute: None,
         }
+    }
+
+    fn with(mut self, distribute: Box<dyn Distribute<D>>) -> Self {
+        self.distribute = Some(distribute);
+        self
     }
 
     /// The scene's configuration and particles as a pending configuration:
@@ -295,6 +327,7 @@ impl<const D: usize> Inner<D> {
             pending,
             sim: None,
             prepared: false,
+            distribute: None,
         })
     }
 
@@ -313,6 +346,7 @@ impl<const D: usize> Inner<D> {
             pending: PendingGas::default(),
             sim: Some(sim),
             prepared: true,
+            distribute: None,
         })
     }
 
@@ -577,6 +611,12 @@ impl<const D: usize> Inner<D> {
         }
         let velocity = |i: usize| gas.velocity.map_or(Vector::<D>::zeros(), |v| vector(v, i));
         match &mut self.sim {
+            Some(_) if self.distribute.is_some() => {
+                return Err(Failure::not_ready(
+                    "a distributed simulation takes its particles before its first step \
+                     (ids are given across the ranks then)",
+                ))
+            }
             Some(sim) => {
                 // Room first, in every buffer the particles will need: an
                 // error adds none (and `add_gas` below cannot fail for memory).
@@ -655,8 +695,60 @@ impl<const D: usize> Inner<D> {
     }
 
     /// The engine simulation from the configuration: `Sim::new`, then
-    /// `add_gas` per particle in the order added, then `prepare`.
-    fn build(&self) -> FfiResult<Sim<D>> {
+    /// `add_gas` per particle in the order added, then `prepare`. One part
+    /// of a distributed run adds every part's particles, in part order, and
+    /// is given its partition before `prepare`.
+    fn build(&mut self) -> FfiResult<Sim<D>> {
+        let local = self.configured();
+        let Some(distribute) = self.distribute.as_mut() else {
+            let mut sim = local?;
+            let p = &self.pending;
+            sim.reserve(p.mass.len())?;
+            for i in 0..p.mass.len() {
+                sim.add_gas(
+                    p.position[i],
+                    p.velocity[i],
+                    p.mass[i],
+                    p.density[i],
+                    p.internal_energy[i],
+                )?;
+            }
+            return self.finish(sim);
+        };
+        let p = &self.pending;
+        let w = gas_record_len(D);
+        let mut mine = Vec::new();
+        mine.try_reserve_exact(p.mass.len() * w).map_err(|_| {
+            let n = p.mass.len() as u64;
+            Error::out_of_memory("the particles to gather", n * w as u64 * 8, n)
+        })?;
+        for i in 0..p.mass.len() {
+            mine.extend(p.position[i].iter().chain(p.velocity[i].iter()));
+            mine.extend([p.mass[i], p.density[i], p.internal_energy[i]]);
+        }
+        let all = distribute.gather(match &local {
+            Ok(_) => Ok(&mine[..]),
+            Err(f) => Err(&f.message),
+        });
+        let mut sim = local?;
+        let all = all?;
+        sim.reserve(all.len() / w)?;
+        for r in all.chunks_exact(w) {
+            sim.add_gas(
+                Vector::<D>::from_fn(|a, _| r[a]),
+                Vector::<D>::from_fn(|a, _| r[D + a]),
+                r[2 * D],
+                r[2 * D + 1],
+                r[2 * D + 2],
+            )?;
+        }
+        let part = distribute.partition(&sim)?;
+        sim.set_partition(part)?;
+        self.finish(sim)
+    }
+
+    /// `Sim::new` from the configuration, with the threads asked for.
+    fn configured(&self) -> FfiResult<Sim<D>> {
         let Some(domain) = self.domain else {
             return Err(Failure::not_ready(
                 "the domain is not set: call sphgas_set_domain before the first step",
@@ -673,17 +765,11 @@ impl<const D: usize> Inner<D> {
         if self.threads != 0 {
             sim.set_threads(self.threads)?;
         }
-        let p = &self.pending;
-        sim.reserve(p.mass.len())?;
-        for i in 0..p.mass.len() {
-            sim.add_gas(
-                p.position[i],
-                p.velocity[i],
-                p.mass[i],
-                p.density[i],
-                p.internal_energy[i],
-            )?;
-        }
+        Ok(sim)
+    }
+
+    /// The body force, then `prepare`.
+    fn finish(&self, mut sim: Sim<D>) -> FfiResult<Sim<D>> {
         if let Some(e) = &self.external {
             sim.set_external_acceleration(Some(e.clone().boxed()));
         }

@@ -41,7 +41,14 @@ impl<const D: usize> Sim<D> {
     /// The whole state (see the module doc) as a checkpoint, with `host`
     /// (any text the host needs to resume: the CLI keeps its scene there).
     /// The simulation is prepared first if it was not.
+    /// A part of a distributed run has no checkpoint of its own yet (its
+    /// rows are one rank's share and copies): refused.
     pub fn checkpoint(&mut self, host: &str) -> Result<CheckpointFile> {
+        if self.is_partitioned() {
+            return Err(Error::NotReady(
+                "a checkpoint of one part of a distributed run is not supported yet".into(),
+            ));
+        }
         self.prepare()?;
         Ok(CheckpointFile {
             dimension: D,

@@ -52,6 +52,10 @@ impl<const D: usize> Sim<D> {
             if !wider || rounds >= MAX_ROUNDS {
                 break;
             }
+            // A part's copies were cut for the h of its last exchange: h
+            // that needs wider lists needs wider bands of copies too (the
+            // owned rows stay, their h as solved; copies come afresh).
+            self.exchange()?;
         }
         self.after_density_pass()?;
         let exec = Exec::new(&self.pool, self.particles.len());
@@ -158,7 +162,17 @@ impl<const D: usize> Sim<D> {
         order.clear();
         let kind = &self.particles.kind;
         let by_cell = self.cells.order();
-        order.extend(by_cell.iter().filter(|&&i| kind[i as usize].is_gas()));
+        match self.owned() {
+            None => order.extend(by_cell.iter().filter(|&&i| kind[i as usize].is_gas())),
+            // A part's own gas first, then the copies ([`Sim::gas_count`]).
+            Some(owned) => {
+                for own in [true, false] {
+                    order.extend(by_cell.iter().filter(|&&i| {
+                        kind[i as usize].is_gas() && (owned[i as usize] != 0.0) == own
+                    }));
+                }
+            }
+        }
         order.extend(by_cell.iter().filter(|&&i| !kind[i as usize].is_gas()));
         self.particles.permute(&order, &mut self.permute);
         self.order = order;

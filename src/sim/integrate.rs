@@ -129,16 +129,15 @@ impl<const D: usize> Sim<D> {
     /// undone.
     pub(super) fn boundaries_after_step(&mut self) -> Result<(Reflections, BoundaryEvents)> {
         let clock = Instant::now();
-        let next_id = self.next_id;
-        let acted =
-            self.boundaries
-                .after_step(&mut self.particles, &mut self.gas, &mut self.next_id);
+        let acted = self
+            .boundaries
+            .after_step(&mut self.particles, &mut self.gas);
         self.timings.add(Stage::Boundaries, clock);
         let (reflected, events) = match acted {
             Ok(acted) => acted,
             Err(e) => {
-                // Out of memory for the particles an inflow creates.
-                self.next_id = next_id;
+                // Out of memory for the particles an inflow creates, or
+                // out of ids (flow::ID_GENERATION).
                 self.restore();
                 return Err(e);
             }

@@ -95,6 +95,8 @@ pub struct Sim<const D: usize> {
     /// restores it, rows and all).
     saved: Particles<D>,
     saved_gas: usize,
+    /// On a part of a distributed run: its own gas rows (the first rows).
+    owned_gas: usize,
     permute: PermuteScratch<D>,
     order: Vec<u32>,
     pool: rayon::ThreadPool,
@@ -148,8 +150,15 @@ impl<const D: usize> Sim<D> {
     pub fn particles(&self) -> &Particles<D> {
         &self.particles
     }
+    /// The gas particles this simulation holds as its own: all of them on
+    /// one process; on a part of a distributed run its own, rows
+    /// `0..gas_count()` (copies of other parts' gas follow them).
     pub fn gas_count(&self) -> usize {
-        self.gas
+        if self.partition.is_some() {
+            self.owned_gas
+        } else {
+            self.gas
+        }
     }
     /// Boundary particles: walls and flow buffers.
     pub fn wall_count(&self) -> usize {

@@ -93,7 +93,24 @@ impl<const D: usize> Sim<D> {
         self.partition = Some(part);
         traded?;
         self.saved_gas = self.gas;
+        self.count_owned_gas()?;
         self.rates.resize(self.particles.len(), Rates::default());
+        Ok(())
+    }
+
+    /// The own gas rows after an exchange, which must be the first ones
+    /// (the order [`Sim::gas_count`] and the C API's arrays rely on).
+    fn count_owned_gas(&mut self) -> Result<()> {
+        let Some(owned) = self.particles.column(OWNED) else {
+            return Ok(());
+        };
+        let own = owned[..self.gas].iter().take_while(|&&o| o != 0.0).count();
+        if owned[own..self.gas].iter().any(|&o| o != 0.0) {
+            return Err(Error::NotReady(
+                "the partition left owned gas rows after copies".into(),
+            ));
+        }
+        self.owned_gas = own;
         Ok(())
     }
 

@@ -49,6 +49,12 @@ impl<const D: usize> Sim<D> {
         iterations: usize,
     ) -> Result<Relaxation> {
         use crate::boundary::BoundaryKind::{Inflow, Outflow, Recycle};
+        if self.is_partitioned() {
+            return Err(Error::arg(
+                "relax",
+                "relax the gas before it is split across ranks (one part relaxes alone)",
+            ));
+        }
         let b = &self.boundaries.kinds;
         if [Inflow, Outflow, Recycle].into_iter().any(|k| b.any(k)) {
             return Err(Error::arg(
@@ -112,7 +118,7 @@ impl<const D: usize> Sim<D> {
                 p.position[i] += d;
             }
             self.boundaries
-                .after_step(&mut self.particles, &mut self.gas, &mut self.next_id)?;
+                .after_step(&mut self.particles, &mut self.gas)?;
             self.boundaries.wrap(&mut self.particles.position);
         }
         Ok(())

@@ -58,6 +58,7 @@ impl<const D: usize> Sim<D> {
             roles: Vec::new(),
             saved: Particles::default(),
             saved_gas: 0,
+            owned_gas: 0,
             permute: PermuteScratch::default(),
             order: Vec::new(),
             pool: build_pool(threads)?,
@@ -104,6 +105,12 @@ impl<const D: usize> Sim<D> {
             }
         }
         let id = self.next_id;
+        if id >= crate::boundary::flow::ID_GENERATION {
+            return Err(Error::arg(
+                "particles",
+                "2^40 ids given: the ids of particles the flow sides create start there",
+            ));
+        }
         self.particles.try_push(
             id,
             NewParticle {

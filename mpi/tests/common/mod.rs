@@ -15,9 +15,24 @@ pub fn scene(name: &str) -> PathBuf {
 
 /// `mpirun -np ranks sphgas-mpi args…`, killed after `limit`.
 pub fn mpirun_within(ranks: usize, args: &[&std::ffi::OsStr], limit: Duration) -> Output {
+    mpirun_program(
+        ranks,
+        env!("CARGO_BIN_EXE_sphgas-mpi").as_ref(),
+        args,
+        limit,
+    )
+}
+
+/// `mpirun -np ranks program args…`, killed after `limit`.
+pub fn mpirun_program(
+    ranks: usize,
+    program: &Path,
+    args: &[&std::ffi::OsStr],
+    limit: Duration,
+) -> Output {
     let mut child = Command::new("mpirun")
         .args(["--oversubscribe", "-np", &ranks.to_string()])
-        .arg(env!("CARGO_BIN_EXE_sphgas-mpi"))
+        .arg(program)
         .args(args)
         // Open MPI refuses to run as root (CI) without these.
         .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
@@ -30,7 +45,10 @@ pub fn mpirun_within(ranks: usize, args: &[&std::ffi::OsStr], limit: Duration) -
     while child.try_wait().unwrap().is_none() {
         if start.elapsed() > limit {
             child.kill().unwrap();
-            panic!("mpirun -np {ranks} {args:?}: no end after {limit:?}");
+            panic!(
+                "mpirun -np {ranks} {} {args:?}: no end after {limit:?}",
+                program.display()
+            );
         }
         std::thread::sleep(Duration::from_millis(50));
     }

@@ -1,0 +1,125 @@
+/* A C host of sphgas across MPI ranks: the shock tube of sod.c split over
+ * the ranks of MPI_COMM_WORLD, each rank adding its own share of the
+ * particles, checked against one process on rank 0.
+ *
+ *   mpicc mpi_tube.c -Iinclude -Ltarget/release -lsphgas_mpi \
+ *       -Wl,-rpath,$PWD/target/release -o mpi_tube
+ *   mpirun -np 2 ./mpi_tube
+ *
+ * Each rank adds a contiguous quarter, half, ... of the 400 particles, so
+ * the ids (given in rank order) are one process's. After t = 0.1 the ranks'
+ * own particles (ids and density) are gathered on rank 0 and compared by id
+ * with the same tube run there in one process. Prints one line; exits 1 if
+ * any density differs by more than 1e-10 (relative) or a particle is
+ * missing. */
+#include <mpi.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <sphgas_mpi.h>
+
+enum { N = 400 };
+static const double GAMMA = 5.0 / 3.0, T_END = 0.1;
+
+static void check(SphgasStatus status, const char *what) {
+    if (status != SPHGAS_OK) {
+        fprintf(stderr, "mpi_tube: %s failed: %s: %s\n", what, sphgas_status_string(status),
+                sphgas_last_error_message());
+        MPI_Abort(MPI_COMM_WORLD, 1);
+    }
+}
+
+/* The tube's configuration (the same on every rank) and particles
+ * [first, last) of it. */
+static void tube(SphgasSim *sim, size_t first, size_t last) {
+    const double lo[1] = {-0.5}, hi[1] = {0.5}, dx = 1.0 / N;
+    static double x[N], m[N], rho[N], e[N];
+    size_t i;
+    check(sphgas_set_domain(sim, lo, hi), "sphgas_set_domain");
+    check(sphgas_set_gamma(sim, GAMMA), "sphgas_set_gamma");
+    check(sphgas_set_boundary(sim, 0, SPHGAS_SIDE_LOW, SPHGAS_BOUNDARY_MORRIS_WALL, NULL), "low wall");
+    check(sphgas_set_boundary(sim, 0, SPHGAS_SIDE_HIGH, SPHGAS_BOUNDARY_MORRIS_WALL, NULL), "high wall");
+    check(sphgas_set_threads(sim, 1), "sphgas_set_threads");
+    for (i = 0; i < N; i++) {
+        double p = i < N / 2 ? 1.0 : 0.1;
+        x[i] = -0.5 + (i + 0.5) * dx;
+        m[i] = dx;
+        rho[i] = 1.0;
+        e[i] = p / ((GAMMA - 1.0) * rho[i]);
+    }
+    check(sphgas_add_particles(sim, last - first, x + first, NULL, m + first, rho + first,
+                               e + first),
+          "sphgas_add_particles");
+}
+
+int main(int argc, char **argv) {
+    int rank, size, k, own, total = 0, counts[64], at[64];
+    SphgasSim *sim = NULL;
+    SphgasStepInfo info;
+    size_t n, i, len;
+    uint64_t *ids, all_ids[N];
+    double density[N], all_density[N];
+    const double *view;
+
+    MPI_Init(&argc, &argv);
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    if (size > 64) MPI_Abort(MPI_COMM_WORLD, 2);
+    check(sphgas_mpi_create(1, MPI_Comm_c2f(MPI_COMM_WORLD), &sim), "sphgas_mpi_create");
+    tube(sim, (size_t)rank * N / size, (size_t)(rank + 1) * N / size);
+    check(sphgas_advance_to(sim, T_END, &info), "sphgas_advance_to");
+
+    /* This rank's own particles. */
+    n = sphgas_particle_count(sim);
+    ids = malloc((n ? n : 1) * sizeof *ids);
+    check(sphgas_read_ids(sim, ids, n), "sphgas_read_ids");
+    view = sphgas_field_view(sim, SPHGAS_FIELD_DENSITY, &len);
+    if (view == NULL || len != n) check(SPHGAS_ERROR_INTERNAL, "sphgas_field_view");
+    own = (int)n;
+    MPI_Gather(&own, 1, MPI_INT, counts, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    if (rank == 0)
+        for (k = 0; k < size; k++) {
+            at[k] = total;
+            total += counts[k];
+        }
+    if (rank == 0 && total > N) MPI_Abort(MPI_COMM_WORLD, 1);
+    MPI_Gatherv(ids, own, MPI_UINT64_T, all_ids, counts, at, MPI_UINT64_T, 0, MPI_COMM_WORLD);
+    MPI_Gatherv((void *)view, own, MPI_DOUBLE, all_density, counts, at, MPI_DOUBLE, 0,
+                MPI_COMM_WORLD);
+    free(ids);
+
+    if (rank == 0) {
+        SphgasSim *one = NULL;
+        SphgasStepInfo one_info;
+        uint64_t one_ids[N];
+        double worst = 0;
+        int seen[N] = {0}, missing = 0;
+        check(sphgas_create(1, &one), "sphgas_create");
+        tube(one, 0, N);
+        check(sphgas_advance_to(one, T_END, &one_info), "sphgas_advance_to (one process)");
+        check(sphgas_read_ids(one, one_ids, N), "sphgas_read_ids (one process)");
+        check(sphgas_read_field(one, SPHGAS_FIELD_DENSITY, density, N), "sphgas_read_field");
+        for (i = 0; i < (size_t)total; i++) {
+            size_t j;
+            for (j = 0; j < N && one_ids[j] != all_ids[i]; j++) {}
+            if (j == N || seen[j]++) {
+                missing = 1;
+                continue;
+            }
+            worst = fmax(worst, fabs(all_density[i] - density[j]) / density[j]);
+        }
+        missing |= total != N;
+        printf("mpi_tube: %d particles on %d rank(s), t = %g after %llu steps (one process %llu): "
+               "largest density difference %.1e%s\n",
+               total, size, info.time, (unsigned long long)info.step,
+               (unsigned long long)one_info.step, worst, missing ? ", particles missing" : "");
+        sphgas_destroy(one);
+        if (missing || !(worst <= 1e-10)) {
+            sphgas_destroy(sim);
+            MPI_Abort(MPI_COMM_WORLD, 1);
+        }
+    }
+    sphgas_destroy(sim);
+    MPI_Finalize();
+    return 0;
+}

@@ -1,0 +1,54 @@
+/*
+ * sphgas_mpi.h: a sphgas simulation across the ranks of an MPI
+ * communicator (the crate sphgas-mpi, mpi/). Written by hand beside the
+ * cbindgen-generated sphgas.h: one function, whose Rust side is
+ * mpi/src/ffi.rs (its doc comment is this text).
+ *
+ * Link libsphgas_mpi (it carries every sphgas_ function too) instead of
+ * libsphgas, and your MPI:
+ *   mpicc host.c -Iinclude -Ltarget/release -lsphgas_mpi -o host
+ */
+#ifndef SPHGAS_MPI_H
+#define SPHGAS_MPI_H
+
+#include "sphgas.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** A communicator as Fortran passes it (MPI_Fint: int in Open MPI and
+ * MPICH). A C host passes MPI_Comm_c2f(comm). */
+typedef int SphgasMpiFint;
+
+/**
+ * Create an empty simulation of `dimension` 1, 2 or 3 that is this rank's
+ * part of one simulation across the ranks of `comm`, and store it in
+ * `*out` (written only on success; free it with sphgas_destroy() before
+ * MPI_Finalize). MPI must be initialised; the library works on its own
+ * duplicate of `comm`.
+ *
+ * Configure it with the ordinary sphgas_ calls, the same on every rank,
+ * and add this rank's particles (any share of the gas: each rank its own,
+ * or one rank all of them). The first step or sphgas_prepare() gathers
+ * every rank's particles, gives them ids in rank order (rank 0's first, in
+ * the order added, then rank 1's, ...), splits the gas across the ranks by
+ * orthogonal recursive bisection, and from then on each rank holds the
+ * particles in its region: particle counts, fields, ids, totals and
+ * snapshots are this rank's own (sum them with MPI for the whole).
+ * Particles cannot be added after that, nor checkpoints written.
+ *
+ * Collective: every rank calls this, sphgas_prepare(), the stepping calls
+ * and sphgas_destroy() together. A rank whose step fails stops every other
+ * rank's step with its message (::SPHGAS_ERROR_NOT_READY, "part k of the
+ * run stopped: ..."); each keeps the state before the step. A rank that
+ * steps from another thread than the one that initialised MPI must have
+ * asked for at least MPI_THREAD_SERIALIZED.
+ */
+SphgasStatus sphgas_mpi_create(uint32_t dimension, SphgasMpiFint comm, struct SphgasSim **out);
+
+#ifdef __cplusplus
+} /* extern "C" */
+#endif
+
+#endif /* SPHGAS_MPI_H */

@@ -1,0 +1,150 @@
+//! The C ABI of sphgas-mpi (`include/sphgas_mpi.h`, `include/sphgas_mpi.f90`):
+//! [`sphgas_mpi_create`], a simulation handle that is one rank's part of a
+//! run across a host's communicator. The library `libsphgas_mpi` also
+//! carries every `sphgas_*` function of `libsphgas` (the same engine,
+//! linked in): a host links it instead of `libsphgas`, with its MPI. The
+//! only module of the crate with `extern "C"` and `unsafe`.
+
+use crate::partition::{agree, MpiPartition};
+use mpi::ffi::MPI_Comm;
+use mpi::raw::FromRaw;
+use mpi::topology::SimpleCommunicator;
+use mpi::traits::*;
+use mpi::Count;
+use sphgas::ffi::guard::run;
+use sphgas::ffi::handle::AnyDistribute;
+use sphgas::ffi::status::Failure;
+use sphgas::ffi::{SphgasSim, SphgasStatus, SPHGAS_ERROR_INVALID_ARGUMENT, SPHGAS_ERROR_NOT_READY};
+use sphgas::partition::{Distribute, Partition};
+use sphgas::{Error, Result, Sim};
+use std::os::raw::c_int;
+
+/// A communicator as Fortran passes it (`MPI_Fint`: `int` in Open MPI and
+/// MPICH). A C host passes `MPI_Comm_c2f(comm)`.
+pub type SphgasMpiFint = c_int;
+
+/// Create an empty simulation of `dimension` 1, 2 or 3 that is this
+/// rank's part of one simulation across the ranks of `comm`, and store it
+/// in `*out` (written only on success; free it with sphgas_destroy()
+/// before MPI_Finalize). MPI must be initialised; the library works on its
+/// own duplicate of `comm`.
+///
+/// Configure it with the ordinary sphgas_ calls, the same on every rank,
+/// and add this rank's particles (any share of the gas: each rank its own,
+/// or one rank all of them). The first step or sphgas_prepare() gathers
+/// every rank's particles, gives them ids in rank order (rank 0's first,
+/// in the order added, then rank 1's, ...), splits the gas across the
+/// ranks by orthogonal recursive bisection, and from then on each rank
+/// holds the particles in its region: particle counts, fields, ids,
+/// totals and snapshots are this rank's own (sum them with MPI for the
+/// whole). Particles cannot be added after that, nor checkpoints written.
+///
+/// Collective: every rank calls this, sphgas_prepare(), the stepping calls
+/// and sphgas_destroy() together. A rank whose step fails stops every
+/// other rank's step with its message (::SPHGAS_ERROR_NOT_READY, "part k
+/// of the run stopped: ..."); each keeps the state before the step. A rank
+/// that steps from another thread than the one that initialised MPI must
+/// have asked for at least MPI_THREAD_SERIALIZED.
+///
+/// # Safety
+/// `out` is NULL or writable; `comm` is a live communicator's handle.
+#[no_mangle]
+pub unsafe extern "C" fn sphgas_mpi_create(
+    dimension: u32,
+    comm: SphgasMpiFint,
+    out: *mut *mut SphgasSim,
+) -> SphgasStatus {
+    run(|| {
+        if out.is_null() {
+            return Err(Failure::null("out"));
+        }
+        if !matches!(dimension, 1..=3) {
+            return Err(Failure::arg(format!(
+                "dimension must be 1, 2 or 3, got {dimension}"
+            )));
+        }
+        if !mpi::environment::is_initialized() || mpi::environment::is_finalized() {
+            return Err(Failure::not_ready(
+                "MPI is not initialised (call MPI_Init first)",
+            ));
+        }
+        // SAFETY: MPI is initialised; MPI_Comm_f2c takes any integer (an
+        // invalid one gives MPI_COMM_NULL, refused below).
+        let raw = unsafe { mpi::ffi::MPI_Comm_f2c(comm) };
+        // SAFETY: reading an MPI constant after MPI_Init.
+        if raw == unsafe { mpi::ffi::RSMPI_COMM_NULL } {
+            return Err(Failure::new(
+                SPHGAS_ERROR_INVALID_ARGUMENT,
+                format!("communicator {comm} is MPI_COMM_NULL or not a communicator"),
+            ));
+        }
+        let mut own: MPI_Comm = raw;
+        // SAFETY: `raw` is the host's live communicator; the duplicate is
+        // ours (freed when the simulation is destroyed).
+        let status = unsafe { mpi::ffi::MPI_Comm_dup(raw, &mut own) };
+        if status != 0 {
+            return Err(Failure::new(
+                SPHGAS_ERROR_NOT_READY,
+                format!("MPI_Comm_dup failed with MPI error {status}"),
+            ));
+        }
+        // SAFETY: a live intra-communicator of our own, used only here.
+        let comm = unsafe { SimpleCommunicator::from_raw(own) };
+        let sim = Box::new(SphgasSim::distributed(match dimension {
+            1 => AnyDistribute::D1(Box::new(MpiDistribute::new(comm))),
+            2 => AnyDistribute::D2(Box::new(MpiDistribute::new(comm))),
+            _ => AnyDistribute::D3(Box::new(MpiDistribute::new(comm))),
+        }));
+        // SAFETY: checked non-NULL above; the caller promises it writable.
+        unsafe { out.write(Box::into_raw(sim)) };
+        Ok(())
+    })
+}
+
+/// A C handle's way into the run: every rank's particles gathered, then
+/// the partition of [`MpiPartition::for_sim`].
+struct MpiDistribute<const D: usize> {
+    comm: Comm,
+}
+
+/// The duplicated communicator, moved with the handle (see
+/// `partition::Comm`: one thread at a time).
+struct Comm(SimpleCommunicator);
+
+// SAFETY: the handle is used by one thread at a time (the C API's calls
+// on one simulation are not concurrent), never concurrently.
+unsafe impl Send for Comm {}
+
+impl<const D: usize> MpiDistribute<D> {
+    fn new(comm: SimpleCommunicator) -> Self {
+        MpiDistribute { comm: Comm(comm) }
+    }
+}
+
+impl<const D: usize> Distribute<D> for MpiDistribute<D> {
+    fn gather(&mut self, mine: std::result::Result<&[f64], &str>) -> Result<Vec<f64>> {
+        let comm = &self.comm.0;
+        let failed = mine.err().map(|m| Error::NotReady(m.to_string()));
+        agree(comm, failed.as_ref())?;
+        let mine = mine.unwrap_or(&[]);
+        let count = mine.len() as Count;
+        let mut counts = vec![0 as Count; comm.size() as usize];
+        comm.all_gather_into(&count, &mut counts[..]);
+        let at = crate::offsets(&counts);
+        let total: usize = counts.iter().map(|&c| c as usize).sum();
+        let mut all = Vec::new();
+        all.try_reserve_exact(total).map_err(|_| {
+            Error::NotReady(format!(
+                "no memory for the {total} values of every rank's gas"
+            ))
+        })?;
+        all.resize(total, 0.0);
+        let mut into = mpi::datatype::PartitionMut::new(&mut all[..], &counts[..], &at[..]);
+        comm.all_gather_varcount_into(mine, &mut into);
+        Ok(all)
+    }
+
+    fn partition(&mut self, sim: &Sim<D>) -> Result<Box<dyn Partition<D>>> {
+        Ok(Box::new(MpiPartition::for_sim(&self.comm.0, sim)?))
+    }
+}
