@@ -94,14 +94,50 @@ fn networks(specs: &[String]) -> Result<Vec<Network>, Failure> {
         .collect()
 }
 
-/// Halo exchanges a step needs: positions and velocities (with m, h, u and
-/// the id) before the density pass, and the density pass's results (ρ, p,
-/// c, Ω) before the force pass — the leapfrog's one force evaluation.
-const EXCHANGES: f64 = 2.0;
+/// The exchange `sphgas-mpi` runs (mpi/src/partition.rs), as a cost: per
+/// force evaluation one exchange of a status and an H allreduce, an
+/// all-to-all of counts and a variable all-to-all of records for the
+/// migrants, the same for the copies, and the density round's decision (a
+/// status and a flag allreduce); per step the time step's (a status and
+/// two allreduces).
+struct Exchange {
+    /// Force evaluations (exchanges) a step: 1 for the leapfrog, 2 for RK2.
+    per_step: f64,
+    /// Bands of copies (`Sim::halo_depth`) and their width in units of
+    /// the largest h (`Sim::search_reach`).
+    depth: usize,
+    reach: f64,
+    /// Bytes a copy takes: the particle row (with the `owned` column), the
+    /// row saved at the start of the step, the rates, the half-kick energy.
+    record_bytes: f64,
+}
 
-/// Bytes a halo particle costs a step over both exchanges.
-fn halo_bytes(dimension: usize) -> f64 {
-    ((2 * dimension + 4) + 4) as f64 * 8.0
+impl Exchange {
+    fn of<const D: usize>(sim: &sphgas::Sim<D>) -> Self {
+        let row = sim.particles().packed_len() + 1;
+        Exchange {
+            per_step: match sim.scheme().integrator {
+                sphgas::Integrator::Kdk => 1.0,
+                sphgas::Integrator::Rk2 => 2.0,
+            },
+            depth: sim.halo_depth(),
+            reach: sim.search_reach(),
+            record_bytes: ((2 * row + sphgas::hydro::Rates::<D>::PACKED_LEN + 1) * 8) as f64,
+        }
+    }
+
+    /// Seconds of communication a step on `ranks` ranks, each receiving
+    /// `copies` copies from `sources` ranks, on `net`.
+    fn seconds(&self, ranks: usize, sources: f64, copies: f64, net: &Network) -> f64 {
+        if ranks == 1 {
+            return 0.0;
+        }
+        let log = (ranks as f64).log2().ceil();
+        let all_to_all = (ranks - 1) as f64;
+        let per_exchange = 4.0 * log + 2.0 * all_to_all + 2.0 * sources;
+        (self.per_step * per_exchange + 3.0 * log) * net.latency
+            + self.per_step * copies * self.record_bytes / net.bandwidth
+    }
 }
 
 pub fn decompose(args: &DecomposeArgs) -> Result<u8, Failure> {
@@ -161,11 +197,13 @@ fn report<const D: usize>(
     let p = sim.particles();
     let gas: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i].is_gas()).collect();
     let position: Vec<Vector<D>> = gas.iter().map(|&i| p.position[i]).collect();
-    let support = sim.scheme().kernel_for(D).support();
-    let radius: Vec<f64> = gas
+    let exchange = Exchange::of(&sim);
+    let widest_h = gas
         .iter()
-        .map(|&i| support * p.smoothing_length[i])
-        .collect();
+        .map(|&i| p.smoothing_length[i])
+        .fold(0.0, f64::max);
+    let band = exchange.depth as f64 * exchange.reach * widest_h;
+    let radius = vec![band; gas.len()];
     let work = vec![1.0; gas.len()];
     let domain = RankBox {
         lo: sim.domain().lo,
@@ -177,7 +215,6 @@ fn report<const D: usize>(
         args.cost_particles.min(gas.len()).max(1),
         args.cost_steps,
     )?;
-    let bytes = halo_bytes(D);
     let surface = (D as f64 - 1.0) / D as f64;
 
     let mut out = String::new();
@@ -201,20 +238,27 @@ fn report<const D: usize>(
     let _ = writeln!(
         w,
         "{} gas particles in {D}D, split by orthogonal recursive bisection of their count \
-         (`sphgas::decomposition`); a rank's halo is every particle of another rank closer to \
-         its box than the kernel's support ({support}·h) of either side. The cost of a step: \
+         (`sphgas::decomposition`). A rank's halo is what `sphgas-mpi` sends it: every \
+         particle of another rank within {} bands of {:.3}·H of its box (H the largest h, \
+         {widest_h:.4e} here; the scheme's halo depth and pair reach), {:.0} bytes a copy (the \
+         row, the row saved at the start of the step, the rates). The cost of a step: \
          {:.3} µs per particle on one thread, measured by stepping the scene at {} particles \
          for {} steps on this machine; compute = that × the largest rank's particles. \
-         Communication = {EXCHANGES} halo exchanges a step (positions before the density \
-         pass, the density pass's results before the force pass), each a message from every \
-         rank a halo comes from, plus {bytes} bytes per halo particle a step over the \
-         network's bandwidth, and the global Δt's allreduce (⌈log₂ K⌉ messages); \
-         the migration of particles after the drift and the totals are left out. \
-         Compute and communication are not overlapped.\n",
+         Communication, {} exchange(s) a step (one per force evaluation), each: two \
+         allreduces (status, H), an all-to-all of counts and one of records for the migrants \
+         and again for the copies (the counts' all-to-all K − 1 messages, the records' one \
+         from every rank a halo comes from), the density round's two allreduces; a step's \
+         time step three more; each allreduce ⌈log₂ K⌉ messages deep; the copies' bytes over \
+         the network's bandwidth (the migrants' are left out: a few a step). Compute and \
+         communication are not overlapped.\n",
         gas.len(),
+        exchange.depth,
+        exchange.reach,
+        exchange.record_bytes,
         cost * 1e6,
         args.cost_particles.min(gas.len()),
         args.cost_steps,
+        exchange.per_step,
     );
     for n in nets {
         let _ = writeln!(
@@ -256,20 +300,13 @@ fn report<const D: usize>(
         // the particle count at which the two costs meet, at this rank count.
         let kappa = s.halo_max as f64 / (s.owned_max.max(1) as f64).powf(surface);
         for net in nets {
-            // The global Δt: one allreduce a step, log₂ K messages deep.
-            let reduce = (k as f64).log2().ceil() * net.latency;
-            let comm = EXCHANGES * s.sources_max as f64 * net.latency
-                + reduce
-                + s.halo_max as f64 * bytes / net.bandwidth;
+            let sources = s.sources_max as f64;
+            let comm = exchange.seconds(k, sources, s.halo_max as f64, net);
             let meet = if k == 1 {
                 "–".to_string()
             } else {
-                let gap = |n: f64| {
-                    n * cost
-                        - EXCHANGES * s.sources_max as f64 * net.latency
-                        - reduce
-                        - kappa * n.powf(surface) * bytes / net.bandwidth
-                };
+                let gap =
+                    |n: f64| n * cost - exchange.seconds(k, sources, kappa * n.powf(surface), net);
                 // gap < 0 for small n, > 0 for large: bisect on log n.
                 let (mut lo, mut hi) = (1.0f64, 1e12f64);
                 if gap(lo) >= 0.0 {
