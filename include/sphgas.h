@@ -633,7 +633,10 @@ SphgasStatus sphgas_create_from_scene_file(const char *path, struct SphgasSim **
  * during it, a checkpoint already at `path` is left intact. The external
  * acceleration (sphgas_set_external_acceleration(), sphgas_set_halo(), a
  * scene's potential) is not stored, only that there was one. Fails with
- * ::SPHGAS_ERROR_IO when the file cannot be written.
+ * ::SPHGAS_ERROR_IO when the file cannot be written. On a simulation of
+ * sphgas_mpi_create() it is collective: each rank writes its own part to
+ * its own `path` (put the rank in the name), restored on as many ranks by
+ * sphgas_mpi_checkpoint_restore().
  */
 SphgasStatus sphgas_checkpoint_save(struct SphgasSim *sim, const char *path);
 

@@ -17,5 +17,16 @@ module sphgas_mpi
             type(c_ptr), intent(out) :: sim
             integer(c_int32_t) :: status
         end function sphgas_mpi_create
+
+        ! See sphgas_mpi.h: this rank's part saved by sphgas_checkpoint_save,
+        ! resumed on as many ranks. `path` ends with c_null_char.
+        function sphgas_mpi_checkpoint_restore(comm, path, sim) result(status) &
+                bind(c, name="sphgas_mpi_checkpoint_restore")
+            import :: c_int32_t, c_int, c_ptr, c_char
+            integer(c_int), value :: comm
+            character(kind=c_char), intent(in) :: path(*)
+            type(c_ptr), intent(out) :: sim
+            integer(c_int32_t) :: status
+        end function sphgas_mpi_checkpoint_restore
     end interface
 end module sphgas_mpi

@@ -1,8 +1,8 @@
 /*
  * sphgas_mpi.h: a sphgas simulation across the ranks of an MPI
  * communicator (the crate sphgas-mpi, mpi/). Written by hand beside the
- * cbindgen-generated sphgas.h: one function, whose Rust side is
- * mpi/src/ffi.rs (its doc comment is this text).
+ * cbindgen-generated sphgas.h: two functions, whose Rust side is
+ * mpi/src/ffi.rs (their doc comments are this text).
  *
  * Link libsphgas_mpi (it carries every sphgas_ function too) instead of
  * libsphgas, and your MPI:
@@ -36,7 +36,9 @@ typedef int SphgasMpiFint;
  * orthogonal recursive bisection, and from then on each rank holds the
  * particles in its region: particle counts, fields, ids, totals and
  * snapshots are this rank's own (sum them with MPI for the whole).
- * Particles cannot be added after that, nor checkpoints written.
+ * Particles cannot be added after that. sphgas_checkpoint_save() on it is
+ * collective and writes this rank's part to this rank's path (put the rank
+ * in the name); sphgas_mpi_checkpoint_restore() resumes it.
  *
  * Collective: every rank calls this, sphgas_prepare(), the stepping calls
  * and sphgas_destroy() together. A rank whose step fails stops every other
@@ -46,6 +48,23 @@ typedef int SphgasMpiFint;
  * asked for at least MPI_THREAD_SERIALIZED.
  */
 SphgasStatus sphgas_mpi_create(uint32_t dimension, SphgasMpiFint comm, struct SphgasSim **out);
+
+/**
+ * Resume this rank's part of a run across the ranks of `comm` from the
+ * file at `path` (NUL-terminated UTF-8) that sphgas_checkpoint_save()
+ * wrote on this rank of a simulation of sphgas_mpi_create(), and store it
+ * in `*out` (written only on success). Collective: every rank of a
+ * communicator of as many ranks as wrote the files calls it with its own
+ * file. The simulation continues bit for bit as the saved one would have
+ * (the regions, after any rebalancing, are in the files). A rank whose
+ * file cannot be read, is not a part checkpoint, or was written by
+ * another rank or on another number of ranks makes every rank fail with
+ * its message (::SPHGAS_ERROR_IO; "part k of the run stopped: ..." on the
+ * others). If the saved simulation had an external acceleration, set it
+ * again before stepping (as after sphgas_checkpoint_restore()).
+ */
+SphgasStatus sphgas_mpi_checkpoint_restore(SphgasMpiFint comm, const char *path,
+                                           struct SphgasSim **out);
 
 #ifdef __cplusplus
 } /* extern "C" */

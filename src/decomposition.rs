@@ -9,6 +9,7 @@
 //! number of threads, so ranks can each compute the decomposition instead
 //! of receiving it.
 
+use crate::io::checkpoint::{Decoder, Encoder};
 use crate::math::Vector;
 use crate::search::Geometry;
 use crate::{Error, Result};
@@ -318,6 +319,103 @@ impl<const D: usize> Decomposition<D> {
     }
 }
 
+impl<const D: usize> Decomposition<D> {
+    /// The regions (the tree of cuts and every node's box and ranks) into
+    /// `e`: what [`Decomposition::locate`] and [`Decomposition::region`]
+    /// need to go on after a restart. The particles it was made from are
+    /// not written.
+    pub fn encode_regions(&self, e: &mut Encoder) {
+        e.u64(self.nodes.len() as u64);
+        for node in &self.nodes {
+            e.vector(&node.bounds.lo);
+            e.vector(&node.bounds.hi);
+            e.u64(node.ranks.start as u64);
+            e.u64(node.ranks.end as u64);
+            let [a, b] = node.children.unwrap_or([0, 0]);
+            e.bool(node.children.is_some());
+            e.u64(a as u64);
+            e.u64(b as u64);
+            e.u64(node.cut.0 as u64);
+            e.f64(node.cut.1);
+        }
+    }
+
+    /// The regions [`Decomposition::encode_regions`] wrote, checked to be
+    /// a bisection tree of `ranks` ranks (the reason when they are not).
+    /// It knows no particles: [`Decomposition::owner`] and
+    /// [`Decomposition::owned`] are empty, [`Decomposition::halos`] takes
+    /// no positions.
+    pub fn decode_regions(d: &mut Decoder, ranks: usize) -> std::result::Result<Self, String> {
+        let count = d.u64()? as usize;
+        if ranks == 0 || count != 2 * ranks - 1 {
+            return Err(d.error(format!("{count} regions' nodes for {ranks} ranks")));
+        }
+        let mut nodes = Vec::with_capacity(count);
+        for _ in 0..count {
+            let lo = d.vector::<D>()?;
+            let hi = d.vector::<D>()?;
+            let ranks = d.u64()? as usize..d.u64()? as usize;
+            let split = d.bool()?;
+            let children = [d.u64()? as usize, d.u64()? as usize];
+            let cut = (d.u64()? as usize, d.f64()?);
+            nodes.push(Node {
+                bounds: RankBox { lo, hi },
+                ranks,
+                particles: 0..0,
+                children: split.then_some(children),
+                cut,
+            });
+        }
+        // A tree: node 0 holds every rank, a node's two children come
+        // after it, split its ranks at its cut and are nobody else's; a
+        // leaf holds one rank.
+        let mut leaf = vec![usize::MAX; ranks];
+        let mut parent = vec![usize::MAX; count];
+        if nodes[0].ranks != (0..ranks) {
+            return Err(d.error(format!("the first node holds ranks {:?}", nodes[0].ranks)));
+        }
+        for (n, node) in nodes.iter().enumerate() {
+            let bad = |why: &str| d.error(format!("node {n}: {why}"));
+            if n > 0 && parent[n] == usize::MAX {
+                return Err(bad("no parent"));
+            }
+            match node.children {
+                None if node.ranks.len() == 1 => leaf[node.ranks.start] = n,
+                None => return Err(bad("a leaf of more than one rank")),
+                Some([a, b]) => {
+                    let (axis, at) = node.cut;
+                    let fits = a > n && b > n && a < count && b < count && a != b;
+                    if !fits || parent[a] != usize::MAX || parent[b] != usize::MAX {
+                        return Err(bad("children out of order"));
+                    }
+                    let (lower, upper) = (&nodes[a].ranks, &nodes[b].ranks);
+                    if lower.start != node.ranks.start
+                        || lower.end != upper.start
+                        || upper.end != node.ranks.end
+                        || lower.is_empty()
+                        || upper.is_empty()
+                        || axis >= D
+                        || !at.is_finite()
+                    {
+                        return Err(bad("its halves do not split it"));
+                    }
+                    parent[a] = n;
+                    parent[b] = n;
+                }
+            }
+        }
+        if let Some(r) = leaf.iter().position(|&l| l == usize::MAX) {
+            return Err(d.error(format!("rank {r} has no region")));
+        }
+        Ok(Decomposition {
+            nodes,
+            order: Vec::new(),
+            owner: Vec::new(),
+            leaf,
+        })
+    }
+}
+
 /// What a decomposition costs a distributed step, over the ranks: the
 /// largest and mean owned work, halo and number of ranks a rank receives
 /// from (the messages of one exchange).
@@ -400,6 +498,40 @@ mod tests {
             lo: Vector::<2>::new(0.0, 0.0),
             hi: Vector::<2>::new(1.0, 1.0),
         }
+    }
+
+    /// The regions written and read back locate every point as before; a
+    /// damaged tree is refused.
+    #[test]
+    fn regions_survive_encoding_and_a_damaged_tree_is_refused() {
+        let x = lattice2(20);
+        let work = vec![1.0; x.len()];
+        for k in [1usize, 2, 3, 7] {
+            let d = Decomposition::bisect(&x, &work, &unit2(), k).unwrap();
+            let mut e = Encoder::default();
+            d.encode_regions(&mut e);
+            let back = Decomposition::<2>::decode_regions(&mut Decoder::new(&e.bytes), k).unwrap();
+            assert_eq!(back.ranks(), k);
+            for p in x
+                .iter()
+                .chain([Vector::<2>::new(-3.0, 0.5), Vector::<2>::new(0.5, 9.0)].iter())
+            {
+                assert_eq!(back.locate(p), d.locate(p));
+            }
+            for r in 0..k {
+                assert_eq!(back.region(r, [true, false]), d.region(r, [true, false]));
+            }
+            assert!(
+                Decomposition::<2>::decode_regions(&mut Decoder::new(&e.bytes), k + 1).is_err()
+            );
+        }
+        let d = Decomposition::bisect(&x, &work, &unit2(), 3).unwrap();
+        let mut bad = d.clone();
+        bad.nodes[0].children = Some([0, 1]);
+        let mut e = Encoder::default();
+        bad.encode_regions(&mut e);
+        let err = Decomposition::<2>::decode_regions(&mut Decoder::new(&e.bytes), 3).unwrap_err();
+        assert!(err.contains("children out of order"), "{err}");
     }
 
     /// Every particle has one owner, every rank a share of the work within

@@ -85,6 +85,11 @@ pub trait Partition<const D: usize>: Send {
     ) -> Result<(TimestepCriteria, Option<f64>)>;
     /// Whether any part's `flag` is set.
     fn any(&mut self, flag: bool) -> Result<bool>;
+    /// What the partition needs to go on after a restart, stored in the
+    /// part's checkpoint ([`crate::Sim::part_checkpoint`]) and given back
+    /// to whoever makes the partition again
+    /// ([`crate::Sim::from_part_checkpoint`]). Local, not collective.
+    fn save(&self) -> Vec<u8>;
     /// This part failed with `error` between two collective calls: tell
     /// the others (at their next call). Nothing when the failure was
     /// another part's, told by this partition.

@@ -308,3 +308,75 @@ fn a_writer_killed_mid_write_leaves_the_previous_checkpoint_intact() {
     assert_eq!(back.sim.snapshot(), sim.snapshot());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A one-part "distributed run": the partition trades nothing (every row
+/// is its own), so the part steps as one process does; what it saves is
+/// a few bytes the test checks come back.
+struct Solo;
+
+impl<const D: usize> sphgas::partition::Partition<D> for Solo {
+    fn exchange(&mut self, _rows: sphgas::partition::Rows<'_, D>) -> sphgas::Result<()> {
+        Ok(())
+    }
+    fn after_density(
+        &mut self,
+        _particles: &sphgas::particles::Particles<D>,
+        _gas: usize,
+    ) -> sphgas::Result<()> {
+        Ok(())
+    }
+    fn timestep(
+        &mut self,
+        criteria: sphgas::hydro::TimestepCriteria,
+        boundary: Option<f64>,
+    ) -> sphgas::Result<(sphgas::hydro::TimestepCriteria, Option<f64>)> {
+        Ok((criteria, boundary))
+    }
+    fn any(&mut self, flag: bool) -> sphgas::Result<bool> {
+        Ok(flag)
+    }
+    fn save(&self) -> Vec<u8> {
+        b"solo".to_vec()
+    }
+    fn abandon(&mut self, _error: &Error) {}
+}
+
+/// A part's checkpoint (`Sim::part_checkpoint`) holds its rows with the
+/// `owned` column and its partition's bytes, resumes bit for bit through
+/// `Sim::from_part_checkpoint` (which gives those bytes back), and is
+/// refused as a whole simulation, as a whole one is refused as a part.
+#[test]
+fn a_part_of_a_distributed_run_resumes_bit_for_bit_and_only_as_a_part() {
+    let scene = scene("sod_seed_1d.toml");
+    let mut sim: Sim<1> = scene.build_sim().unwrap();
+    sim.set_partition(Box::new(Solo)).unwrap();
+    sim.advance_to(0.05).unwrap();
+    assert!(sim.checkpoint("whole").is_err(), "a part is not a whole");
+    let part = sim.part_checkpoint("part").unwrap();
+    sim.advance_to(0.1).unwrap();
+
+    let err = Sim::<1>::from_checkpoint(&part, None).err().unwrap().to_string();
+    assert!(err.contains("one part of a distributed run"), "{err}");
+    let mut given = Vec::new();
+    let mut other = Sim::<1>::from_part_checkpoint(&part, None, |_, bytes| {
+        given = bytes.to_vec();
+        Ok(Box::new(Solo))
+    })
+    .unwrap()
+    .sim;
+    assert_eq!(given, b"solo");
+    assert!(other.is_partitioned());
+    other.advance_to(0.1).unwrap();
+    assert_eq!(other.steps(), sim.steps());
+    let (a, b) = (sim.snapshot(), other.snapshot());
+    assert_eq!(format!("{a:?}"), format!("{b:?}"), "the part's gas, bit for bit");
+    assert_eq!(sim.totals(), other.totals());
+
+    let mut whole: Sim<1> = scene.build_sim().unwrap();
+    let file = whole.checkpoint("whole").unwrap();
+    let err = Sim::<1>::from_part_checkpoint(&file, None, |_, _| Ok(Box::new(Solo)))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("a whole simulation"), "{err}");
+}

@@ -11,15 +11,22 @@
  * own particles (ids and density) are gathered on rank 0 and compared by id
  * with the same tube run there in one process. Prints one line; exits 1 if
  * any density differs by more than 1e-10 (relative) or a particle is
- * missing. */
+ * missing.
+ *
+ * With a folder as its argument (./mpi_tube DIR) every rank also saves its
+ * part at t = 0.05 (sphgas_checkpoint_save, DIR/tube-rank-R.ckpt), and
+ * after t = 0.1 resumes it (sphgas_mpi_checkpoint_restore), steps it to
+ * t = 0.1 again and checks it ends with the same bytes: a second line;
+ * exit 1 if any rank's ids or densities differ. */
 #include <mpi.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <sphgas_mpi.h>
 
 enum { N = 400 };
-static const double GAMMA = 5.0 / 3.0, T_END = 0.1;
+static const double GAMMA = 5.0 / 3.0, T_HALF = 0.05, T_END = 0.1;
 
 static void check(SphgasStatus status, const char *what) {
     if (status != SPHGAS_OK) {
@@ -60,6 +67,8 @@ int main(int argc, char **argv) {
     uint64_t *ids, all_ids[N];
     double density[N], all_density[N];
     const double *view;
+    const char *folder = argc > 1 ? argv[1] : NULL;
+    char path[4096];
 
     MPI_Init(&argc, &argv);
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
@@ -67,6 +76,11 @@ int main(int argc, char **argv) {
     if (size > 64) MPI_Abort(MPI_COMM_WORLD, 2);
     check(sphgas_mpi_create(1, MPI_Comm_c2f(MPI_COMM_WORLD), &sim), "sphgas_mpi_create");
     tube(sim, (size_t)rank * N / size, (size_t)(rank + 1) * N / size);
+    check(sphgas_advance_to(sim, T_HALF, &info), "sphgas_advance_to");
+    if (folder) {
+        snprintf(path, sizeof path, "%s/tube-rank-%d.ckpt", folder, rank);
+        check(sphgas_checkpoint_save(sim, path), "sphgas_checkpoint_save");
+    }
     check(sphgas_advance_to(sim, T_END, &info), "sphgas_advance_to");
 
     /* This rank's own particles. */
@@ -86,6 +100,39 @@ int main(int argc, char **argv) {
     MPI_Gatherv(ids, own, MPI_UINT64_T, all_ids, counts, at, MPI_UINT64_T, 0, MPI_COMM_WORLD);
     MPI_Gatherv((void *)view, own, MPI_DOUBLE, all_density, counts, at, MPI_DOUBLE, 0,
                 MPI_COMM_WORLD);
+
+    if (folder) {
+        /* The part saved at T_HALF, resumed and stepped to T_END again:
+         * the same particles with the same bytes, on every rank. */
+        SphgasSim *again = NULL;
+        SphgasStepInfo again_info;
+        size_t again_n, again_len;
+        uint64_t *again_ids;
+        const double *again_view;
+        int differs = 0, any = 0;
+        check(sphgas_mpi_checkpoint_restore(MPI_Comm_c2f(MPI_COMM_WORLD), path, &again),
+              "sphgas_mpi_checkpoint_restore");
+        check(sphgas_advance_to(again, T_END, &again_info), "sphgas_advance_to (resumed)");
+        again_n = sphgas_particle_count(again);
+        again_ids = malloc((again_n ? again_n : 1) * sizeof *again_ids);
+        check(sphgas_read_ids(again, again_ids, again_n), "sphgas_read_ids (resumed)");
+        again_view = sphgas_field_view(again, SPHGAS_FIELD_DENSITY, &again_len);
+        differs = again_n != n || again_view == NULL || again_len != n
+                  || again_info.step != info.step
+                  || memcmp(again_ids, ids, n * sizeof *ids) != 0
+                  || memcmp(again_view, view, n * sizeof *view) != 0;
+        MPI_Allreduce(&differs, &any, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+        if (rank == 0)
+            printf("mpi_tube: resumed from t = %g on %d rank(s), at t = %g after %llu steps: %s\n",
+                   T_HALF, size, again_info.time, (unsigned long long)again_info.step,
+                   any ? "DIFFERENT from the run that went on" : "the same bytes as the run that went on");
+        free(again_ids);
+        sphgas_destroy(again);
+        if (any) {
+            sphgas_destroy(sim);
+            MPI_Abort(MPI_COMM_WORLD, 1);
+        }
+    }
     free(ids);
 
     if (rank == 0) {
@@ -96,6 +143,7 @@ int main(int argc, char **argv) {
         int seen[N] = {0}, missing = 0;
         check(sphgas_create(1, &one), "sphgas_create");
         tube(one, 0, N);
+        check(sphgas_advance_to(one, T_HALF, &one_info), "sphgas_advance_to (one process)");
         check(sphgas_advance_to(one, T_END, &one_info), "sphgas_advance_to (one process)");
         check(sphgas_read_ids(one, one_ids, N), "sphgas_read_ids (one process)");
         check(sphgas_read_field(one, SPHGAS_FIELD_DENSITY, density, N), "sphgas_read_field");

@@ -12,12 +12,17 @@ use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 use mpi::Count;
 use sphgas::ffi::guard::run;
-use sphgas::ffi::handle::AnyDistribute;
+use sphgas::ffi::handle::{AnyDistribute, ResumedPart};
 use sphgas::ffi::status::Failure;
+use sphgas::ffi::status::FfiResult;
 use sphgas::ffi::{SphgasSim, SphgasStatus, SPHGAS_ERROR_INVALID_ARGUMENT, SPHGAS_ERROR_NOT_READY};
+use sphgas::io::checkpoint::CheckpointFile;
 use sphgas::partition::{Distribute, Partition};
 use sphgas::{Error, Result, Sim};
+use std::ffi::CStr;
+use std::os::raw::c_char;
 use std::os::raw::c_int;
+use std::path::Path;
 
 /// A communicator as Fortran passes it (`MPI_Fint`: `int` in Open MPI and
 /// MPICH). A C host passes `MPI_Comm_c2f(comm)`.
@@ -37,7 +42,9 @@ pub type SphgasMpiFint = c_int;
 /// ranks by orthogonal recursive bisection, and from then on each rank
 /// holds the particles in its region: particle counts, fields, ids,
 /// totals and snapshots are this rank's own (sum them with MPI for the
-/// whole). Particles cannot be added after that, nor checkpoints written.
+/// whole). Particles cannot be added after that. sphgas_checkpoint_save()
+/// on it is collective and writes this rank's part to this rank's path
+/// (put the rank in the name); sphgas_mpi_checkpoint_restore() resumes it.
 ///
 /// Collective: every rank calls this, sphgas_prepare(), the stepping calls
 /// and sphgas_destroy() together. A rank whose step fails stops every
@@ -63,38 +70,117 @@ pub unsafe extern "C" fn sphgas_mpi_create(
                 "dimension must be 1, 2 or 3, got {dimension}"
             )));
         }
-        if !mpi::environment::is_initialized() || mpi::environment::is_finalized() {
-            return Err(Failure::not_ready(
-                "MPI is not initialised (call MPI_Init first)",
-            ));
-        }
-        // SAFETY: MPI is initialised; MPI_Comm_f2c takes any integer (an
-        // invalid one gives MPI_COMM_NULL, refused below).
-        let raw = unsafe { mpi::ffi::MPI_Comm_f2c(comm) };
-        // SAFETY: reading an MPI constant after MPI_Init.
-        if raw == unsafe { mpi::ffi::RSMPI_COMM_NULL } {
-            return Err(Failure::new(
-                SPHGAS_ERROR_INVALID_ARGUMENT,
-                format!("communicator {comm} is MPI_COMM_NULL or not a communicator"),
-            ));
-        }
-        let mut own: MPI_Comm = raw;
-        // SAFETY: `raw` is the host's live communicator; the duplicate is
-        // ours (freed when the simulation is destroyed).
-        let status = unsafe { mpi::ffi::MPI_Comm_dup(raw, &mut own) };
-        if status != 0 {
-            return Err(Failure::new(
-                SPHGAS_ERROR_NOT_READY,
-                format!("MPI_Comm_dup failed with MPI error {status}"),
-            ));
-        }
-        // SAFETY: a live intra-communicator of our own, used only here.
-        let comm = unsafe { SimpleCommunicator::from_raw(own) };
+        // SAFETY: the caller's promise: a live communicator's handle.
+        let comm = unsafe { own_comm(comm)? };
         let sim = Box::new(SphgasSim::distributed(match dimension {
             1 => AnyDistribute::D1(Box::new(MpiDistribute::new(comm))),
             2 => AnyDistribute::D2(Box::new(MpiDistribute::new(comm))),
             _ => AnyDistribute::D3(Box::new(MpiDistribute::new(comm))),
         }));
+        // SAFETY: checked non-NULL above; the caller promises it writable.
+        unsafe { out.write(Box::into_raw(sim)) };
+        Ok(())
+    })
+}
+
+/// Our own duplicate of the host's communicator `comm` (collective: every
+/// rank duplicates together).
+///
+/// # Safety
+/// `comm` is a live communicator's Fortran handle.
+unsafe fn own_comm(comm: SphgasMpiFint) -> FfiResult<SimpleCommunicator> {
+    if !mpi::environment::is_initialized() || mpi::environment::is_finalized() {
+        return Err(Failure::not_ready(
+            "MPI is not initialised (call MPI_Init first)",
+        ));
+    }
+    // SAFETY: MPI is initialised; MPI_Comm_f2c takes any integer (an
+    // invalid one gives MPI_COMM_NULL, refused below).
+    let raw = unsafe { mpi::ffi::MPI_Comm_f2c(comm) };
+    // SAFETY: reading an MPI constant after MPI_Init.
+    if raw == unsafe { mpi::ffi::RSMPI_COMM_NULL } {
+        return Err(Failure::new(
+            SPHGAS_ERROR_INVALID_ARGUMENT,
+            format!("communicator {comm} is MPI_COMM_NULL or not a communicator"),
+        ));
+    }
+    let mut own: MPI_Comm = raw;
+    // SAFETY: `raw` is the host's live communicator; the duplicate is
+    // ours (freed when the simulation is destroyed).
+    let status = unsafe { mpi::ffi::MPI_Comm_dup(raw, &mut own) };
+    if status != 0 {
+        return Err(Failure::new(
+            SPHGAS_ERROR_NOT_READY,
+            format!("MPI_Comm_dup failed with MPI error {status}"),
+        ));
+    }
+    // SAFETY: a live intra-communicator of our own, used only here.
+    Ok(unsafe { SimpleCommunicator::from_raw(own) })
+}
+
+/// Resume this rank's part of a run across the ranks of `comm` from the
+/// file at `path` (NUL-terminated UTF-8) that sphgas_checkpoint_save()
+/// wrote on this rank of a simulation of sphgas_mpi_create(), and store it
+/// in `*out` (written only on success). Collective: every rank of a
+/// communicator of as many ranks as wrote the files calls it with its own
+/// file. The simulation continues bit for bit as the saved one would have
+/// (the regions, after any rebalancing, are in the files). A rank whose
+/// file cannot be read, is not a part checkpoint, or was written by
+/// another rank or on another number of ranks makes every rank fail with
+/// its message (::SPHGAS_ERROR_IO; "part k of the run stopped: ..." on the
+/// others). If the saved simulation had an external acceleration, set it
+/// again before stepping (as after sphgas_checkpoint_restore()).
+///
+/// # Safety
+/// `path` is NULL or a NUL-terminated string; `out` is NULL or writable;
+/// `comm` is a live communicator's handle.
+#[no_mangle]
+pub unsafe extern "C" fn sphgas_mpi_checkpoint_restore(
+    comm: SphgasMpiFint,
+    path: *const c_char,
+    out: *mut *mut SphgasSim,
+) -> SphgasStatus {
+    run(|| {
+        // SAFETY: the caller's promise: a live communicator's handle.
+        let comm = unsafe { own_comm(comm)? };
+        // What this rank can check alone, then agreed: no rank goes on to
+        // a collective call that another has left.
+        let local = (|| -> Result<CheckpointFile> {
+            if out.is_null() || path.is_null() {
+                return Err(Error::InvalidArgument {
+                    name: if out.is_null() { "out" } else { "path" }.into(),
+                    reason: "is NULL".into(),
+                });
+            }
+            // SAFETY: non-NULL; the caller promises a NUL-terminated string.
+            let path =
+                unsafe { CStr::from_ptr(path) }
+                    .to_str()
+                    .map_err(|e| Error::InvalidArgument {
+                        name: "path".into(),
+                        reason: format!("is not UTF-8: {e}"),
+                    })?;
+            CheckpointFile::read(Path::new(path))
+        })();
+        agree(&comm, local.as_ref().err())?;
+        let file = local?;
+        let part = comm.duplicate();
+        let resumed = match file.dimension {
+            1 => Sim::<1>::from_part_checkpoint_awaiting_external(&file, |sim, bytes| {
+                Ok(Box::new(MpiPartition::resume(part, sim, bytes)?) as Box<dyn Partition<1>>)
+            })
+            .map(|r| ResumedPart::D1(Box::new(r.sim))),
+            2 => Sim::<2>::from_part_checkpoint_awaiting_external(&file, |sim, bytes| {
+                Ok(Box::new(MpiPartition::resume(part, sim, bytes)?) as Box<dyn Partition<2>>)
+            })
+            .map(|r| ResumedPart::D2(Box::new(r.sim))),
+            _ => Sim::<3>::from_part_checkpoint_awaiting_external(&file, |sim, bytes| {
+                Ok(Box::new(MpiPartition::resume(part, sim, bytes)?) as Box<dyn Partition<3>>)
+            })
+            .map(|r| ResumedPart::D3(Box::new(r.sim))),
+        };
+        agree(&comm, resumed.as_ref().err())?;
+        let sim = Box::new(SphgasSim::resumed_part(resumed?));
         // SAFETY: checked non-NULL above; the caller promises it writable.
         unsafe { out.write(Box::into_raw(sim)) };
         Ok(())

@@ -5,6 +5,7 @@
 //! of the ranks' snapshots and totals, and the halo exchange's check
 //! against the decomposition's own halo ([`exchange_halos`]).
 
+pub mod checkpoint;
 pub mod ffi;
 pub mod partition;
 

@@ -10,12 +10,16 @@
 
 use clap::{Parser, Subcommand};
 use mpi::collective::SystemOperation;
+use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 use sphgas::decomposition::{Decomposition, RankBox};
 use sphgas::search::Geometry;
 use sphgas::Scene;
+use sphgas::Sim;
+use sphgas_mpi::checkpoint::{self, next_multiple, parse_interval, Interval, RunRecord};
 use sphgas_mpi::partition::MpiPartition;
 use sphgas_mpi::{exchange_halos, gather_snapshot, sum_totals, summation_density, HaloParticle};
+use std::time::Instant;
 
 /// The largest relative difference allowed between a rank's summation
 /// density and one process's: the sums' order differs, nothing else.
@@ -37,17 +41,18 @@ enum Command {
     /// `sphgas run` (snapshot_0000.csv, one per output time, final.csv),
     /// gathered and written by rank 0, and one summary line.
     Run {
-        /// Scene file (TOML).
-        scene: PathBuf,
+        /// Scene file (TOML); none with --restart.
+        #[arg(required_unless_present = "restart")]
+        scene: Option<PathBuf>,
         /// Rescale the scene to about N gas particles (as `sphgas run --particles`).
-        #[arg(long, value_name = "N")]
+        #[arg(long, value_name = "N", conflicts_with = "restart")]
         particles: Option<usize>,
         /// Folder for the snapshots (none written without it).
         #[arg(long, value_name = "DIR")]
         output: Option<PathBuf>,
         /// Worker threads per rank.
-        #[arg(long, default_value_t = 1)]
-        threads: usize,
+        #[arg(long)]
+        threads: Option<usize>,
         /// Stop at this time instead of the scene's t_end.
         #[arg(long, value_name = "T")]
         t_end: Option<f64>,
@@ -55,6 +60,28 @@ enum Command {
         /// run is compared with); only on one rank.
         #[arg(long)]
         serial: bool,
+        /// Bisect the gas again when the largest rank's own gas exceeds
+        /// LIMIT times the mean (`off`: keep the first regions).
+        #[arg(
+            long,
+            value_name = "LIMIT",
+            default_value = "1.1",
+            conflicts_with = "restart"
+        )]
+        rebalance: String,
+        /// Write every rank's part (checkpoint.rank-R-of-K.ckpt) every
+        /// INTERVAL and at the end: with a unit (90s, 10m, 2h) wall-clock
+        /// time between steps, a bare number simulation time (the steps
+        /// land on its multiples).
+        #[arg(long, value_name = "INTERVAL")]
+        checkpoint_every: Option<String>,
+        /// Where the checkpoint files go (default: the output folder).
+        #[arg(long, value_name = "DIR")]
+        checkpoint_dir: Option<PathBuf>,
+        /// Resume the run whose part files are in DIR (or DIR is one of
+        /// them), on as many ranks as wrote them.
+        #[arg(long, value_name = "DIR")]
+        restart: Option<PathBuf>,
     },
     /// Split the scene's gas across the ranks (orthogonal recursive
     /// bisection), exchange the halos over MPI and check each rank received
@@ -113,6 +140,10 @@ fn main() -> ExitCode {
                 threads,
                 t_end,
                 serial,
+                rebalance,
+                checkpoint_every,
+                checkpoint_dir,
+                restart,
             } => run(
                 &world,
                 &RunArgs {
@@ -122,6 +153,10 @@ fn main() -> ExitCode {
                     threads,
                     t_end,
                     serial,
+                    rebalance,
+                    checkpoint_every,
+                    checkpoint_dir,
+                    restart,
                 },
             ),
         },
@@ -159,38 +194,118 @@ fn agree<C: Communicator>(comm: &C, failure: Option<&Failure>) -> u8 {
 }
 
 struct RunArgs {
-    scene: PathBuf,
+    scene: Option<PathBuf>,
     particles: Option<usize>,
     output: Option<PathBuf>,
-    threads: usize,
+    threads: Option<usize>,
     t_end: Option<f64>,
     serial: bool,
+    rebalance: String,
+    checkpoint_every: Option<String>,
+    checkpoint_dir: Option<PathBuf>,
+    restart: Option<PathBuf>,
 }
 
-fn run(comm: &mpi::topology::SimpleCommunicator, args: &RunArgs) -> Result<(), Failure> {
-    let mut scene = Scene::from_file(&args.scene)?;
-    if let Some(n) = args.particles {
-        scene.set_particle_count(n)?;
-    }
-    if let Some(t) = args.t_end {
-        if !(t.is_finite() && t > 0.0) {
-            return Err(Failure::bad_input(format!("--t-end {t}: must be positive")));
-        }
-        scene.t_end = t;
-        scene.output_times.retain(|&o| o < t);
-    }
+/// What a run does besides stepping, from its options (or, on a restart,
+/// from the run record and the options that override it).
+struct Plan {
+    scene: Scene,
+    record: RunRecord,
+    every: Option<Interval>,
+    rebalance: Option<f64>,
+}
+
+fn run(comm: &SimpleCommunicator, args: &RunArgs) -> Result<(), Failure> {
     if args.serial && comm.size() > 1 {
         return Err(Failure::bad_input(format!(
             "--serial runs on one rank, not {}",
             comm.size()
         )));
     }
-    match scene.dimension {
-        1 => run_in::<1>(comm, &scene, args),
-        2 => run_in::<2>(comm, &scene, args),
-        3 => run_in::<3>(comm, &scene, args),
+    if args.serial && (args.checkpoint_every.is_some() || args.restart.is_some()) {
+        return Err(Failure::bad_input(
+            "--serial is the one-process reference: it writes no checkpoints and resumes none"
+                .into(),
+        ));
+    }
+    if let Some(t) = args.t_end {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(Failure::bad_input(format!("--t-end {t}: must be positive")));
+        }
+    }
+    if let Some(dir) = &args.restart {
+        return restart(comm, args, &checkpoint::restart_dir(dir));
+    }
+    let path = args
+        .scene
+        .as_ref()
+        .expect("clap requires a scene without --restart");
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Failure::bad_input(format!("{}: {e}", path.display())))?;
+    let scene_dir = path
+        .parent()
+        .unwrap_or(std::path::Path::new(""))
+        .to_path_buf();
+    let mut scene = Scene::from_toml_in(&text, &scene_dir)?;
+    if let Some(n) = args.particles {
+        scene.set_particle_count(n)?;
+    }
+    if let Some(t) = args.t_end {
+        scene.set_t_end(t)?;
+    }
+    let rebalance = match args.rebalance.as_str() {
+        "off" => None,
+        limit => Some(
+            limit
+                .parse::<f64>()
+                .ok()
+                .filter(|l| l.is_finite() && *l > 1.0)
+                .ok_or_else(|| {
+                    Failure::bad_input(format!(
+                        "--rebalance {limit}: a limit above 1 on the largest rank's gas over \
+                         the mean, or `off`"
+                    ))
+                })?,
+        ),
+    };
+    let every = interval(&args.checkpoint_every)?;
+    let checkpoint_dir = args.checkpoint_dir.clone().or(args.output.clone());
+    if every.is_some() && checkpoint_dir.is_none() {
+        return Err(Failure::bad_input(
+            "--checkpoint-every needs --checkpoint-dir or --output".into(),
+        ));
+    }
+    // The record keeps the scene's text as written and the rescaling.
+    let record = RunRecord {
+        ranks: comm.size() as usize,
+        scene_text: text,
+        scene_dir: std::fs::canonicalize(&scene_dir).unwrap_or(scene_dir),
+        particles: args.particles,
+        t_end: scene.t_end,
+        output: args.output.clone(),
+        checkpoint_every: args.checkpoint_every.clone(),
+        checkpoint_dir: checkpoint_dir.unwrap_or_default(),
+        threads: args.threads.unwrap_or(1),
+    };
+    let plan = Plan {
+        scene,
+        record,
+        every,
+        rebalance,
+    };
+    match plan.scene.dimension {
+        1 => start::<1>(comm, plan, args.serial),
+        2 => start::<2>(comm, plan, args.serial),
+        3 => start::<3>(comm, plan, args.serial),
         d => Err(Failure::bad_input(format!("dimension {d}"))),
     }
+}
+
+fn interval(text: &Option<String>) -> Result<Option<Interval>, Failure> {
+    text.as_deref()
+        .map(parse_interval)
+        .transpose()
+        .map_err(|e| Failure::bad_input(format!("--checkpoint-every {e}")))
 }
 
 /// Every rank's result of a local action (writing a file on rank 0) made
@@ -211,32 +326,174 @@ fn together<C: Communicator>(comm: &C, result: Result<(), Failure>) -> Result<()
     }
 }
 
-fn run_in<const D: usize>(
-    comm: &mpi::topology::SimpleCommunicator,
-    scene: &Scene,
-    args: &RunArgs,
+/// A new run: the scene built on every rank, its gas split.
+fn start<const D: usize>(
+    comm: &SimpleCommunicator,
+    plan: Plan,
+    serial: bool,
 ) -> Result<(), Failure> {
-    let mut sim = scene.build_sim::<D>()?;
-    sim.set_threads(args.threads)?;
-    let clock = std::time::Instant::now();
+    let mut sim = plan.scene.build_sim::<D>()?;
+    sim.set_threads(plan.record.threads)?;
     let mut stats = None;
-    let mut depth = 0;
-    if !args.serial {
-        let part = MpiPartition::for_sim(comm, &sim)?;
-        depth = part.depth();
+    if !serial {
+        let part = MpiPartition::for_sim(comm, &sim)?.with_rebalance(plan.rebalance)?;
         stats = Some(part.stats());
         sim.set_partition(Box::new(part))?;
     }
+    let clock = Instant::now();
     sim.prepare()?;
+    steps(comm, sim, &plan, stats, serial, clock, true)
+}
+
+/// A resumed run: every rank reads its part file.
+fn restart(
+    comm: &SimpleCommunicator,
+    args: &RunArgs,
+    dir: &std::path::Path,
+) -> Result<(), Failure> {
+    let (rank, size) = (comm.rank() as usize, comm.size() as usize);
+    let path = checkpoint::part_file(dir, rank, size);
+    let read = || -> Result<sphgas::io::checkpoint::CheckpointFile, Failure> {
+        if !path.exists() {
+            let found = checkpoint::ranks_in(dir);
+            return Err(Failure::bad_input(match found.as_slice() {
+                [] => format!("{}: no checkpoint of sphgas-mpi run there", dir.display()),
+                _ => format!(
+                    "{}: the checkpoint was written on {} rank(s), this run has {size}: \
+                     restart it with mpirun -np {}",
+                    dir.display(),
+                    found
+                        .iter()
+                        .map(|k| k.to_string())
+                        .collect::<Vec<_>>()
+                        .join(" or "),
+                    found[0]
+                ),
+            }));
+        }
+        Ok(sphgas::io::checkpoint::CheckpointFile::read(&path)?)
+    };
+    // No rank goes on to a collective call before every rank has its file.
+    let file = read();
+    together(comm, file.as_ref().map(|_| ()).map_err(clone_failure))?;
+    let file = file?;
+    let record = RunRecord::from_text(&file.host_text().map_err(|reason| {
+        Failure::from(sphgas::Error::Checkpoint {
+            file: path.display().to_string(),
+            reason,
+        })
+    })?)
+    .map_err(|e| Failure::from(e.in_checkpoint_file(&path)))?;
+    let mut scene = Scene::from_toml_in(&record.scene_text, &record.scene_dir)?;
+    if let Some(n) = record.particles {
+        scene.set_particle_count(n)?;
+    }
+    let mut record = record;
+    if let Some(t) = args.t_end {
+        record.t_end = t;
+    }
+    scene.set_t_end(record.t_end)?;
+    if let Some(o) = &args.output {
+        record.output = Some(o.clone());
+    }
+    if let Some(e) = &args.checkpoint_every {
+        record.checkpoint_every = Some(e.clone());
+    }
+    if let Some(d) = &args.checkpoint_dir {
+        record.checkpoint_dir = d.clone();
+    }
+    if let Some(t) = args.threads {
+        record.threads = t;
+    }
+    let every = interval(&record.checkpoint_every)?;
+    let plan = Plan {
+        scene,
+        record,
+        every,
+        rebalance: None,
+    };
+    match file.dimension {
+        1 => resume::<1>(comm, plan, &file, &path),
+        2 => resume::<2>(comm, plan, &file, &path),
+        _ => resume::<3>(comm, plan, &file, &path),
+    }
+}
+
+fn clone_failure(f: &Failure) -> Failure {
+    Failure {
+        message: f.message.clone(),
+        code: f.code,
+        elsewhere: f.elsewhere,
+    }
+}
+
+fn resume<const D: usize>(
+    comm: &SimpleCommunicator,
+    plan: Plan,
+    file: &sphgas::io::checkpoint::CheckpointFile,
+    path: &std::path::Path,
+) -> Result<(), Failure> {
+    let external = plan
+        .scene
+        .potential::<D>()?
+        .map(|p| Box::new(p) as Box<dyn sphgas::ExternalAcceleration<D>>);
+    let mut stats = None;
+    // The partition's communicator now, while every rank is here: what
+    // follows until `together` is local, so a rank that fails cannot leave
+    // the others in a collective call.
+    let own = comm.duplicate();
+    let resumed = Sim::<D>::from_part_checkpoint(file, external, |sim, bytes| {
+        let part = MpiPartition::resume(own, sim, bytes)?;
+        stats = Some(part.stats());
+        Ok(Box::new(part))
+    })
+    .map_err(|e| e.in_checkpoint_file(path));
+    together(
+        comm,
+        resumed
+            .as_ref()
+            .map(|_| ())
+            .map_err(|e| Failure::from(e.clone())),
+    )?;
+    let mut sim = resumed?.sim;
+    sim.set_threads(plan.record.threads)?;
+    // Every rank's file must be of the same moment of the same run.
+    let mine = [sim.time(), sim.steps() as f64];
+    let (mut low, mut high) = ([0.0f64; 2], [0.0f64; 2]);
+    comm.all_reduce_into(&mine[..], &mut low[..], SystemOperation::min());
+    comm.all_reduce_into(&mine[..], &mut high[..], SystemOperation::max());
+    if low != high {
+        return Err(Failure::bad_input(format!(
+            "the ranks' checkpoint files are of different moments (t = {} to {}, steps {} to \
+             {}): a run stopped while it wrote them",
+            low[0], high[0], low[1], high[1]
+        )));
+    }
+    steps(comm, sim, &plan, stats, false, Instant::now(), false)
+}
+
+/// Step to the end: snapshots at the output times (gathered, written by
+/// rank 0), checkpoints when due and at the end, the summary.
+fn steps<const D: usize>(
+    comm: &SimpleCommunicator,
+    mut sim: Sim<D>,
+    plan: &Plan,
+    stats: Option<std::sync::Arc<std::sync::Mutex<sphgas_mpi::partition::ExchangeStats>>>,
+    serial: bool,
+    clock: Instant,
+    fresh: bool,
+) -> Result<(), Failure> {
+    let scene = &plan.scene;
     let provenance = sphgas::io::Provenance {
         scene: scene.name.clone().unwrap_or_default(),
         scheme: sim.scheme().to_toml(),
         revision: format!("sphgas-mpi {}", env!("CARGO_PKG_VERSION")),
     };
     let info = sphgas::Simulation::snapshot_info(&sim, provenance);
-    let write = |sim: &sphgas::Sim<D>, name: &str| -> Result<(), Failure> {
+    let output = plan.record.output.clone();
+    let write = |sim: &Sim<D>, name: &str| -> Result<(), Failure> {
         let snapshot = gather_snapshot(comm, 0, &sim.snapshot());
-        let written = match (&args.output, snapshot) {
+        let written = match (&output, snapshot) {
             (Some(dir), Some(s)) => std::fs::create_dir_all(dir)
                 .map_err(|e| sphgas::Error::Io(format!("{}: {e}", dir.display())))
                 .and_then(|()| {
@@ -252,18 +509,85 @@ fn run_in<const D: usize>(
         };
         together(comm, written)
     };
-    write(&sim, "snapshot_0000")?;
-    let mut last = None;
-    for (k, &t) in scene.output_times.iter().enumerate() {
-        if let Some(info) = sim.advance_to(t)? {
-            last = Some(info);
-        }
-        write(&sim, &format!("snapshot_{:04}", k + 1))?;
+    let host = plan.record.to_text();
+    let (rank, size) = (comm.rank() as usize, comm.size() as usize);
+    let save = |sim: &mut Sim<D>| -> Result<(), Failure> {
+        let dir = &plan.record.checkpoint_dir;
+        let saved = std::fs::create_dir_all(dir)
+            .map_err(|e| sphgas::Error::Io(format!("{}: {e}", dir.display())))
+            .and_then(|()| sim.part_checkpoint(&host))
+            .and_then(|file| file.write(&checkpoint::part_file(dir, rank, size)))
+            .map_err(Failure::from);
+        together(comm, saved)
+    };
+    if fresh {
+        write(&sim, "snapshot_0000")?;
     }
-    if let Some(info) = sim.advance_to(scene.t_end)? {
-        last = Some(info);
+    let outputs: Vec<(usize, f64)> = scene
+        .output_times
+        .iter()
+        .copied()
+        .enumerate()
+        .filter(|&(_, t)| t > sim.time())
+        .collect();
+    let mut next_output = outputs.iter().peekable();
+    let mut last_saved = Instant::now();
+    let mut last = None;
+    while sim.time() < scene.t_end {
+        let output_at = next_output.peek().map(|&&(_, t)| t);
+        let checkpoint_at = match plan.every {
+            Some(Interval::Sim(dt)) => Some(next_multiple(dt, sim.time())),
+            _ => None,
+        };
+        let stop = [output_at, checkpoint_at, Some(scene.t_end)]
+            .into_iter()
+            .flatten()
+            .fold(f64::INFINITY, f64::min);
+        match plan.every {
+            Some(Interval::Wall(every)) => {
+                while sim.time() < stop {
+                    last = Some(sim.step_until(stop)?);
+                    // One decision for all ranks: the clocks differ.
+                    let due = last_saved.elapsed() >= every;
+                    let mut any = 0i32;
+                    comm.all_reduce_into(&(due as i32), &mut any, SystemOperation::max());
+                    if any != 0 && sim.time() < scene.t_end {
+                        save(&mut sim)?;
+                        last_saved = Instant::now();
+                    }
+                }
+            }
+            _ => {
+                if let Some(info) = sim.advance_to(stop)? {
+                    last = Some(info);
+                }
+            }
+        }
+        if let Some(&&(k, t)) = next_output.peek() {
+            if sim.time() >= t {
+                write(&sim, &format!("snapshot_{:04}", k + 1))?;
+                next_output.next();
+            }
+        }
+        if checkpoint_at == Some(stop) && sim.time() < scene.t_end {
+            save(&mut sim)?;
+        }
     }
     write(&sim, "final")?;
+    if plan.every.is_some() {
+        save(&mut sim)?;
+    }
+    summary(comm, &sim, stats, serial, clock, last)
+}
+
+fn summary<const D: usize>(
+    comm: &SimpleCommunicator,
+    sim: &Sim<D>,
+    stats: Option<std::sync::Arc<std::sync::Mutex<sphgas_mpi::partition::ExchangeStats>>>,
+    serial: bool,
+    clock: Instant,
+    last: Option<sphgas::StepInfo>,
+) -> Result<(), Failure> {
     let totals = sum_totals(comm, &sim.totals());
     let exchanged = stats
         .and_then(|s| s.lock().ok().map(|s| *s))
@@ -285,23 +609,42 @@ fn run_in<const D: usize>(
         &mut gas,
         SystemOperation::sum(),
     );
+    let mut own_max = 0u64;
+    comm.all_reduce_into(
+        &(sim.snapshot().len() as u64),
+        &mut own_max,
+        SystemOperation::max(),
+    );
     if comm.rank() == 0 {
-        let steps = last.map_or(0, |i| i.step);
+        let steps = last.map_or(sim.steps(), |i| i.step);
         println!(
             "{gas} gas particles in {D}D on {} rank(s){}: t = {} after {steps} steps in {:.3} s; \
              mass {:.15e}, energy {:.15e}",
             comm.size(),
-            if args.serial { " (serial)" } else { "" },
+            if serial { " (serial)" } else { "" },
             sim.time(),
             clock.elapsed().as_secs_f64(),
             totals.mass,
             totals.energy(),
         );
-        if !args.serial {
+        if !serial {
+            let mean = gas as f64 / comm.size() as f64;
             println!(
                 "exchanges: {} (depth {} bands), at most {:.0} copies a rank an exchange, \
-                 {migrated} particles migrated, at most {:.3} s in exchanges and reductions",
-                exchanged.exchanges, depth, largest[0], largest[1]
+                 {migrated} particles migrated, at most {:.3} s in exchanges and reductions; \
+                 {} rebalance(s), imbalance (largest rank's gas over the mean) {:.3} at the \
+                 end, at most {:.3}",
+                exchanged.exchanges,
+                sim.halo_depth(),
+                largest[0],
+                largest[1],
+                exchanged.rebalances,
+                if mean > 0.0 {
+                    own_max as f64 / mean
+                } else {
+                    1.0
+                },
+                exchanged.imbalance_max,
             );
         }
     }

@@ -2,14 +2,20 @@
 //! communicator, so that a [`sphgas::Sim`] on every rank steps as one
 //! simulation of the whole gas.
 //!
-//! The regions are those of a [`Decomposition`] of the initial gas (fixed
-//! for the run); a particle belongs to the rank whose region holds it
-//! ([`Decomposition::locate`]). Every rank builds the whole scene; the first
+//! The regions are those of a [`Decomposition`] of the initial gas; a
+//! particle belongs to the rank whose region holds it
+//! ([`Decomposition::locate`]). When the load drifts — the largest rank's
+//! gas over the mean beyond the partition's limit
+//! ([`MpiPartition::with_rebalance`]) — an exchange first bisects the
+//! current gas again (every rank the same positions in rank order, so the
+//! same regions), and the migration of step 2 moves the particles to their
+//! new owners. Every rank builds the whole scene; the first
 //! exchange keeps each rank's own particles and every boundary particle
 //! (walls are fixed and few: each rank keeps them all, and owns those in
 //! its region). At every exchange:
 //!
-//! 1. every rank's largest h (gas and walls) is reduced: H;
+//! 1. every rank's largest h (gas and walls) and its own gas count are
+//!    gathered: H, and the imbalance (which may rebalance, above);
 //! 2. owned gas outside the region goes to its owner, with the state saved
 //!    at the start of the step, the first stage's rates and the half-kick
 //!    energy (one all-to-all of counts, one of records);
@@ -37,6 +43,7 @@ use mpi::traits::*;
 use mpi::Count;
 use sphgas::decomposition::{Decomposition, RankBox};
 use sphgas::hydro::{Rates, TimestepCriteria};
+use sphgas::io::checkpoint::{Decoder, Encoder};
 use sphgas::particles::{Kind, Particles};
 use sphgas::partition::{Partition, Rows, OWNED};
 use sphgas::search::Geometry;
@@ -54,7 +61,17 @@ pub struct ExchangeStats {
     pub copies: u64,
     /// Wall seconds in the exchanges and reductions (waiting included).
     pub seconds: f64,
+    /// Times the regions were bisected again.
+    pub rebalances: u64,
+    /// The largest rank's own gas over the mean, at the last exchange
+    /// (before it rebalanced, if it did) and the largest of all exchanges.
+    pub imbalance: f64,
+    pub imbalance_max: f64,
 }
+
+/// The default limit of [`MpiPartition::with_rebalance`]: the largest
+/// rank's gas 10 % above the mean.
+pub const REBALANCE_AT: f64 = 1.1;
 
 /// A rank's side of a distributed run.
 pub struct MpiPartition<const D: usize> {
@@ -64,7 +81,13 @@ pub struct MpiPartition<const D: usize> {
     decomposition: Decomposition<D>,
     /// Every rank's region (outer sides at infinity where nothing wraps).
     regions: Vec<RankBox<D>>,
+    /// The box the regions tile, and its periodic axes.
+    domain: RankBox<D>,
+    wrapping: [bool; D],
     geometry: Geometry<D>,
+    /// Bisect again when the largest rank's gas exceeds this many times
+    /// the mean (never when `None`).
+    rebalance: Option<f64>,
     /// The pair lists' reach in units of max(h_i, h_j), and the kernel's
     /// support: h may grow by reach/support within one exchange.
     reach: f64,
@@ -86,6 +109,11 @@ pub struct MpiPartition<const D: usize> {
     keep: Vec<usize>,
     counts: Vec<Count>,
     incoming: Vec<Count>,
+    /// Every rank's (largest h, own gas count), and for a rebalance every
+    /// rank's own gas positions.
+    loads: Vec<f64>,
+    positions: Vec<f64>,
+    everyone: Vec<f64>,
     send_at: Vec<Count>,
     recv_at: Vec<Count>,
     /// Shared with whoever asked ([`MpiPartition::stats`]): the partition
@@ -106,17 +134,36 @@ unsafe impl Send for Comm {}
 
 impl<const D: usize> MpiPartition<D> {
     /// The partition of `comm`'s ranks over `decomposition` (one region a
-    /// rank), for pairs within `reach` · max(h_i, h_j) of a kernel of
-    /// support `support`, `depth` bands deep ([`sphgas::Sim::halo_depth`]).
+    /// rank) of `domain` (periodic along `wrapping`), for pairs within
+    /// `reach` · max(h_i, h_j) of a kernel of support `support`, `depth`
+    /// bands deep ([`sphgas::Sim::halo_depth`]); rebalanced at
+    /// [`REBALANCE_AT`].
     pub fn new(
         comm: &SimpleCommunicator,
         decomposition: Decomposition<D>,
-        geometry: Geometry<D>,
+        domain: RankBox<D>,
         wrapping: [bool; D],
         reach: f64,
         support: f64,
         depth: usize,
     ) -> Result<Self> {
+        let args = (decomposition, domain, wrapping, reach, support, depth);
+        Self::on(comm.duplicate(), args)
+    }
+
+    /// [`MpiPartition::new`] on `comm` itself (not collective).
+    fn on(
+        comm: SimpleCommunicator,
+        (decomposition, domain, wrapping, reach, support, depth): (
+            Decomposition<D>,
+            RankBox<D>,
+            [bool; D],
+            f64,
+            f64,
+            usize,
+        ),
+    ) -> Result<Self> {
+        let geometry = Geometry::new(&domain.lo, &domain.hi, wrapping);
         let size = comm.size() as usize;
         if decomposition.ranks() != size {
             return Err(Error::InvalidArgument {
@@ -134,12 +181,15 @@ impl<const D: usize> MpiPartition<D> {
             .map(|r| decomposition.region(r, wrapping))
             .collect();
         Ok(MpiPartition {
-            comm: Comm(comm.duplicate()),
             rank: comm.rank() as usize,
+            comm: Comm(comm),
             size,
             decomposition,
             regions,
+            domain,
+            wrapping,
             geometry,
+            rebalance: Some(REBALANCE_AT),
             reach,
             support,
             depth,
@@ -154,6 +204,9 @@ impl<const D: usize> MpiPartition<D> {
             keep: Vec::new(),
             counts: Vec::new(),
             incoming: Vec::new(),
+            loads: Vec::new(),
+            positions: Vec::new(),
+            everyone: Vec::new(),
             send_at: Vec::new(),
             recv_at: Vec::new(),
             stats: Arc::default(),
@@ -175,18 +228,93 @@ impl<const D: usize> MpiPartition<D> {
             hi: sim.domain().hi,
         };
         let wrapping = sim.boundaries().wrapping();
-        let geometry = Geometry::new(&domain.lo, &domain.hi, wrapping);
         let split =
             Decomposition::bisect(&gas, &vec![1.0; gas.len()], &domain, comm.size() as usize)?;
         MpiPartition::new(
             comm,
             split,
-            geometry,
+            domain,
             wrapping,
             sim.search_reach(),
             sim.support(),
             sim.halo_depth(),
         )
+    }
+
+    /// Rebalance when the largest rank's own gas exceeds `limit` times the
+    /// mean (`None`: keep the first regions for the whole run). The limit
+    /// is above 1.
+    pub fn with_rebalance(mut self, limit: Option<f64>) -> Result<Self> {
+        if let Some(l) = limit {
+            if !(l.is_finite() && l > 1.0) {
+                return Err(Error::InvalidArgument {
+                    name: "rebalance".into(),
+                    reason: format!(
+                        "{l}: the limit on the largest rank's gas over the mean is above 1"
+                    ),
+                });
+            }
+        }
+        self.rebalance = limit;
+        Ok(self)
+    }
+
+    /// The partition of a part resumed from its checkpoint
+    /// ([`sphgas::Sim::from_part_checkpoint`]): the regions, the rebalance
+    /// limit and the counts [`Partition::save`] wrote, on the same ranks
+    /// (refused on another number of ranks or another rank's file).
+    /// `comm` is the partition's own communicator (a duplicate of the
+    /// run's, made by every rank before it reads its file): nothing here
+    /// is collective, so a rank that fails does not leave the others
+    /// waiting.
+    pub fn resume(comm: SimpleCommunicator, sim: &Sim<D>, bytes: &[u8]) -> Result<Self> {
+        let bad = |reason: String| Error::Checkpoint {
+            file: "checkpoint".into(),
+            reason,
+        };
+        let mut d = Decoder::new(bytes);
+        let saved = (|| -> std::result::Result<_, String> {
+            d.section("mpi partition")?;
+            let (size, rank) = (d.u64()? as usize, d.u64()? as usize);
+            let limit = d.option_f64()?;
+            let counts = d.u64s()?;
+            let reals = d.f64s()?;
+            let decomposition = Decomposition::decode_regions(&mut d, size)?;
+            d.finish()?;
+            Ok((size, rank, limit, counts, reals, decomposition))
+        })();
+        let (size, rank, limit, counts, reals, decomposition) = saved.map_err(bad)?;
+        if size != comm.size() as usize || rank != comm.rank() as usize {
+            return Err(bad(format!(
+                "it is rank {rank}'s part of a run on {size} ranks; this is rank {} of {}",
+                comm.rank(),
+                comm.size()
+            )));
+        }
+        if counts.len() != 4 || reals.len() != 3 {
+            return Err(bad("the partition's counters are incomplete".into()));
+        }
+        let domain = RankBox {
+            lo: sim.domain().lo,
+            hi: sim.domain().hi,
+        };
+        let wrapping = sim.boundaries().wrapping();
+        let (reach, support, depth) = (sim.search_reach(), sim.support(), sim.halo_depth());
+        let args = (decomposition, domain, wrapping, reach, support, depth);
+        let mut part = MpiPartition::on(comm, args)?.with_rebalance(limit)?;
+        part.first = false;
+        part.count(|s| {
+            *s = ExchangeStats {
+                exchanges: counts[0],
+                migrated: counts[1],
+                copies: counts[2],
+                rebalances: counts[3],
+                seconds: reals[0],
+                imbalance: reals[1],
+                imbalance_max: reals[2],
+            }
+        });
+        Ok(part)
     }
 
     /// What the exchanges have done so far, readable after the partition
@@ -404,6 +532,19 @@ impl<const D: usize> Partition<D> for MpiPartition<D> {
         Ok(any != 0)
     }
 
+    fn save(&self) -> Vec<u8> {
+        let s = self.stats.lock().map(|s| *s).unwrap_or_default();
+        let mut e = Encoder::default();
+        e.section("mpi partition");
+        e.u64(self.size as u64);
+        e.u64(self.rank as u64);
+        e.option_f64(self.rebalance);
+        e.u64s(&[s.exchanges, s.migrated, s.copies, s.rebalances]);
+        e.f64s(&[s.seconds, s.imbalance, s.imbalance_max]);
+        self.decomposition.encode_regions(&mut e);
+        e.bytes
+    }
+
     fn abandon(&mut self, error: &Error) {
         if self.failed.is_none() {
             let _ = self.agree(Some(error));
@@ -412,6 +553,50 @@ impl<const D: usize> Partition<D> for MpiPartition<D> {
 }
 
 impl<const D: usize> MpiPartition<D> {
+    /// New regions from every rank's own gas (rows `0..gas` that `mine`
+    /// says are owned), gathered in rank order so that every rank bisects
+    /// the same positions. Collective.
+    fn bisect_again(
+        &mut self,
+        p: &Particles<D>,
+        gas: usize,
+        mine: &dyn Fn(usize) -> bool,
+    ) -> Result<()> {
+        self.positions.clear();
+        for i in (0..gas).filter(|&i| mine(i)) {
+            self.positions.extend_from_slice(p.position[i].as_slice());
+        }
+        let comm = &self.comm.0;
+        self.counts.clear();
+        self.counts.resize(self.size, 0);
+        comm.all_gather_into(&(self.positions.len() as Count), &mut self.counts[..]);
+        offsets_into(&self.counts, &mut self.recv_at);
+        let total: usize = self.counts.iter().map(|&c| c as usize).sum();
+        self.everyone.clear();
+        self.everyone.try_reserve(total).map_err(|_| {
+            Error::NotReady(format!(
+                "no memory to gather the {} gas positions a rebalance bisects",
+                total / D
+            ))
+        })?;
+        self.everyone.resize(total, 0.0);
+        let mut into =
+            PartitionMut::new(&mut self.everyone[..], &self.counts[..], &self.recv_at[..]);
+        comm.all_gather_varcount_into(&self.positions[..], &mut into);
+        let position: Vec<Vector<D>> = self
+            .everyone
+            .chunks_exact(D)
+            .map(Vector::<D>::from_column_slice)
+            .collect();
+        let work = vec![1.0; position.len()];
+        self.decomposition = Decomposition::bisect(&position, &work, &self.domain, self.size)?;
+        self.regions = (0..self.size)
+            .map(|r| self.decomposition.region(r, self.wrapping))
+            .collect();
+        self.count(|s| s.rebalances += 1);
+        Ok(())
+    }
+
     fn exchange_rows(&mut self, rows: Rows<'_, D>) -> Result<()> {
         let layout = Record::of(rows.particles)?;
         let width = layout.len::<D>();
@@ -423,17 +608,38 @@ impl<const D: usize> MpiPartition<D> {
         // Rows that have one owner: gas and the flow sides' drifting buffer
         // particles (walls are fixed: every rank keeps them all).
         let travels = |i: usize| i < gas || p.kind[i].drifts();
-        // 1. H over every rank's own gas and the walls.
+        // 1. H over every rank's own gas and the walls; every rank's own
+        //    gas count, and the regions bisected again if they drifted
+        //    apart (not on the first exchange: every rank has every particle).
         let local_h = (0..n)
             .filter(|&i| (i < gas && mine(i)) || (i >= gas && p.kind[i] != Kind::Halo))
             .map(|i| p.smoothing_length[i])
             .fold(0.0f64, f64::max);
-        let mut widest = 0.0f64;
+        let own_gas = (0..gas).filter(|&i| mine(i)).count();
+        self.loads.clear();
+        self.loads.resize(2 * self.size, 0.0);
         self.comm
             .0
-            .all_reduce_into(&local_h, &mut widest, SystemOperation::max());
+            .all_gather_into(&[local_h, own_gas as f64][..], &mut self.loads[..]);
+        let widest = self.loads.iter().step_by(2).fold(0.0f64, |m, &h| m.max(h));
         self.widest_h = widest;
         let band_width = self.reach * widest;
+        if !self.first {
+            let counts = self.loads.iter().skip(1).step_by(2);
+            let (largest, total) = counts.fold((0.0f64, 0.0), |(m, t), &c| (m.max(c), t + c));
+            let imbalance = if total > 0.0 {
+                largest * self.size as f64 / total
+            } else {
+                1.0
+            };
+            self.count(|s| {
+                s.imbalance = imbalance;
+                s.imbalance_max = s.imbalance_max.max(imbalance);
+            });
+            if self.rebalance.is_some_and(|limit| imbalance > limit) {
+                self.bisect_again(p, gas, &mine)?;
+            }
+        }
         // 2. Own rows to their owner (on the first exchange every rank has
         //    every particle: each keeps its own, none is sent). Copies are
         //    dropped: they come again in step 3.

@@ -4,7 +4,9 @@
 //! each rank adds its own share of the tube's particles, and the ranks'
 //! own particles after t = 0.1 must be one process's (the C host compares
 //! every density by id within 1e-10, the Fortran host the count, mass and
-//! density sum). Measured: densities 1.4e-14 apart on 2 ranks.
+//! density sum). Measured: densities 1.4e-14 apart on 2 ranks. The C host
+//! also saves every rank's part at t = 0.05 and resumes it
+//! (`sphgas_mpi_checkpoint_restore`): the same bytes at t = 0.1.
 
 mod common;
 
@@ -17,12 +19,33 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-/// The static library next to the binary (the crate's own build), and
-/// what a Rust static library needs of the system.
+/// The static library next to the binary, and what a Rust static library
+/// needs of the system. `cargo test` builds the crate's library as an rlib
+/// only, so the static library is built here (`cargo build --lib`, in the
+/// binary's target directory and profile: nothing to do when it is fresh).
 fn link_args() -> Vec<String> {
+    static BUILT: std::sync::OnceLock<()> = std::sync::OnceLock::new();
     let dir = Path::new(env!("CARGO_BIN_EXE_sphgas-mpi"))
         .parent()
         .unwrap();
+    BUILT.get_or_init(|| {
+        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+        let mut build = Command::new(cargo);
+        build
+            .args(["build", "--lib", "--manifest-path"])
+            .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml"))
+            .arg("--target-dir")
+            .arg(dir.parent().unwrap());
+        if dir.file_name() == Some("release".as_ref()) {
+            build.arg("--release");
+        }
+        let out = build.output().expect("cargo");
+        assert!(
+            out.status.success(),
+            "cargo build --lib: {}",
+            text(&out.stderr)
+        );
+    });
     let lib = dir.join("libsphgas_mpi.a");
     assert!(lib.exists(), "{} (built with the crate)", lib.display());
     let mut args = vec![lib.display().to_string()];
@@ -48,9 +71,9 @@ fn compile(compiler: &str, sources: &[PathBuf], exe: &Path, extra: &[String]) {
 }
 
 #[track_caller]
-fn run_on_ranks(exe: &Path, expect: &str) {
+fn run_on_ranks(exe: &Path, args: &[&std::ffi::OsStr], expect: &[&str]) {
     for ranks in [1, 2, 3] {
-        let out = mpirun_program(ranks, exe, &[], Duration::from_secs(120));
+        let out = mpirun_program(ranks, exe, args, Duration::from_secs(120));
         let stdout = text(&out.stdout);
         assert!(
             out.status.success(),
@@ -61,7 +84,7 @@ fn run_on_ranks(exe: &Path, expect: &str) {
         );
         assert!(
             stdout.contains(&format!("400 particles on {ranks} rank(s)"))
-                && stdout.contains(expect),
+                && expect.iter().all(|e| stdout.contains(e)),
             "{stdout}"
         );
         eprint!("{stdout}");
@@ -80,7 +103,16 @@ fn the_c_host_on_ranks_is_one_process() {
         &exe,
         &[include, "-Wall".into(), "-Werror".into()],
     );
-    run_on_ranks(&exe, "largest density difference");
+    // With a folder: each rank's part saved at t = 0.05, resumed, stepped
+    // to t = 0.1 again, the same bytes on every rank.
+    run_on_ranks(
+        &exe,
+        &[dir.as_os_str()],
+        &[
+            "largest density difference",
+            "the same bytes as the run that went on",
+        ],
+    );
 }
 
 #[test]
@@ -99,5 +131,5 @@ fn the_fortran_host_on_ranks_is_one_process() {
         &exe,
         &[modules],
     );
-    run_on_ranks(&exe, "density sum difference");
+    run_on_ranks(&exe, &[], &["density sum difference"]);
 }

@@ -6,8 +6,9 @@
 //! one rank is byte for byte one process; two runs on the same ranks write
 //! the same bytes; a rank whose step fails stops every rank with its error,
 //! printed once; the flow sides (recycle, inflow, outflow) create the same
-//! particles with the same ids as one process. Every run has a timeout: a
-//! hang fails the test.
+//! particles with the same ids as one process; rebalancing keeps the
+//! load even; a run resumed from its part files continues bit for bit, on
+//! the same ranks only. Every run has a timeout: a hang fails the test.
 
 mod common;
 
@@ -228,4 +229,111 @@ fn a_recycled_flow_on_ranks_is_one_process() {
 #[test]
 fn inflow_and_outflow_on_ranks_are_one_process() {
     agrees_with_one_process("inflow", "inflow_outflow_2d.toml", &["--t-end", "1.2"]);
+}
+
+/// The summary's "N rebalance(s), imbalance … X at the end, at most Y".
+fn rebalancing(summary: &str) -> (u64, f64, f64) {
+    let tail = summary
+        .split("s in exchanges and reductions; ")
+        .nth(1)
+        .unwrap_or_else(|| panic!("no rebalance figures in {summary}"));
+    let number = |after: &str| -> f64 {
+        let rest = tail.split(after).nth(1).unwrap().trim_start();
+        rest.split(|c: char| !(c.is_ascii_digit() || c == '.'))
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let count = tail.split(' ').next().unwrap().parse().unwrap();
+    (count, number("over the mean)"), number("at most"))
+}
+
+/// The seed tube's gas drifts from the dense side: in the regions of the
+/// initial split, the largest of 3 ranks ends with 1.35 times the mean
+/// (measured). Rebalanced at 2 % above the mean it stays within 2.3 %
+/// (15 rebalances, measured) and still ends as one process does.
+#[test]
+fn rebalancing_keeps_the_load_even_and_the_run_one_process() {
+    let path = scene("sod_seed_1d.toml");
+    let serial = out_dir("rebalance-serial");
+    run(1, &path, &["--serial"], &serial);
+    let fixed = run(3, &path, &["--rebalance", "off"], &out_dir("rebalance-off"));
+    let (count, end, _) = rebalancing(&fixed);
+    assert_eq!(count, 0, "{fixed}");
+    assert!(end > 1.3, "the tube's load drifts without rebalancing: {fixed}");
+    let dir = out_dir("rebalance-on");
+    let even = run(3, &path, &["--rebalance", "1.02"], &dir);
+    let (count, end, most) = rebalancing(&even);
+    assert!(count >= 5, "{even}");
+    assert!(end <= 1.03 && most <= 1.03, "{even}");
+    let (d, at) = largest_difference(
+        &read(&serial.join("final.csv")),
+        &read(&dir.join("final.csv")),
+    );
+    assert!(d < AGREEMENT, "rebalanced tube: {d:e} at {at}");
+    eprintln!("rebalanced tube on 3 ranks: largest difference {d:.1e} ({at}); {even}");
+}
+
+/// `--checkpoint-every T` to T, then `--restart` to t_end, writes the
+/// bytes the run to t_end with the same checkpoint times writes: the tube
+/// with rebalances before the checkpoint (its regions are in the files)
+/// and the recycled flow (created ids, migrating rows).
+#[test]
+fn a_run_resumed_on_the_same_ranks_continues_bit_for_bit() {
+    for (name, file, ranks, extra, at, end) in [
+        ("tube", "sod_seed_1d.toml", 3, &["--rebalance", "1.02"][..], "0.25", "0.3"),
+        ("recycle", "recycle_2d.toml", 2, &[][..], "0.5", "0.8"),
+    ] {
+        let path = scene(file);
+        let whole = out_dir(&format!("resume-{name}-whole"));
+        let mut options = extra.to_vec();
+        options.extend(["--checkpoint-every", at, "--t-end", end]);
+        run(ranks, &path, &options, &whole);
+        let parts = out_dir(&format!("resume-{name}-parts"));
+        let mut first = extra.to_vec();
+        first.extend(["--checkpoint-every", at, "--t-end", at]);
+        run(ranks, &path, &first, &parts);
+        let files: Vec<_> = (0..ranks)
+            .map(|r| parts.join(format!("checkpoint.rank-{r:04}-of-{ranks:04}.ckpt")))
+            .collect();
+        assert!(files.iter().all(|f| f.is_file()), "{files:?}");
+        let args: Vec<&OsStr> = vec![
+            "run".as_ref(),
+            "--restart".as_ref(),
+            parts.as_os_str(),
+            "--t-end".as_ref(),
+            end.as_ref(),
+        ];
+        let out = mpirun_within(ranks, &args, Duration::from_secs(300));
+        assert!(out.status.success(), "{name}: {}", text(&out.stderr));
+        assert_eq!(
+            std::fs::read(whole.join("final.csv")).unwrap(),
+            std::fs::read(parts.join("final.csv")).unwrap(),
+            "{name}: resumed on {ranks} ranks, final.csv"
+        );
+    }
+}
+
+/// Part files restart on the ranks that wrote them: on another count, or
+/// where there are none, every rank exits 2 and the reason is printed once.
+#[test]
+fn a_restart_on_other_ranks_is_refused_by_name() {
+    let dir = out_dir("resume-refused");
+    run(
+        2,
+        &scene("sod_seed_1d.toml"),
+        &["--t-end", "0.01", "--checkpoint-every", "0.01"],
+        &dir,
+    );
+    for (ranks, at, says) in [
+        (3, dir.clone(), "written on 2 rank(s), this run has 3: restart it with mpirun -np 2"),
+        (2, dir.join("nowhere"), "no checkpoint of sphgas-mpi run there"),
+    ] {
+        let out = mpirun(ranks, &["run".as_ref(), "--restart".as_ref(), at.as_os_str()]);
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        assert_eq!(stderr.matches("sphgas-mpi: error:").count(), 1, "{stderr}");
+        assert!(stderr.contains(says), "{stderr}");
+    }
 }

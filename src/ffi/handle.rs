@@ -104,6 +104,21 @@ impl SphgasSim {
         })
     }
 
+    /// A handle of a simulation resumed from a part checkpoint of a
+    /// distributed run ([`Sim::from_part_checkpoint_awaiting_external`];
+    /// the crate `sphgas-mpi`): as [`SphgasSim::restore`]'s.
+    pub fn resumed_part(part: ResumedPart) -> Self {
+        let inner = match part {
+            ResumedPart::D1(sim) => AnySim::D1(Box::new(Inner::of_resumed(*sim))),
+            ResumedPart::D2(sim) => AnySim::D2(Box::new(Inner::of_resumed(*sim))),
+            ResumedPart::D3(sim) => AnySim::D3(Box::new(Inner::of_resumed(*sim))),
+        };
+        SphgasSim {
+            inner,
+            poisoned: None,
+        }
+    }
+
     /// An empty simulation of dimension `D` (as sphgas_create()'s) that is
     /// one part of a distributed run: when it is built, `distribute` gathers
     /// every part's particles and gives it its partition
@@ -127,6 +142,13 @@ impl SphgasSim {
             AnySim::D3(_) => 3,
         }
     }
+}
+
+/// A resumed part of a distributed run, of the dimension its file holds.
+pub enum ResumedPart {
+    D1(Box<Sim<1>>),
+    D2(Box<Sim<2>>),
+    D3(Box<Sim<3>>),
 }
 
 /// A [`Distribute`] of the dimension chosen at run time.
@@ -336,7 +358,12 @@ impl<const D: usize> Inner<D> {
     /// if it had one (stepping is refused until then).
     fn resumed(file: &CheckpointFile) -> crate::Result<Self> {
         let sim = Sim::<D>::from_checkpoint_awaiting_external(file)?.sim;
-        Ok(Inner {
+        Ok(Self::of_resumed(sim))
+    }
+
+    /// The handle's side of a resumed simulation.
+    fn of_resumed(sim: Sim<D>) -> Self {
+        Inner {
             gas: IdealGas { gamma: sim.gamma() },
             domain: Some(*sim.domain()),
             boundaries: *sim.boundaries(),
@@ -347,7 +374,7 @@ impl<const D: usize> Inner<D> {
             sim: Some(sim),
             prepared: true,
             distribute: None,
-        })
+        }
     }
 
     /// Relax the gas (prepared first) towards `target` ([`Sim::relax`]).
@@ -362,9 +389,15 @@ impl<const D: usize> Inner<D> {
     }
 
     /// Write the checkpoint of the simulation (prepared first) to `path`.
+    /// Of a part of a distributed run: its part checkpoint.
     pub(crate) fn save_checkpoint(&mut self, path: &std::path::Path) -> FfiResult<()> {
         let sim = self.prepare()?;
-        sim.save_checkpoint(path, "written through the C API")?;
+        let host = "written through the C API";
+        if sim.is_partitioned() {
+            sim.part_checkpoint(host)?.write(path)?;
+        } else {
+            sim.save_checkpoint(path, host)?;
+        }
         Ok(())
     }
 

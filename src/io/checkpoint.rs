@@ -27,6 +27,7 @@ use super::write_atomic;
 use crate::math::Vector;
 use crate::{Error, Result};
 use std::path::Path;
+use std::time::Duration;
 
 pub const MAGIC: [u8; 8] = *b"SPHGASCP";
 /// Raised whenever the payload's layout changes; files of another version
@@ -137,6 +138,62 @@ impl CheckpointFile {
     pub fn write(&self, path: &Path) -> Result<()> {
         write_atomic(path, &self.to_bytes())
     }
+}
+
+/// How often a checkpoint is written.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Interval {
+    /// Wall-clock time: taken after the step that reaches it, the run's
+    /// steps unchanged.
+    Wall(Duration),
+    /// Simulation time: the steps land on every multiple, as on snapshot times.
+    Sim(f64),
+}
+
+/// As [`parse_interval`] reads it (wall clock in seconds).
+impl std::fmt::Display for Interval {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Interval::Wall(d) => write!(f, "{}s", d.as_secs_f64()),
+            Interval::Sim(dt) => write!(f, "{dt}"),
+        }
+    }
+}
+
+/// `90s`, `10m`, `2h` (wall clock) or a bare number (simulation time).
+pub fn parse_interval(text: &str) -> std::result::Result<Interval, String> {
+    let text = text.trim();
+    let (number, unit) = match text.char_indices().last() {
+        Some((i, c @ ('s' | 'm' | 'h'))) => (&text[..i], Some(c)),
+        _ => (text, None),
+    };
+    let value: f64 = number
+        .parse()
+        .map_err(|_| format!("`{text}` is not a number, nor one with a unit s, m or h"))?;
+    if !(value.is_finite() && value > 0.0) {
+        return Err(format!("`{text}` must be positive"));
+    }
+    Ok(match unit {
+        None => Interval::Sim(value),
+        Some(u) => {
+            let scale = match u {
+                's' => 1.0,
+                'm' => 60.0,
+                _ => 3600.0,
+            };
+            Interval::Wall(Duration::from_secs_f64(value * scale))
+        }
+    })
+}
+
+/// The first k·dt after `time` (k a whole number; round-off at `time`
+/// itself does not count as after).
+pub fn next_multiple(dt: f64, time: f64) -> f64 {
+    let mut k = (time / dt).floor() + 1.0;
+    while k * dt <= time * (1.0 + 1e-12) {
+        k += 1.0;
+    }
+    k * dt
 }
 
 /// Appends little-endian values to a payload.

@@ -21,6 +21,7 @@ use crate::hydro::{Rates, SchemeConfig};
 use crate::io::checkpoint::{CheckpointFile, Decoder, Encoder};
 use crate::math::Vector;
 use crate::particles::{Kind, Particles};
+use crate::partition::{owned_column, Partition, OWNED};
 use crate::potential::ExternalAcceleration;
 use crate::{Error, Result};
 use std::path::Path;
@@ -41,12 +42,14 @@ impl<const D: usize> Sim<D> {
     /// The whole state (see the module doc) as a checkpoint, with `host`
     /// (any text the host needs to resume: the CLI keeps its scene there).
     /// The simulation is prepared first if it was not.
-    /// A part of a distributed run has no checkpoint of its own yet (its
-    /// rows are one rank's share and copies): refused.
+    /// A part of a distributed run is saved by [`Sim::part_checkpoint`]
+    /// (its rows are one rank's share and copies): refused here.
     pub fn checkpoint(&mut self, host: &str) -> Result<CheckpointFile> {
         if self.is_partitioned() {
             return Err(Error::NotReady(
-                "a checkpoint of one part of a distributed run is not supported yet".into(),
+                "one part of a distributed run is saved with its partition \
+                 (Sim::part_checkpoint), not as a whole simulation"
+                    .into(),
             ));
         }
         self.prepare()?;
@@ -54,6 +57,36 @@ impl<const D: usize> Sim<D> {
             dimension: D,
             library_version: LIBRARY_VERSION.into(),
             payload: self.checkpoint_payload(host),
+        })
+    }
+
+    /// The checkpoint of one part of a distributed run: every row it holds
+    /// (its own, the copies and their [`crate::partition::OWNED`] column,
+    /// so that the next step sums in the same order) and, in a section
+    /// `part` at the end, [`crate::partition::Partition::save`]'s bytes.
+    /// Collective when the part is not prepared yet (preparing exchanges).
+    /// Resumed by [`Sim::from_part_checkpoint`] only.
+    pub fn part_checkpoint(&mut self, host: &str) -> Result<CheckpointFile> {
+        if !self.is_partitioned() {
+            return Err(Error::NotReady(
+                "not a part of a distributed run: save it with Sim::checkpoint".into(),
+            ));
+        }
+        self.prepare()?;
+        let mut payload = self.checkpoint_payload(host);
+        let part = self
+            .partition
+            .as_ref()
+            .map(|p| p.save())
+            .unwrap_or_default();
+        let mut e = Encoder { bytes: payload };
+        e.section("part");
+        e.bytes(&part);
+        payload = e.bytes;
+        Ok(CheckpointFile {
+            dimension: D,
+            library_version: LIBRARY_VERSION.into(),
+            payload,
         })
     }
 
@@ -195,6 +228,67 @@ impl<const D: usize> Sim<D> {
         external: Option<Box<dyn ExternalAcceleration<D>>>,
         awaiting: bool,
     ) -> Result<Resumed<D>> {
+        match Self::decode_file(file, external, awaiting)? {
+            (resumed, None) => Ok(resumed),
+            (_, Some(_)) => Err(Error::checkpoint(
+                "checkpoint",
+                "it holds one part of a distributed run: resume it on as many ranks \
+                 (sphgas-mpi run --restart)",
+            )),
+        }
+    }
+
+    /// One part of a distributed run saved by [`Sim::part_checkpoint`]:
+    /// `resume` makes its partition again from the resumed rows and the
+    /// bytes [`crate::partition::Partition::save`] gave (and may refuse
+    /// them, for instance on another number of ranks). The part continues
+    /// bit for bit as it would have.
+    pub fn from_part_checkpoint(
+        file: &CheckpointFile,
+        external: Option<Box<dyn ExternalAcceleration<D>>>,
+        resume: impl FnOnce(&Sim<D>, &[u8]) -> Result<Box<dyn Partition<D>>>,
+    ) -> Result<Resumed<D>> {
+        Self::part_from(file, external, false, resume)
+    }
+
+    /// [`Sim::from_part_checkpoint`] for a host that sets the external
+    /// acceleration again afterwards (as
+    /// [`Sim::from_checkpoint_awaiting_external`]).
+    pub fn from_part_checkpoint_awaiting_external(
+        file: &CheckpointFile,
+        resume: impl FnOnce(&Sim<D>, &[u8]) -> Result<Box<dyn Partition<D>>>,
+    ) -> Result<Resumed<D>> {
+        let mut resumed = Self::part_from(file, None, true, resume)?;
+        resumed.sim.external_expected = resumed.had_external;
+        Ok(resumed)
+    }
+
+    fn part_from(
+        file: &CheckpointFile,
+        external: Option<Box<dyn ExternalAcceleration<D>>>,
+        awaiting: bool,
+        resume: impl FnOnce(&Sim<D>, &[u8]) -> Result<Box<dyn Partition<D>>>,
+    ) -> Result<Resumed<D>> {
+        let (mut resumed, part) = Self::decode_file(file, external, awaiting)?;
+        let Some(bytes) = part else {
+            return Err(Error::checkpoint(
+                "checkpoint",
+                "it holds a whole simulation, not one part of a distributed run",
+            ));
+        };
+        let partition = resume(&resumed.sim, &bytes)?;
+        resumed.sim.partition = Some(partition);
+        resumed.sim.count_owned_gas()?;
+        Ok(resumed)
+    }
+
+    /// The simulation in `file` and, if it is one part of a distributed
+    /// run, its partition's bytes.
+    fn decode_file(
+        file: &CheckpointFile,
+        external: Option<Box<dyn ExternalAcceleration<D>>>,
+        awaiting: bool,
+    ) -> Result<(Resumed<D>, Option<Vec<u8>>)> {
         let what = "checkpoint";
         if file.dimension != D {
             return Err(Error::checkpoint(
@@ -232,7 +326,7 @@ impl<const D: usize> Sim<D> {
         file: &CheckpointFile,
         external: Option<Box<dyn ExternalAcceleration<D>>>,
         awaiting: bool,
-    ) -> std::result::Result<Resumed<D>, Decoded> {
+    ) -> std::result::Result<(Resumed<D>, Option<Vec<u8>>), Decoded> {
         let mut d = Decoder::new(&file.payload);
         d.section("host")?;
         let host = d.str()?;
@@ -294,22 +388,38 @@ impl<const D: usize> Sim<D> {
         ] {
             *column = d.column_of("a scalar column", n, |d| d.f64s())?;
         }
+        // The scheme's columns in order; a part of a distributed run has
+        // the `owned` column too (wherever its partition added it).
         let extra = d.u64()? as usize;
         let specs = sim.scheme.columns().to_vec();
-        if extra != specs.len() {
+        let is_part = extra == specs.len() + 1;
+        if extra != specs.len() && !is_part {
             return Err(Decoded::Bad(d.error(format!(
                 "{extra} scheme columns, the scheme has {}",
                 specs.len()
             ))));
         }
-        for spec in specs {
+        let mut next = specs.iter();
+        for _ in 0..extra {
             let name = d.str()?;
-            if name != spec.name {
-                return Err(Decoded::Bad(d.error(format!(
-                    "column `{name}` where the scheme has `{}`",
-                    spec.name
-                ))));
-            }
+            let spec = if is_part && name == OWNED && p.column(OWNED).is_none() {
+                owned_column()
+            } else {
+                match next.next() {
+                    Some(spec) if spec.name == name => *spec,
+                    Some(spec) => {
+                        return Err(Decoded::Bad(d.error(format!(
+                            "column `{name}` where the scheme has `{}`",
+                            spec.name
+                        ))))
+                    }
+                    None => {
+                        return Err(Decoded::Bad(
+                            d.error(format!("column `{name}` beyond the scheme's")),
+                        ))
+                    }
+                }
+            };
             let k = p.add_column(spec);
             p.extra[k].values = d.column_of(spec.name, n, |d| d.f64s())?;
         }
@@ -352,6 +462,12 @@ impl<const D: usize> Sim<D> {
                 .set_state(&name, &values)
                 .map_err(|e| Decoded::Bad(d.error(e)))?;
         }
+        let part = if is_part {
+            d.section("part")?;
+            Some(d.bytes()?)
+        } else {
+            None
+        };
         d.finish()?;
 
         sim.time = time;
@@ -373,11 +489,14 @@ impl<const D: usize> Sim<D> {
         sim.particles.smoothing_length = h;
         sim.rates_valid = rates_valid;
         sim.prepared = true;
-        Ok(Resumed {
-            sim,
-            host,
-            had_external,
-        })
+        Ok((
+            Resumed {
+                sim,
+                host,
+                had_external,
+            },
+            part,
+        ))
     }
 }
 

@@ -100,7 +100,7 @@ impl<const D: usize> Sim<D> {
 
     /// The own gas rows after an exchange, which must be the first ones
     /// (the order [`Sim::gas_count`] and the C API's arrays rely on).
-    fn count_owned_gas(&mut self) -> Result<()> {
+    pub(super) fn count_owned_gas(&mut self) -> Result<()> {
         let Some(owned) = self.particles.column(OWNED) else {
             return Ok(());
         };

@@ -9,56 +9,12 @@ use sphgas::io::checkpoint::CheckpointFile;
 use sphgas::problem::DiskTotals;
 use sphgas::{Scene, Simulation};
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// The file name a run's checkpoints go to (replaced atomically each time).
 pub const CHECKPOINT_FILE: &str = "checkpoint.ckpt";
 
-/// How often a checkpoint is written.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Interval {
-    /// Wall-clock time: taken after the step that reaches it, the run's
-    /// steps unchanged.
-    Wall(Duration),
-    /// Simulation time: the steps land on every multiple, as on snapshot times.
-    Sim(f64),
-}
-
-/// As [`parse_interval`] reads it (wall clock in seconds).
-impl std::fmt::Display for Interval {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Interval::Wall(d) => write!(f, "{}s", d.as_secs_f64()),
-            Interval::Sim(dt) => write!(f, "{dt}"),
-        }
-    }
-}
-
-/// `90s`, `10m`, `2h` (wall clock) or a bare number (simulation time).
-pub fn parse_interval(text: &str) -> Result<Interval, String> {
-    let text = text.trim();
-    let (number, unit) = match text.char_indices().last() {
-        Some((i, c @ ('s' | 'm' | 'h'))) => (&text[..i], Some(c)),
-        _ => (text, None),
-    };
-    let value: f64 = number
-        .parse()
-        .map_err(|_| format!("`{text}` is not a number, nor one with a unit s, m or h"))?;
-    if !(value.is_finite() && value > 0.0) {
-        return Err(format!("`{text}` must be positive"));
-    }
-    Ok(match unit {
-        None => Interval::Sim(value),
-        Some(u) => {
-            let scale = match u {
-                's' => 1.0,
-                'm' => 60.0,
-                _ => 3600.0,
-            };
-            Interval::Wall(Duration::from_secs_f64(value * scale))
-        }
-    })
-}
+pub use sphgas::io::checkpoint::{next_multiple, parse_interval, Interval};
 
 /// What the CLI keeps in a checkpoint beside the engine's state (TOML).
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -142,16 +98,6 @@ impl Schedule {
     }
 }
 
-/// The first k·dt after `time` (k a whole number; round-off at `time`
-/// itself does not count as after).
-fn next_multiple(dt: f64, time: f64) -> f64 {
-    let mut k = (time / dt).floor() + 1.0;
-    while k * dt <= time * (1.0 + 1e-12) {
-        k += 1.0;
-    }
-    k * dt
-}
-
 /// Write the checkpoint of `sim` with `record` to `path`.
 pub fn save(sim: &mut dyn Simulation, record: &RunRecord, path: &Path) -> Result<(), Failure> {
     file(sim, record)?.write(path).map_err(|e| Failure {
@@ -208,6 +154,7 @@ fn host_record(file: &CheckpointFile, path: &Path) -> Result<RunRecord, Failure>
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::time::Duration;
 
     #[test]
     fn intervals_read_as_wall_clock_with_a_unit_and_simulation_time_without() {
