@@ -98,6 +98,7 @@ enum Command {
 
 /// A failed command: its message and exit code, and whether the failure
 /// was another rank's (reported there).
+#[derive(Clone)]
 struct Failure {
     message: String,
     code: u8,
@@ -375,7 +376,7 @@ fn restart(
     };
     // No rank goes on to a collective call before every rank has its file.
     let file = read();
-    together(comm, file.as_ref().map(|_| ()).map_err(clone_failure))?;
+    together(comm, file.as_ref().map(|_| ()).map_err(Failure::clone))?;
     let file = file?;
     let record = RunRecord::from_text(&file.host_text().map_err(|reason| {
         Failure::from(sphgas::Error::Checkpoint {
@@ -416,14 +417,6 @@ fn restart(
         1 => resume::<1>(comm, plan, &file, &path),
         2 => resume::<2>(comm, plan, &file, &path),
         _ => resume::<3>(comm, plan, &file, &path),
-    }
-}
-
-fn clone_failure(f: &Failure) -> Failure {
-    Failure {
-        message: f.message.clone(),
-        code: f.code,
-        elsewhere: f.elsewhere,
     }
 }
 
@@ -603,18 +596,11 @@ fn summary<const D: usize>(
     );
     let mut migrated = 0u64;
     comm.all_reduce_into(&exchanged.migrated, &mut migrated, SystemOperation::sum());
-    let mut gas = 0u64;
-    comm.all_reduce_into(
-        &(sim.snapshot().len() as u64),
-        &mut gas,
-        SystemOperation::sum(),
-    );
-    let mut own_max = 0u64;
-    comm.all_reduce_into(
-        &(sim.snapshot().len() as u64),
-        &mut own_max,
-        SystemOperation::max(),
-    );
+    // The gas this rank owns (all of it on one process).
+    let own = sim.gas_count() as u64;
+    let (mut gas, mut own_max) = (0u64, 0u64);
+    comm.all_reduce_into(&own, &mut gas, SystemOperation::sum());
+    comm.all_reduce_into(&own, &mut own_max, SystemOperation::max());
     if comm.rank() == 0 {
         let steps = last.map_or(sim.steps(), |i| i.step);
         println!(
