@@ -44,15 +44,67 @@ pub enum Error {
         particles: u64,
     },
     /// Another part of a distributed run ([`crate::partition`]) failed:
-    /// its number, its error's message and whether that error was the
-    /// input's ([`Error::is_bad_input`]). Every part keeps the state before
-    /// the step.
+    /// its number, its error's message and its error's kind, so that every
+    /// part reports the same kind (and the C API the same status). Every
+    /// part keeps the state before the step.
     #[error("part {part} of the run stopped: {message}")]
     Part {
         part: usize,
         message: String,
-        bad_input: bool,
+        kind: ErrorKind,
     },
+}
+
+/// The kind of an [`Error`] without its details: what a distributed run
+/// sends to the parts that did not fail ([`Error::Part`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ErrorKind {
+    Scene,
+    InvalidArgument,
+    Unstable,
+    NotReady,
+    Io,
+    Checkpoint,
+    OutOfMemory,
+}
+
+impl ErrorKind {
+    const ALL: [ErrorKind; 7] = [
+        ErrorKind::Scene,
+        ErrorKind::InvalidArgument,
+        ErrorKind::Unstable,
+        ErrorKind::NotReady,
+        ErrorKind::Io,
+        ErrorKind::Checkpoint,
+        ErrorKind::OutOfMemory,
+    ];
+
+    /// The kind as a small integer, to send between processes.
+    pub fn code(self) -> u64 {
+        Self::ALL
+            .iter()
+            .position(|&k| k == self)
+            .expect("every kind is listed") as u64
+    }
+
+    /// The kind a [`Self::code`] stands for (`None` for any other number).
+    pub fn from_code(code: u64) -> Option<Self> {
+        usize::try_from(code)
+            .ok()
+            .and_then(|c| Self::ALL.get(c).copied())
+    }
+
+    /// See [`Error::is_bad_input`].
+    pub fn is_bad_input(self) -> bool {
+        matches!(
+            self,
+            ErrorKind::Scene
+                | ErrorKind::InvalidArgument
+                | ErrorKind::Io
+                | ErrorKind::Checkpoint
+                | ErrorKind::OutOfMemory
+        )
+    }
 }
 
 impl Error {
@@ -60,17 +112,21 @@ impl Error {
     /// checkpoint, a size that does not fit in memory): the same call with
     /// other input works. Commands exit 2 for these, 1 for a failed run.
     pub fn is_bad_input(&self) -> bool {
-        if let Error::Part { bad_input, .. } = self {
-            return *bad_input;
+        self.kind().is_bad_input()
+    }
+
+    /// The error's kind; for [`Error::Part`] the failed part's.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            Error::Scene { .. } => ErrorKind::Scene,
+            Error::InvalidArgument { .. } => ErrorKind::InvalidArgument,
+            Error::Unstable { .. } => ErrorKind::Unstable,
+            Error::NotReady(_) => ErrorKind::NotReady,
+            Error::Io(_) => ErrorKind::Io,
+            Error::Checkpoint { .. } => ErrorKind::Checkpoint,
+            Error::OutOfMemory { .. } => ErrorKind::OutOfMemory,
+            Error::Part { kind, .. } => *kind,
         }
-        matches!(
-            self,
-            Error::Scene { .. }
-                | Error::InvalidArgument { .. }
-                | Error::Io(_)
-                | Error::Checkpoint { .. }
-                | Error::OutOfMemory { .. }
-        )
     }
     pub(crate) fn scene(key: impl Into<String>, reason: impl Into<String>) -> Self {
         Error::Scene {
@@ -160,3 +216,41 @@ impl From<std::io::Error> for Error {
 }
 
 pub type Result<T> = std::result::Result<T, Error>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_parts_error_keeps_the_failed_parts_kind() {
+        let failed = Error::Unstable {
+            time: 0.5,
+            particle: Some(7),
+            quantity: "density",
+            value: -1.0,
+        };
+        for kind in ErrorKind::ALL {
+            assert_eq!(ErrorKind::from_code(kind.code()), Some(kind));
+        }
+        assert_eq!(ErrorKind::from_code(ErrorKind::ALL.len() as u64), None);
+        assert_eq!(ErrorKind::from_code(u64::MAX), None);
+        // What another part sends and rebuilds (mpi/src/partition.rs agree).
+        let elsewhere = Error::Part {
+            part: 1,
+            message: failed.to_string(),
+            kind: ErrorKind::from_code(failed.kind().code()).unwrap(),
+        };
+        assert_eq!(elsewhere.kind(), ErrorKind::Unstable);
+        assert!(!elsewhere.is_bad_input());
+        let refused = Error::Part {
+            part: 0,
+            message: "invalid argument `out`: is NULL".into(),
+            kind: ErrorKind::InvalidArgument,
+        };
+        assert!(refused.is_bad_input());
+        assert_eq!(
+            refused.to_string(),
+            "part 0 of the run stopped: invalid argument `out`: is NULL"
+        );
+    }
+}

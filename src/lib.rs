@@ -52,7 +52,7 @@ pub use boundary::{Boundaries, BoundaryKind, InflowState, Repulsion};
 pub use diagnostics::{Snapshot, Totals};
 pub use domain::{Domain, Side};
 pub use eos::IdealGas;
-pub use error::{Error, Result};
+pub use error::{Error, ErrorKind, Result};
 pub use hydro::{
     ConductivitySignal, ConductivitySwitch, DensityMethod, EnergyEquation, Formulation, Integrator,
     SchemeConfig, SmoothingRule, Viscosity, ViscositySwitch,

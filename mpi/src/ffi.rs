@@ -48,14 +48,15 @@ pub type SphgasMpiFint = c_int;
 ///
 /// Collective: every rank calls this, sphgas_prepare(), the stepping calls
 /// and sphgas_destroy() together. A rank whose step fails stops every
-/// other rank's step with its message (::SPHGAS_ERROR_NOT_READY, "part k
-/// of the run stopped: ..."); each keeps the state before the step. A rank
+/// other rank's step with its status and message (::SPHGAS_ERROR_UNSTABLE
+/// for an unstable step, say; "part k of the run stopped: ..."); each
+/// keeps the state before the step. A rank
 /// that steps from another thread than the one that initialised MPI must
 /// have asked for at least MPI_THREAD_SERIALIZED. A NULL `out` or a bad
-/// `dimension` on any rank is refused on every rank (checked after the
-/// collective duplicate of `comm`, then agreed; the other ranks' message
-/// is "part k of the run stopped: ..."), so no rank waits for one that
-/// left.
+/// `dimension` on any rank is refused on every rank with
+/// ::SPHGAS_ERROR_INVALID_ARGUMENT (checked after the collective duplicate
+/// of `comm`, then agreed; the other ranks' message is "part k of the run
+/// stopped: ..."), so no rank waits for one that left.
 ///
 /// # Safety
 /// `out` is NULL or writable; `comm` is a live communicator's handle.

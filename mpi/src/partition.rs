@@ -47,7 +47,7 @@ use sphgas::io::checkpoint::{Decoder, Encoder};
 use sphgas::particles::{Kind, Particles};
 use sphgas::partition::{Partition, Rows, OWNED};
 use sphgas::search::Geometry;
-use sphgas::{Error, Result, Sim, Vector};
+use sphgas::{Error, ErrorKind, Result, Sim, Vector};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
@@ -401,7 +401,7 @@ pub fn agree<C: Communicator>(comm: &C, mine: Option<&Error>) -> Result<()> {
     if first == rank {
         let e = mine.expect("the failed rank has its error");
         bytes = e.to_string().into_bytes();
-        head = [bytes.len() as u64, e.is_bad_input() as u64];
+        head = [bytes.len() as u64, e.kind().code()];
     }
     root.broadcast_into(&mut head[..]);
     bytes.resize(head[0] as usize, 0);
@@ -411,7 +411,7 @@ pub fn agree<C: Communicator>(comm: &C, mine: Option<&Error>) -> Result<()> {
         _ => Error::Part {
             part: first as usize,
             message: String::from_utf8_lossy(&bytes).into_owned(),
-            bad_input: head[1] != 0,
+            kind: ErrorKind::from_code(head[1]).expect("a kind the failed rank coded"),
         },
     })
 }

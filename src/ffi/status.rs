@@ -1,7 +1,7 @@
 //! Status codes for engine errors, and this thread's last error message.
 
 use super::types::*;
-use crate::Error;
+use crate::{Error, ErrorKind};
 use std::cell::RefCell;
 use std::ffi::{c_char, CString};
 
@@ -32,18 +32,18 @@ impl Failure {
 
 impl From<Error> for Failure {
     fn from(e: Error) -> Self {
-        let status = match &e {
-            Error::Scene { .. } => SPHGAS_ERROR_INVALID_SCENE,
-            Error::InvalidArgument { .. } => SPHGAS_ERROR_INVALID_ARGUMENT,
-            Error::Unstable { .. } => SPHGAS_ERROR_UNSTABLE,
-            Error::NotReady(_) => SPHGAS_ERROR_NOT_READY,
-            Error::OutOfMemory { .. } => SPHGAS_ERROR_OUT_OF_MEMORY,
+        // By kind, so that another rank's failure (Error::Part, whose
+        // message names that rank) returns the failed rank's status on
+        // every rank of a distributed run.
+        let status = match e.kind() {
+            ErrorKind::Scene => SPHGAS_ERROR_INVALID_SCENE,
+            ErrorKind::InvalidArgument => SPHGAS_ERROR_INVALID_ARGUMENT,
+            ErrorKind::Unstable => SPHGAS_ERROR_UNSTABLE,
+            ErrorKind::NotReady => SPHGAS_ERROR_NOT_READY,
+            ErrorKind::OutOfMemory => SPHGAS_ERROR_OUT_OF_MEMORY,
             // A checkpoint the C API cannot use is a file problem until the
             // checkpoint calls get a status of their own.
-            Error::Io(_) | Error::Checkpoint { .. } => SPHGAS_ERROR_IO,
-            // Another rank's failure: this one cannot step on (the C API
-            // has no distributed runs yet; the message names the rank).
-            Error::Part { .. } => SPHGAS_ERROR_NOT_READY,
+            ErrorKind::Io | ErrorKind::Checkpoint => SPHGAS_ERROR_IO,
         };
         Failure {
             status,
@@ -84,5 +84,31 @@ pub fn status_str(status: SphgasStatus) -> &'static std::ffi::CStr {
         SPHGAS_ERROR_NOT_READY => c"not ready",
         SPHGAS_ERROR_OUT_OF_MEMORY => c"out of memory",
         _ => c"unknown status",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn another_parts_failure_has_the_failed_parts_status() {
+        let part = |kind| {
+            Failure::from(Error::Part {
+                part: 2,
+                message: "m".into(),
+                kind,
+            })
+            .status
+        };
+        assert_eq!(part(ErrorKind::Unstable), SPHGAS_ERROR_UNSTABLE);
+        assert_eq!(
+            part(ErrorKind::InvalidArgument),
+            SPHGAS_ERROR_INVALID_ARGUMENT
+        );
+        assert_eq!(part(ErrorKind::Checkpoint), SPHGAS_ERROR_IO);
+        let own = Failure::from(Error::NotReady("no particles".into()));
+        assert_eq!(own.status, SPHGAS_ERROR_NOT_READY);
+        assert_eq!(part(ErrorKind::NotReady), own.status);
     }
 }

@@ -1,7 +1,7 @@
 /* sphgas_mpi_create refused on one rank only (tests/hosts.rs): rank 1
- * passes out = NULL, the others good arguments. Every rank must get an
- * error back (none may wait for the others) and no handle; rank 0's
- * message names the rank that refused. Then the same with a bad dimension
+ * passes out = NULL, the others good arguments. Every rank must get the
+ * same error back, SPHGAS_ERROR_INVALID_ARGUMENT (none may wait for the
+ * others), and no handle; rank 0's message names the rank that refused. Then the same with a bad dimension
  * on the last rank. Prints "refused on every rank" on rank 0 and exits 0,
  * or exits 1. */
 #include <mpi.h>
@@ -14,7 +14,7 @@ static int refused(int bad_rank, int null_out, int rank) {
     unsigned dimension = (rank == bad_rank && !null_out) ? 4 : 1;
     SphgasSim **out = (rank == bad_rank && null_out) ? NULL : &sim;
     SphgasStatus status = sphgas_mpi_create(dimension, MPI_Comm_c2f(MPI_COMM_WORLD), out);
-    int ok = status != SPHGAS_OK && sim == NULL;
+    int ok = status == SPHGAS_ERROR_INVALID_ARGUMENT && sim == NULL;
     if (rank == 0) {
         printf("bad rank %d (%s): %s: %s\n", bad_rank, null_out ? "NULL out" : "dimension 4",
                sphgas_status_string(status), sphgas_last_error_message());
