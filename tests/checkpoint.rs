@@ -253,10 +253,12 @@ fn a_writer_killed_mid_write_leaves_the_previous_checkpoint_intact() {
     sim.save_checkpoint(&path, "previous").unwrap();
     let before = std::fs::read(&path).unwrap();
 
+    // The test's path in the binary: this module's path without the crate's name.
+    let module = module_path!().split_once("::").map_or("", |(_, m)| m);
     let mut child = std::process::Command::new(std::env::current_exe().unwrap())
         .args([
             "--exact",
-            "a_writer_killed_mid_write_leaves_the_previous_checkpoint_intact",
+            &format!("{module}::a_writer_killed_mid_write_leaves_the_previous_checkpoint_intact"),
             "--test-threads",
             "1",
         ])
@@ -355,7 +357,10 @@ fn a_part_of_a_distributed_run_resumes_bit_for_bit_and_only_as_a_part() {
     let part = sim.part_checkpoint("part").unwrap();
     sim.advance_to(0.1).unwrap();
 
-    let err = Sim::<1>::from_checkpoint(&part, None).err().unwrap().to_string();
+    let err = Sim::<1>::from_checkpoint(&part, None)
+        .err()
+        .unwrap()
+        .to_string();
     assert!(err.contains("one part of a distributed run"), "{err}");
     let mut given = Vec::new();
     let mut other = Sim::<1>::from_part_checkpoint(&part, None, |_, bytes| {
@@ -369,7 +374,11 @@ fn a_part_of_a_distributed_run_resumes_bit_for_bit_and_only_as_a_part() {
     other.advance_to(0.1).unwrap();
     assert_eq!(other.steps(), sim.steps());
     let (a, b) = (sim.snapshot(), other.snapshot());
-    assert_eq!(format!("{a:?}"), format!("{b:?}"), "the part's gas, bit for bit");
+    assert_eq!(
+        format!("{a:?}"),
+        format!("{b:?}"),
+        "the part's gas, bit for bit"
+    );
     assert_eq!(sim.totals(), other.totals());
 
     let mut whole: Sim<1> = scene.build_sim().unwrap();

@@ -1,8 +1,7 @@
 //! Conservation on the seed tube: mass exact, energy drift < 1e-3 relative,
 //! momentum at round-off where the set-up is symmetric or periodic (1D and 2D).
 
-mod common;
-use common::*;
+use crate::common::*;
 
 #[test]
 fn seed_tube_1d_conserves_mass_and_energy() {

@@ -1,8 +1,7 @@
 //! Gather loops write only their own particle: a run gives the same bytes
 //! for any number of threads.
 
-mod common;
-use common::*;
+use crate::common::*;
 
 /// The run is large enough for the parallel path.
 const PARTICLES: usize = 8000;

@@ -232,7 +232,7 @@ fn the_wendland_c2_kernel_at_courant_0_8_keeps_the_disk() {
 /// plain mean of the particles inside each annulus, which jumps when a ring
 /// crosses an annulus' edge (prints the worst inner annulus of each every
 /// eighth of a turn; docs/validation.md, "How Σ(R) is read").
-/// `cargo test --release --test galactic_disk -- --ignored --nocapture profile_in_time`
+/// `cargo test --release --test accuracy galactic_disk::profile_in_time -- --ignored --nocapture`
 #[test]
 #[ignore]
 fn profile_in_time() {
@@ -274,7 +274,7 @@ fn profile_in_time() {
 
 /// Speed against error: the two-turn run at several resolutions (prints a
 /// table; wall times are the machine's, so nothing is asserted on them).
-/// `cargo test --release --test galactic_disk -- --ignored --nocapture`
+/// `cargo test --release --test accuracy galactic_disk:: -- --ignored --nocapture`
 #[test]
 #[ignore]
 fn speed_against_error() {

@@ -3,7 +3,7 @@
 //! their measures start where they should; each runs a few steps
 //! conserving mass and energy.
 
-mod common;
+use crate::common;
 
 use sphgas::exact::ShearLayer;
 use sphgas::problem::kelvin_helmholtz::growth_rate;
@@ -515,7 +515,7 @@ fn initial_particles_run_a_few_steps_conserving_mass_and_energy() {
 
 /// The measures over longer runs, for docs/validation.md; too slow for
 /// every CI run (about 5 minutes, most of it the shear layers):
-/// `cargo test --release --test initial_conditions -- --ignored --nocapture`.
+/// `cargo test --release --test engine initial_conditions:: -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn the_gresho_vortex_after_one_time_unit() {
@@ -745,15 +745,18 @@ fn off_mcnally(scene: &Scene, s: &Snapshot) -> f64 {
 #[test]
 fn a_relaxed_start_takes_the_shear_layers_to_mcnallys_smoothed_density() {
     let lattice = kh_scene(71, 100);
-    let relaxed = Scene::from_toml(&format!("{}\n[relax]\niterations = 200\n", kh_text(71, 100))).unwrap();
+    let relaxed = Scene::from_toml(&format!(
+        "{}\n[relax]\niterations = 200\n",
+        kh_text(71, 100)
+    ))
+    .unwrap();
     let (_, s_lattice) = prepared(&lattice);
     let (mut sim, s) = prepared(&relaxed);
     let (before, after) = (off_mcnally(&lattice, &s_lattice), off_mcnally(&relaxed, &s));
     let kh = relaxed.kelvin_helmholtz().unwrap().unwrap();
     let amplitude = kh.mode_amplitude(&s);
     let p_mean = s.pressure.iter().sum::<f64>() / s.len() as f64;
-    let p_scatter = (s.pressure.iter().map(|p| (p - p_mean).powi(2)).sum::<f64>()
-        / s.len() as f64)
+    let p_scatter = (s.pressure.iter().map(|p| (p - p_mean).powi(2)).sum::<f64>() / s.len() as f64)
         .sqrt()
         / p_mean;
     println!(
@@ -777,7 +780,10 @@ fn a_relaxation_is_refused_where_it_cannot_hold_the_gas() {
     let (key, reason) = scene_error(&base.replace("iterations = 10", "iterations = 0"));
     assert_eq!(key, "relax.iterations", "{reason}");
     let (key, reason) = scene_error(&base.replace("iterations = 10", "iterations = 10\nsteps = 3"));
-    assert!(key.contains("relax") || reason.contains("steps"), "{key}: {reason}");
+    assert!(
+        key.contains("relax") || reason.contains("steps"),
+        "{key}: {reason}"
+    );
     let free = base
         .replacen("low = \"periodic\"", "low = \"free\"", 1)
         .replacen("high = \"periodic\"", "high = \"free\"", 1);
@@ -785,8 +791,15 @@ fn a_relaxation_is_refused_where_it_cannot_hold_the_gas() {
     assert_eq!(key, "relax", "{reason}");
     assert!(reason.contains("boundary.x.low is free"), "{reason}");
     let folder = folder("relax_initial");
-    std::fs::write(folder.join("ics.csv"), "x,y,rho,m,p\n0.5,0.5,1.0,0.001,1.0\n").unwrap();
-    let with_file = format!("{base}\n[initial]\nfile = \"{}\"\n", folder.join("ics.csv").display());
+    std::fs::write(
+        folder.join("ics.csv"),
+        "x,y,rho,m,p\n0.5,0.5,1.0,0.001,1.0\n",
+    )
+    .unwrap();
+    let with_file = format!(
+        "{base}\n[initial]\nfile = \"{}\"\n",
+        folder.join("ics.csv").display()
+    );
     let (key, reason) = scene_error(&with_file);
     assert_eq!(key, "relax", "{reason}");
     assert!(reason.contains("[initial]"), "{reason}");

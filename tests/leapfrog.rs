@@ -4,8 +4,7 @@
 //! round-off (the compatible energy update); the same bytes for one and
 //! two threads.
 
-mod common;
-use common::*;
+use crate::common::*;
 
 /// The seed's RK2 at the default Courant number.
 fn rk2() -> String {

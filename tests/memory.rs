@@ -21,10 +21,17 @@ fn is_child() -> bool {
     std::env::var_os(CHILD).is_some()
 }
 
-/// Run the test `name` of this binary in a child process (see the module doc).
+/// Run the test `name` of this module in a child process (see the module doc).
 fn in_child(name: &str) -> Output {
+    // The test's path in the binary: this module's path without the crate's name.
+    let module = module_path!().split_once("::").map_or("", |(_, m)| m);
     let out = Command::new(std::env::current_exe().unwrap())
-        .args([name, "--exact", "--nocapture", "--test-threads=1"])
+        .args([
+            &format!("{module}::{name}"),
+            "--exact",
+            "--nocapture",
+            "--test-threads=1",
+        ])
         .env(CHILD, "1")
         .output()
         .unwrap();

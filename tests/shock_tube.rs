@@ -3,8 +3,7 @@
 //! t = 0.3. Every threshold is the measured value plus a small margin
 //! (measured values in the comments; docs/validation.md has the table).
 
-mod common;
-use common::*;
+use crate::common::*;
 
 fn l1_1d(text: &str, n: usize) -> sphgas::L1Errors {
     let o = run(&scene(text, Some(n)));
@@ -81,7 +80,7 @@ fn seed_tube_1d_n10000() {
 
 /// The seed's N = 30 000 (1D, about 35 000 steps, 6 minutes on one core):
 /// not in every `cargo test` (it was half of CI's test time), run with
-/// `cargo test --release --test shock_tube -- --ignored`.
+/// `cargo test --release --test accuracy shock_tube:: -- --ignored`.
 #[test]
 #[ignore]
 fn seed_tube_1d_n30000() {

@@ -5,7 +5,7 @@
 //! step), total mass exact, total energy conserved to < 1e-3, and the shock
 //! reflected from the right wall moves at the exact reflected-shock speed
 //! within 5 %. The figures for docs/validation.md's wall comparison are printed
-//! (`cargo test --release --test walls -- --nocapture`).
+//! (`cargo test --release --test accuracy walls:: -- --nocapture`).
 
 use sphgas::exact::{RiemannProblem, State};
 use sphgas::{Scene, Sim, Snapshot};
@@ -309,7 +309,7 @@ fn monaghan_walls_2d_strip_hold_the_seed_tube_to_t_4() {
 
 /// The 2D Monaghan strip at half the spacing (3 200 gas particles), for the
 /// docs/validation.md's wall comparison; too slow for every CI run:
-/// `cargo test --release --test walls -- --ignored --nocapture`.
+/// `cargo test --release --test accuracy walls:: -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn monaghan_walls_2d_strip_at_half_the_spacing() {
