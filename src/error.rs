@@ -79,12 +79,10 @@ impl ErrorKind {
         ErrorKind::OutOfMemory,
     ];
 
-    /// The kind as a small integer, to send between processes.
+    /// The kind as a small integer, to send between processes (its
+    /// place in the declaration, which [`Self::ALL`] follows).
     pub fn code(self) -> u64 {
-        Self::ALL
-            .iter()
-            .position(|&k| k == self)
-            .expect("every kind is listed") as u64
+        self as u64
     }
 
     /// The kind a [`Self::code`] stands for (`None` for any other number).

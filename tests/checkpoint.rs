@@ -253,12 +253,13 @@ fn a_writer_killed_mid_write_leaves_the_previous_checkpoint_intact() {
     sim.save_checkpoint(&path, "previous").unwrap();
     let before = std::fs::read(&path).unwrap();
 
-    // The test's path in the binary: this module's path without the crate's name.
-    let module = module_path!().split_once("::").map_or("", |(_, m)| m);
     let mut child = std::process::Command::new(std::env::current_exe().unwrap())
         .args([
             "--exact",
-            &format!("{module}::a_writer_killed_mid_write_leaves_the_previous_checkpoint_intact"),
+            &crate::common::test_path(
+                module_path!(),
+                "a_writer_killed_mid_write_leaves_the_previous_checkpoint_intact",
+            ),
             "--test-threads",
             "1",
         ])

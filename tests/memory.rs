@@ -23,11 +23,9 @@ fn is_child() -> bool {
 
 /// Run the test `name` of this module in a child process (see the module doc).
 fn in_child(name: &str) -> Output {
-    // The test's path in the binary: this module's path without the crate's name.
-    let module = module_path!().split_once("::").map_or("", |(_, m)| m);
     let out = Command::new(std::env::current_exe().unwrap())
         .args([
-            &format!("{module}::{name}"),
+            &crate::common::test_path(module_path!(), name),
             "--exact",
             "--nocapture",
             "--test-threads=1",

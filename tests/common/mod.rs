@@ -56,3 +56,10 @@ pub fn csv_after(text: &str, particles: usize, t_end: f64, threads: usize) -> Ve
     sphgas::io::write_csv(&mut out, &sim.snapshot(), &Default::default()).unwrap();
     out
 }
+
+/// The path of test `name` of the module `module` (its `module_path!()`)
+/// in the test binary, as `--exact` wants it: without the crate's name.
+pub fn test_path(module: &str, name: &str) -> String {
+    let module = module.split_once("::").map_or("", |(_, m)| m);
+    format!("{module}::{name}")
+}
