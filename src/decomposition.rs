@@ -15,6 +15,9 @@ use crate::search::Geometry;
 use crate::{Error, Result};
 use std::ops::Range;
 
+mod collective;
+pub use collective::Reduce;
+
 /// An axis-aligned box of the domain owned by one rank (or by a node of the
 /// bisection: the union of its ranks' boxes).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -209,6 +212,19 @@ impl<const D: usize> Decomposition<D> {
         });
         self.nodes[n].children = Some([first, first + 1]);
         self.nodes[n].cut = (axis, cut);
+    }
+
+    /// The same regions without the particles they were made from, as
+    /// [`Decomposition::decode_regions`] gives them: [`Decomposition::owner`]
+    /// and [`Decomposition::owned`] are empty. What a run keeps of the
+    /// bisection of its initial gas (4 bytes a particle less, twice).
+    pub fn into_regions(mut self) -> Self {
+        self.order = Vec::new();
+        self.owner = Vec::new();
+        for node in &mut self.nodes {
+            node.particles = 0..0;
+        }
+        self
     }
 
     /// Number of ranks.

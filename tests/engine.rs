@@ -17,5 +17,6 @@ mod leapfrog;
 mod memory;
 mod neighbours_prop;
 mod pairs_prop;
+mod parts;
 mod scenes;
 mod unstable;

@@ -19,6 +19,8 @@ use sphgas::Sim;
 use sphgas_mpi::checkpoint::{self, next_multiple, parse_interval, Interval, RunRecord};
 use sphgas_mpi::partition::MpiPartition;
 use sphgas_mpi::{exchange_halos, gather_snapshot, sum_totals, summation_density, HaloParticle};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// The largest relative difference allowed between a rank's summation
@@ -96,6 +98,72 @@ enum Command {
     },
 }
 
+/// The signals that stop a run after its current step, with a checkpoint.
+const STOP_SIGNALS: [i32; 3] = [
+    signal_hook::consts::SIGTERM,
+    signal_hook::consts::SIGINT,
+    signal_hook::consts::SIGHUP,
+];
+
+/// The last stop signal this rank received (0: none).
+static STOP: std::sync::OnceLock<Arc<AtomicUsize>> = std::sync::OnceLock::new();
+
+/// Catch the stop signals: the first is noted for the step loop, a second
+/// one while it is handled ends the process at once (code 128 + signal).
+fn catch_stop_signals() -> std::io::Result<()> {
+    let received = Arc::new(AtomicUsize::new(0));
+    let once = Arc::new(AtomicBool::new(false));
+    for sig in STOP_SIGNALS {
+        signal_hook::flag::register_conditional_shutdown(sig, 128 + sig, once.clone())?;
+        signal_hook::flag::register(sig, once.clone())?;
+        signal_hook::flag::register_usize(sig, received.clone(), sig as usize)?;
+    }
+    let _ = STOP.set(received);
+    Ok(())
+}
+
+fn stop_signal() -> usize {
+    STOP.get().map_or(0, |s| s.load(Ordering::SeqCst))
+}
+
+/// The failure of a run stopped by `signal` after a step: every rank's part
+/// saved when `saved` (in the run's checkpoint folder), the state as
+/// `interrupted.csv` in the output folder; the code is 128 + the signal.
+fn interrupted<const D: usize>(
+    comm: &SimpleCommunicator,
+    sim: &Sim<D>,
+    plan: &Plan,
+    signal: i32,
+    saved: bool,
+) -> Failure {
+    let name = match signal {
+        signal_hook::consts::SIGTERM => "SIGTERM",
+        signal_hook::consts::SIGINT => "SIGINT",
+        signal_hook::consts::SIGHUP => "SIGHUP",
+        _ => "a signal",
+    };
+    let dir = &plan.record.checkpoint_dir;
+    let resume = if saved {
+        format!(
+            "every rank's part is in {}: resume with `mpirun -np {} sphgas-mpi run --restart {}`",
+            dir.display(),
+            comm.size(),
+            dir.display()
+        )
+    } else {
+        "no checkpoint written (a --serial run, or neither --checkpoint-dir nor --output)".into()
+    };
+    Failure {
+        message: format!(
+            "stopped by {name} at t = {} after step {}; {resume}",
+            sim.time(),
+            sim.steps()
+        ),
+        code: (128 + signal).min(255) as u8,
+        elsewhere: false,
+    }
+}
+
 /// A failed command: its message and exit code, and whether the failure
 /// was another rank's (reported there).
 #[derive(Clone)]
@@ -131,6 +199,10 @@ fn main() -> ExitCode {
         return ExitCode::from(1);
     };
     let world = universe.world();
+    if let Err(e) = catch_stop_signals() {
+        eprintln!("sphgas-mpi: error: cannot catch signals: {e}");
+        return ExitCode::from(1);
+    }
     let result = match Cli::try_parse() {
         Ok(cli) => match cli.command {
             Command::HaloCheck { scene, particles } => halo_check(&world, &scene, particles),
@@ -327,20 +399,26 @@ fn together<C: Communicator>(comm: &C, result: Result<(), Failure>) -> Result<()
     }
 }
 
-/// A new run: the scene built on every rank, its gas split.
+/// A new run: every rank builds its own part of the scene (the gas in its
+/// region of the bisection of the whole gas by count), or with `serial`
+/// the whole scene.
 fn start<const D: usize>(
     comm: &SimpleCommunicator,
     plan: Plan,
     serial: bool,
 ) -> Result<(), Failure> {
-    let mut sim = plan.scene.build_sim::<D>()?;
-    sim.set_threads(plan.record.threads)?;
     let mut stats = None;
-    if !serial {
-        let part = MpiPartition::for_sim(comm, &sim)?.with_rebalance(plan.rebalance)?;
+    let mut sim = if serial {
+        plan.scene.build_sim::<D>()?
+    } else {
+        let (rank, size) = (comm.rank() as usize, comm.size() as usize);
+        let (mut sim, split) = plan.scene.build_part::<D>(rank, size)?;
+        let part = MpiPartition::for_part(comm, &sim, split)?.with_rebalance(plan.rebalance)?;
         stats = Some(part.stats());
         sim.set_partition(Box::new(part))?;
-    }
+        sim
+    };
+    sim.set_threads(plan.record.threads)?;
     let clock = Instant::now();
     sim.prepare()?;
     steps(comm, sim, &plan, stats, serial, clock, true)
@@ -536,24 +614,29 @@ fn steps<const D: usize>(
             .into_iter()
             .flatten()
             .fold(f64::INFINITY, f64::min);
-        match plan.every {
-            Some(Interval::Wall(every)) => {
-                while sim.time() < stop {
-                    last = Some(sim.step_until(stop)?);
-                    // One decision for all ranks: the clocks differ.
-                    let due = last_saved.elapsed() >= every;
-                    let mut any = 0i32;
-                    comm.all_reduce_into(&(due as i32), &mut any, SystemOperation::max());
-                    if any != 0 && sim.time() < scene.t_end {
-                        save(&mut sim)?;
-                        last_saved = Instant::now();
-                    }
+        while sim.time() < stop {
+            last = Some(sim.step_until(stop)?);
+            // One decision for all ranks after every step (the clocks
+            // differ, and a signal may reach one rank only): a wall-clock
+            // checkpoint due, and the largest stop signal received.
+            let due = match plan.every {
+                Some(Interval::Wall(every)) => last_saved.elapsed() >= every,
+                _ => false,
+            };
+            let mine = [due as i32, stop_signal() as i32];
+            let mut all = [0i32; 2];
+            comm.all_reduce_into(&mine[..], &mut all[..], SystemOperation::max());
+            if all[1] != 0 {
+                let checkpoint = !serial && !plan.record.checkpoint_dir.as_os_str().is_empty();
+                if checkpoint {
+                    save(&mut sim)?;
                 }
+                write(&sim, "interrupted")?;
+                return Err(interrupted(comm, &sim, plan, all[1], checkpoint));
             }
-            _ => {
-                if let Some(info) = sim.advance_to(stop)? {
-                    last = Some(info);
-                }
+            if all[0] != 0 && sim.time() < scene.t_end {
+                save(&mut sim)?;
+                last_saved = Instant::now();
             }
         }
         if let Some(&&(k, t)) = next_output.peek() {

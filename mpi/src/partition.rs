@@ -7,12 +7,14 @@
 //! ([`Decomposition::locate`]). When the load drifts — the largest rank's
 //! gas over the mean beyond the partition's limit
 //! ([`MpiPartition::with_rebalance`]) — an exchange first bisects the
-//! current gas again (every rank the same positions in rank order, so the
-//! same regions), and the migration of step 2 moves the particles to their
-//! new owners. Every rank builds the whole scene; the first
-//! exchange keeps each rank's own particles and every boundary particle
-//! (walls are fixed and few: each rank keeps them all, and owns those in
-//! its region). At every exchange:
+//! current gas again, all ranks together without gathering it
+//! ([`Decomposition::bisect_collective`], so every rank gets the same
+//! regions), and the migration of step 2 moves the particles to their new
+//! owners. A rank starts from its own part of the scene
+//! ([`sphgas::Scene::build_part`]) or, through the C API, from the whole
+//! gas; the first exchange keeps each rank's own particles and every
+//! boundary particle (walls are fixed and few: each rank keeps them all,
+//! and owns those in its region). At every exchange:
 //!
 //! 1. every rank's largest h (gas and walls) and its own gas count are
 //!    gathered: H, and the imbalance (which may rebalance, above);
@@ -93,7 +95,9 @@ pub struct MpiPartition<const D: usize> {
     reach: f64,
     support: f64,
     depth: usize,
-    /// The first exchange: every rank holds the whole scene.
+    /// The first exchange: every rank holds its own gas (its part of the
+    /// scene, [`sphgas::Scene::build_part`], or the whole gas, gathered
+    /// through the C API) and no copies.
     first: bool,
     /// The largest h of the last exchange (H).
     widest_h: f64,
@@ -109,11 +113,8 @@ pub struct MpiPartition<const D: usize> {
     keep: Vec<usize>,
     counts: Vec<Count>,
     incoming: Vec<Count>,
-    /// Every rank's (largest h, own gas count), and for a rebalance every
-    /// rank's own gas positions.
+    /// Every rank's (largest h, own gas count).
     loads: Vec<f64>,
-    positions: Vec<f64>,
-    everyone: Vec<f64>,
     send_at: Vec<Count>,
     recv_at: Vec<Count>,
     /// Shared with whoever asked ([`MpiPartition::stats`]): the partition
@@ -205,8 +206,6 @@ impl<const D: usize> MpiPartition<D> {
             counts: Vec::new(),
             incoming: Vec::new(),
             loads: Vec::new(),
-            positions: Vec::new(),
-            everyone: Vec::new(),
             send_at: Vec::new(),
             recv_at: Vec::new(),
             stats: Arc::default(),
@@ -227,14 +226,29 @@ impl<const D: usize> MpiPartition<D> {
             lo: sim.domain().lo,
             hi: sim.domain().hi,
         };
-        let wrapping = sim.boundaries().wrapping();
         let split =
             Decomposition::bisect(&gas, &vec![1.0; gas.len()], &domain, comm.size() as usize)?;
+        Self::for_part(comm, sim, split)
+    }
+
+    /// The partition of a part built by [`sphgas::Scene::build_part`]
+    /// (the rank's own gas of `decomposition`, before its first
+    /// derivation), for the pair reach, kernel support and halo depth of
+    /// `sim`'s scheme.
+    pub fn for_part(
+        comm: &SimpleCommunicator,
+        sim: &Sim<D>,
+        decomposition: Decomposition<D>,
+    ) -> Result<Self> {
+        let domain = RankBox {
+            lo: sim.domain().lo,
+            hi: sim.domain().hi,
+        };
         MpiPartition::new(
             comm,
-            split,
+            decomposition,
             domain,
-            wrapping,
+            sim.boundaries().wrapping(),
             sim.search_reach(),
             sim.support(),
             sim.halo_depth(),
@@ -554,42 +568,22 @@ impl<const D: usize> Partition<D> for MpiPartition<D> {
 
 impl<const D: usize> MpiPartition<D> {
     /// New regions from every rank's own gas (rows `0..gas` that `mine`
-    /// says are owned), gathered in rank order so that every rank bisects
-    /// the same positions. Collective.
+    /// says are owned), bisected together without gathering them
+    /// ([`Decomposition::bisect_collective`]: reductions of counts and
+    /// coordinates, so every rank gets the same regions). Collective.
     fn bisect_again(
         &mut self,
         p: &Particles<D>,
         gas: usize,
         mine: &dyn Fn(usize) -> bool,
     ) -> Result<()> {
-        self.positions.clear();
-        for i in (0..gas).filter(|&i| mine(i)) {
-            self.positions.extend_from_slice(p.position[i].as_slice());
-        }
-        let comm = &self.comm.0;
-        self.counts.clear();
-        self.counts.resize(self.size, 0);
-        comm.all_gather_into(&(self.positions.len() as Count), &mut self.counts[..]);
-        offsets_into(&self.counts, &mut self.recv_at);
-        let total: usize = self.counts.iter().map(|&c| c as usize).sum();
-        self.everyone.clear();
-        self.everyone.try_reserve(total).map_err(|_| {
-            Error::NotReady(format!(
-                "no memory to gather the {} gas positions a rebalance bisects",
-                total / D
-            ))
-        })?;
-        self.everyone.resize(total, 0.0);
-        let mut into =
-            PartitionMut::new(&mut self.everyone[..], &self.counts[..], &self.recv_at[..]);
-        comm.all_gather_varcount_into(&self.positions[..], &mut into);
-        let position: Vec<Vector<D>> = self
-            .everyone
-            .chunks_exact(D)
-            .map(Vector::<D>::from_column_slice)
+        let own: Vec<Vector<D>> = (0..gas)
+            .filter(|&i| mine(i))
+            .map(|i| p.position[i])
             .collect();
-        let work = vec![1.0; position.len()];
-        self.decomposition = Decomposition::bisect(&position, &work, &self.domain, self.size)?;
+        let mut reduce = Reduction(&self.comm.0);
+        self.decomposition =
+            Decomposition::bisect_collective(&own, &self.domain, self.size, &mut reduce)?;
         self.regions = (0..self.size)
             .map(|r| self.decomposition.region(r, self.wrapping))
             .collect();
@@ -610,7 +604,7 @@ impl<const D: usize> MpiPartition<D> {
         let travels = |i: usize| i < gas || p.kind[i].drifts();
         // 1. H over every rank's own gas and the walls; every rank's own
         //    gas count, and the regions bisected again if they drifted
-        //    apart (not on the first exchange: every rank has every particle).
+        //    apart (not on the first exchange: the regions were just made).
         let local_h = (0..n)
             .filter(|&i| (i < gas && mine(i)) || (i >= gas && p.kind[i] != Kind::Halo))
             .map(|i| p.smoothing_length[i])
@@ -641,8 +635,8 @@ impl<const D: usize> MpiPartition<D> {
             }
         }
         // 2. Own rows to their owner (on the first exchange every rank has
-        //    every particle: each keeps its own, none is sent). Copies are
-        //    dropped: they come again in step 3.
+        //    its own gas, and perhaps others': each keeps its own, none is
+        //    sent). Copies are dropped: they come again in step 3.
         self.keep.clear();
         let mut migrated = 0u64;
         for s in &mut self.send {
@@ -756,6 +750,25 @@ impl<const D: usize> MpiPartition<D> {
         }
         *rows.gas = gas_rows;
         self.first = false;
+        Ok(())
+    }
+}
+
+/// The reductions of a collective bisection over a communicator.
+struct Reduction<'a>(&'a SimpleCommunicator);
+
+impl sphgas::decomposition::Reduce for Reduction<'_> {
+    fn sum(&mut self, values: &mut [f64]) -> Result<()> {
+        let mine = values.to_vec();
+        self.0
+            .all_reduce_into(&mine[..], values, SystemOperation::sum());
+        Ok(())
+    }
+
+    fn min(&mut self, values: &mut [f64]) -> Result<()> {
+        let mine = values.to_vec();
+        self.0
+            .all_reduce_into(&mine[..], values, SystemOperation::min());
         Ok(())
     }
 }

@@ -8,7 +8,8 @@
 //! printed once; the flow sides (recycle, inflow, outflow) create the same
 //! particles with the same ids as one process; rebalancing keeps the
 //! load even; a run resumed from its part files continues bit for bit, on
-//! the same ranks only. Every run has a timeout: a hang fails the test.
+//! the same ranks only, after a stop signal too. Every run has a timeout:
+//! a hang fails the test.
 
 mod common;
 
@@ -261,7 +262,10 @@ fn rebalancing_keeps_the_load_even_and_the_run_one_process() {
     let fixed = run(3, &path, &["--rebalance", "off"], &out_dir("rebalance-off"));
     let (count, end, _) = rebalancing(&fixed);
     assert_eq!(count, 0, "{fixed}");
-    assert!(end > 1.3, "the tube's load drifts without rebalancing: {fixed}");
+    assert!(
+        end > 1.3,
+        "the tube's load drifts without rebalancing: {fixed}"
+    );
     let dir = out_dir("rebalance-on");
     let even = run(3, &path, &["--rebalance", "1.02"], &dir);
     let (count, end, most) = rebalancing(&even);
@@ -282,7 +286,14 @@ fn rebalancing_keeps_the_load_even_and_the_run_one_process() {
 #[test]
 fn a_run_resumed_on_the_same_ranks_continues_bit_for_bit() {
     for (name, file, ranks, extra, at, end) in [
-        ("tube", "sod_seed_1d.toml", 3, &["--rebalance", "1.02"][..], "0.25", "0.3"),
+        (
+            "tube",
+            "sod_seed_1d.toml",
+            3,
+            &["--rebalance", "1.02"][..],
+            "0.25",
+            "0.3",
+        ),
         ("recycle", "recycle_2d.toml", 2, &[][..], "0.5", "0.8"),
     ] {
         let path = scene(file);
@@ -298,21 +309,28 @@ fn a_run_resumed_on_the_same_ranks_continues_bit_for_bit() {
             .map(|r| parts.join(format!("checkpoint.rank-{r:04}-of-{ranks:04}.ckpt")))
             .collect();
         assert!(files.iter().all(|f| f.is_file()), "{files:?}");
-        let args: Vec<&OsStr> = vec![
-            "run".as_ref(),
-            "--restart".as_ref(),
-            parts.as_os_str(),
-            "--t-end".as_ref(),
-            end.as_ref(),
-        ];
-        let out = mpirun_within(ranks, &args, Duration::from_secs(300));
-        assert!(out.status.success(), "{name}: {}", text(&out.stderr));
-        assert_eq!(
-            std::fs::read(whole.join("final.csv")).unwrap(),
-            std::fs::read(parts.join("final.csv")).unwrap(),
-            "{name}: resumed on {ranks} ranks, final.csv"
-        );
+        resumes_as(ranks, &parts, end, &whole, name);
     }
+}
+
+/// `sphgas-mpi run --restart parts --t-end end` on `ranks` ranks ends with
+/// the `final.csv` bytes of the run in `whole`, which never stopped.
+#[track_caller]
+fn resumes_as(ranks: usize, parts: &Path, end: &str, whole: &Path, what: &str) {
+    let args: Vec<&OsStr> = vec![
+        "run".as_ref(),
+        "--restart".as_ref(),
+        parts.as_os_str(),
+        "--t-end".as_ref(),
+        end.as_ref(),
+    ];
+    let out = mpirun_within(ranks, &args, Duration::from_secs(300));
+    assert!(out.status.success(), "{what}: {}", text(&out.stderr));
+    assert_eq!(
+        std::fs::read(whole.join("final.csv")).unwrap(),
+        std::fs::read(parts.join("final.csv")).unwrap(),
+        "{what}: resumed on {ranks} ranks, final.csv"
+    );
 }
 
 /// Part files restart on the ranks that wrote them: on another count, or
@@ -327,13 +345,118 @@ fn a_restart_on_other_ranks_is_refused_by_name() {
         &dir,
     );
     for (ranks, at, says) in [
-        (3, dir.clone(), "written on 2 rank(s), this run has 3: restart it with mpirun -np 2"),
-        (2, dir.join("nowhere"), "no checkpoint of sphgas-mpi run there"),
+        (
+            3,
+            dir.clone(),
+            "written on 2 rank(s), this run has 3: restart it with mpirun -np 2",
+        ),
+        (
+            2,
+            dir.join("nowhere"),
+            "no checkpoint of sphgas-mpi run there",
+        ),
     ] {
-        let out = mpirun(ranks, &["run".as_ref(), "--restart".as_ref(), at.as_os_str()]);
+        let out = mpirun(
+            ranks,
+            &["run".as_ref(), "--restart".as_ref(), at.as_os_str()],
+        );
         let stderr = text(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{stderr}");
         assert_eq!(stderr.matches("sphgas-mpi: error:").count(), 1, "{stderr}");
         assert!(stderr.contains(says), "{stderr}");
     }
+}
+
+/// SIGTERM to one rank of a running `sphgas-mpi run` stops every rank
+/// after the same step (one reduction a step), with every rank's part
+/// saved, the state as `interrupted.csv`, the reason printed once and the
+/// code 128 + 15; the run resumed from those parts ends as one that was
+/// never stopped, bit for bit.
+#[test]
+fn a_stop_signal_to_one_rank_saves_every_part_and_the_run_resumes_as_if_never_stopped() {
+    use std::process::{Command, Stdio};
+    use std::time::Instant;
+    let (path, ranks, end) = (scene("sod_seed_2d.toml"), 2, "0.05");
+    let whole = out_dir("signal-whole");
+    run(
+        ranks,
+        &path,
+        &["--particles", "20000", "--t-end", end],
+        &whole,
+    );
+    let parts = out_dir("signal-parts");
+    let mut child = Command::new("mpirun")
+        .args(["--oversubscribe", "-np", &ranks.to_string()])
+        .arg(env!("CARGO_BIN_EXE_sphgas-mpi"))
+        .args(["run".as_ref(), path.as_os_str()])
+        .args(["--particles", "20000", "--t-end", "50", "--output"])
+        .arg(&parts)
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("mpirun");
+    let start = Instant::now();
+    let first = parts.join("snapshot_0000.csv");
+    while !first.is_file() {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "no first snapshot"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // The ranks are the processes other than mpirun whose command line
+    // names this output folder; one of them gets the signal.
+    let listed = Command::new("pgrep")
+        .args(["-f", &parts.display().to_string()])
+        .output()
+        .expect("pgrep");
+    let rank_pid = text(&listed.stdout)
+        .split_whitespace()
+        .filter_map(|p| p.parse::<u32>().ok())
+        .find(|&p| p != child.id())
+        .expect("a rank's process");
+    let killed = Command::new("kill")
+        .args(["-TERM", &rank_pid.to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > Duration::from_secs(300) {
+            child.kill().unwrap();
+            panic!("no end after SIGTERM");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let out = child.wait_with_output().unwrap();
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(128 + 15), "{stderr}");
+    assert_eq!(
+        stderr
+            .matches("sphgas-mpi: error: stopped by SIGTERM at t = ")
+            .count(),
+        1,
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("resume with `mpirun -np 2 sphgas-mpi run --restart"),
+        "{stderr}"
+    );
+    let t: f64 = stderr
+        .split("stopped by SIGTERM at t = ")
+        .nth(1)
+        .and_then(|s| s.split_whitespace().next())
+        .and_then(|s| s.parse().ok())
+        .expect("the time of the stop");
+    assert!(
+        t > 0.0 && t < 0.05,
+        "stopped at t = {t}, before the comparison's end"
+    );
+    assert!(parts.join("interrupted.csv").is_file());
+    for r in 0..ranks {
+        let f = parts.join(format!("checkpoint.rank-{r:04}-of-{ranks:04}.ckpt"));
+        assert!(f.is_file(), "{}", f.display());
+    }
+    resumes_as(ranks, &parts, end, &whole, "after SIGTERM");
 }

@@ -68,6 +68,20 @@ pub enum BoundaryKind {
 }
 
 impl BoundaryKind {
+    /// Whether a side of this kind makes boundary particles from the gas
+    /// beside it when the simulation is prepared (walls, flow buffers).
+    pub fn makes_particles(self) -> bool {
+        matches!(
+            self,
+            BoundaryKind::MorrisWall
+                | BoundaryKind::MonaghanWall
+                | BoundaryKind::Inflow
+                | BoundaryKind::Outflow
+        )
+    }
+}
+
+impl BoundaryKind {
     /// Every kind; a kind's position here is its code in checkpoints.
     pub const ALL: [BoundaryKind; 7] = [
         BoundaryKind::Free,
@@ -302,6 +316,18 @@ pub struct BoundarySet<const D: usize> {
     has_events: bool,
 }
 
+/// What boundary creation reads of the whole gas, for a part of a
+/// distributed run that holds only the gas beside its boundary sides
+/// besides its own ([`crate::Scene::build_part`]): the largest h (which
+/// sizes the Morris layers and the flow buffers) and the largest
+/// (|v| + c)² (the Monaghan walls' repulsion, [`monaghan::signal_speed2`]).
+/// Each is a floor under what the rows present give.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WholeGas {
+    pub smoothing_length: f64,
+    pub signal_speed2: f64,
+}
+
 impl<const D: usize> BoundarySet<D> {
     /// The boundaries `kinds` (validated by the caller) of `domain` for gas
     /// of law `eos` under `scheme`.
@@ -351,15 +377,20 @@ impl<const D: usize> BoundarySet<D> {
 
     /// Create the boundary particles the sides need, in this order: Morris
     /// and Monaghan walls, inflow and outflow buffers, each sized from the
-    /// largest h present.
+    /// largest h present (and of `whole`, for a part of a distributed run).
     pub fn create(
         &mut self,
         particles: &mut Particles<D>,
         scheme: &dyn Scheme<D>,
         next_id: &mut u64,
+        whole: Option<&WholeGas>,
     ) -> Result<()> {
         let (kinds, domain) = (&self.kinds, &self.domain);
-        let h_max = |p: &Particles<D>| p.smoothing_length.iter().fold(0.0f64, |a, &h| a.max(h));
+        let floor = whole.copied().unwrap_or_default();
+        let h_max = |p: &Particles<D>| {
+            let h = floor.smoothing_length;
+            p.smoothing_length.iter().fold(h, |a, &h| a.max(h))
+        };
         if kinds.any(BoundaryKind::MorrisWall) {
             let depth = morris::depth(
                 scheme.support(),
@@ -375,6 +406,7 @@ impl<const D: usize> BoundarySet<D> {
                 kinds,
                 domain,
                 &self.flow.gas,
+                floor.signal_speed2,
                 next_id,
             )?);
         }

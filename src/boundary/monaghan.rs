@@ -102,6 +102,17 @@ impl WallForce {
     }
 }
 
+/// (|v| + c)² of a gas particle: the largest over the gas sets the walls'
+/// repulsion ([`create`]).
+pub fn signal_speed2<const D: usize>(
+    gas_law: &IdealGas,
+    velocity: &Vector<D>,
+    internal_energy: f64,
+) -> f64 {
+    let s = velocity.norm() + gas_law.sound_speed_of_energy(internal_energy);
+    s * s
+}
+
 /// Create the Monaghan wall particles: one layer on each wall side, the gas
 /// within one local spacing (m/ρ)^(1/D) of the side projected onto it (for a
 /// lattice, its first row), twice as fine along the wall in 2D and 3D. Axes are
@@ -119,6 +130,7 @@ pub fn create<const D: usize>(
     boundaries: &Boundaries<D>,
     domain: &Domain<D>,
     gas_law: &IdealGas,
+    speed2_floor: f64,
     next_id: &mut u64,
 ) -> Result<MonaghanWalls<D>> {
     let mut forces = [[WallForce::default(); 2]; D];
@@ -126,11 +138,13 @@ pub fn create<const D: usize>(
     let speed2 = (0..particles.len())
         .filter(|&i| gas(particles.kind[i]))
         .map(|i| {
-            let c = gas_law.sound_speed_of_energy(particles.internal_energy[i]);
-            let s = particles.velocity[i].norm() + c;
-            s * s
+            signal_speed2(
+                gas_law,
+                &particles.velocity[i],
+                particles.internal_energy[i],
+            )
         })
-        .fold(0.0f64, f64::max);
+        .fold(speed2_floor, f64::max);
     for (a, side) in boundaries.sides(BoundaryKind::MonaghanWall) {
         let wall = domain.plane(a, side);
         let n = particles.len();
@@ -361,7 +375,7 @@ mod tests {
         let mut p = column();
         let mut next_id = 10;
         let gas = IdealGas::new(1.4).unwrap();
-        let walls = create(&mut p, &b, &domain, &gas, &mut next_id).unwrap();
+        let walls = create(&mut p, &b, &domain, &gas, 0.0, &mut next_id).unwrap();
         assert_eq!(p.len(), 12);
         assert_eq!(next_id, 12);
         assert_eq!(p.position[10][0], 0.0);
@@ -390,6 +404,7 @@ mod tests {
             &b,
             &domain,
             &IdealGas::new(1.4).unwrap(),
+            0.0,
             &mut next_id,
         )
         .unwrap();

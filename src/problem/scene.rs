@@ -141,7 +141,8 @@ use super::kelvin_helmholtz::KelvinHelmholtz;
 use super::riemann::RiemannReference;
 use super::square::Square;
 use super::vortex::GreshoReference;
-use crate::boundary::{Boundaries, BoundaryKind, InflowState, Repulsion};
+use crate::boundary::{monaghan, Boundaries, BoundaryKind, InflowState, Repulsion, WholeGas};
+use crate::decomposition::{Decomposition, RankBox};
 use crate::domain::{Domain, Side};
 use crate::eos::IdealGas;
 use crate::exact::{GreshoVortex, Noh, RiemannProblem, SedovTaylor, ShearLayer, State};
@@ -1149,6 +1150,46 @@ impl Scene {
     /// any is made: if it is not there, [`Error::OutOfMemory`] with the
     /// estimate.
     pub fn build_sim<const D: usize>(&self) -> Result<Sim<D>> {
+        Ok(self.assemble::<D>(None)?.0)
+    }
+
+    /// The part of [`Scene::build_sim`]'s simulation that rank `rank` of
+    /// `ranks` holds in a distributed run, and the regions it is part of
+    /// (without particles, [`Decomposition::into_regions`]): the whole gas
+    /// is split by orthogonal recursive bisection of its count
+    /// ([`Decomposition::bisect`], over the domain), and only the gas in
+    /// the rank's region ([`Decomposition::locate`]) becomes rows, with the
+    /// ids it has in the whole simulation — and, as copies that the first
+    /// exchange drops ([`crate::partition::OWNED`] 0), the gas beside the
+    /// sides that make boundary particles, so that every part makes the
+    /// whole simulation's boundary particles, ids included, when it is
+    /// prepared. Memory for the rows is reserved for this part only, so
+    /// the whole scene need not fit one process as rows: what every rank
+    /// still holds whole, for the length of this call, is the initial gas
+    /// as 2D + 3 values a particle (position, velocity, mass, density,
+    /// energy) and the bisection's positions, ones and order (D + 1 values
+    /// and two 4-byte indices a particle). The union of the parts' own gas
+    /// is the whole simulation's gas, bit for bit.
+    pub fn build_part<const D: usize>(
+        &self,
+        rank: usize,
+        ranks: usize,
+    ) -> Result<(Sim<D>, Decomposition<D>)> {
+        if rank >= ranks {
+            return Err(Error::arg(
+                "rank",
+                format!("rank {rank} of {ranks}: must be below the rank count"),
+            ));
+        }
+        let (sim, split) = self.assemble::<D>(Some((rank, ranks)))?;
+        Ok((sim, split.expect("a part build bisects")))
+    }
+
+    /// [`Scene::build_sim`], or with `part` = (rank, ranks) [`Scene::build_part`].
+    fn assemble<const D: usize>(
+        &self,
+        part: Option<(usize, usize)>,
+    ) -> Result<(Sim<D>, Option<Decomposition<D>>)> {
         if self.dimension != D {
             return Err(Error::scene(
                 "dimension",
@@ -1165,9 +1206,11 @@ impl Scene {
         )
         .map_err(Error::in_scene)?;
         let estimate = self.estimate_with(&mut sim)?;
-        sim.reserve_rows(estimate.particles(), estimate.stride)?;
+        if part.is_none() {
+            sim.reserve_rows(estimate.particles(), estimate.stride)?;
+        }
         let mut gas: Vec<Seed<D>> = Vec::new();
-        let seeds = estimate.gas - self.disk.as_ref().map_or(0, |d| d.particles as usize);
+        let seeds = estimate.gas;
         crate::memory::grow(&mut gas, seeds).map_err(|_| {
             let size = std::mem::size_of::<Seed<D>>() as u64;
             Error::out_of_memory(
@@ -1246,27 +1289,119 @@ impl Scene {
             }
             None => {}
         }
-        for s in gas {
-            sim.add_gas(s.position, s.velocity, s.mass, s.density, s.internal_energy)?;
-        }
         let potential = self.potential::<D>()?;
         if let Some(spec) = &self.disk {
             let disk = spec.disk("disk", self.gas.gamma, D)?;
             let pull = |x: &Vector<D>| potential.as_ref().map_or(Vector::<D>::zeros(), |p| p.at(x));
-            let gas = disk.particles::<D>(
+            let made = disk.particles::<D>(
                 spec.particles as usize,
                 spec.centre::<D>(),
                 self.gas.gamma,
                 pull,
             )?;
-            for q in gas {
-                sim.add_gas(q.position, q.velocity, q.mass, q.density, q.internal_energy)?;
-            }
+            gas.extend(made.into_iter().map(|q| Seed {
+                position: q.position,
+                velocity: q.velocity,
+                mass: q.mass,
+                density: q.density,
+                internal_energy: q.internal_energy,
+            }));
         }
+        let split = match part {
+            None => {
+                for s in gas {
+                    sim.add_gas(s.position, s.velocity, s.mass, s.density, s.internal_energy)?;
+                }
+                None
+            }
+            Some((rank, ranks)) => {
+                Some(self.add_part(&mut sim, gas, &eos, rank, ranks, &estimate)?)
+            }
+        };
         if let Some(p) = potential {
             sim.set_external_acceleration(Some(Box::new(p)));
         }
-        Ok(sim)
+        Ok((sim, split))
+    }
+
+    /// Rank `rank`'s gas of `gas`, the whole initial gas, into `sim`: the
+    /// gas is bisected by count over the domain into `ranks` regions; the
+    /// rank's own become rows, and so does, as copies the first exchange
+    /// drops ([`Sim::add_gas_copy`]), the other gas within 3 supports of the
+    /// largest h of a side that makes boundary particles (the deepest
+    /// reach of their making: Morris layers 2.5 supports, flow buffers 1.25),
+    /// so that they come out as the whole simulation's. Every other
+    /// particle only takes its id. Returns the bisection.
+    fn add_part<const D: usize>(
+        &self,
+        sim: &mut Sim<D>,
+        gas: Vec<Seed<D>>,
+        eos: &IdealGas,
+        rank: usize,
+        ranks: usize,
+        estimate: &MemoryEstimate,
+    ) -> Result<Decomposition<D>> {
+        let n = gas.len();
+        let mut position: Vec<Vector<D>> = Vec::new();
+        let mut work: Vec<f64> = Vec::new();
+        if crate::memory::grow(&mut position, n).is_err()
+            || crate::memory::grow(&mut work, n).is_err()
+        {
+            let bytes = (n * (D + 1) * std::mem::size_of::<f64>()) as u64;
+            return Err(Error::out_of_memory(
+                "the bisection's positions",
+                bytes,
+                n as u64,
+            ));
+        }
+        position.extend(gas.iter().map(|s| s.position));
+        work.resize(n, 1.0);
+        let domain = *sim.domain();
+        let bounds = RankBox {
+            lo: domain.lo,
+            hi: domain.hi,
+        };
+        let split = Decomposition::bisect(&position, &work, &bounds, ranks)?.into_regions();
+        drop((position, work));
+        let mut whole = WholeGas::default();
+        for s in &gas {
+            let h = sim.smoothing_length_for(s.mass, s.density);
+            let speed2 = monaghan::signal_speed2(eos, &s.velocity, s.internal_energy);
+            whole.smoothing_length = whole.smoothing_length.max(h);
+            whole.signal_speed2 = whole.signal_speed2.max(speed2);
+        }
+        let reach = 3.0 * sim.support() * whole.smoothing_length;
+        let kinds = *sim.boundaries();
+        let sides: Vec<(usize, Side)> = (0..D)
+            .flat_map(|a| [(a, Side::Low), (a, Side::High)])
+            .filter(|&(a, side)| kinds.get(a, side).makes_particles())
+            .collect();
+        let near_side = |x: &Vector<D>| {
+            sides
+                .iter()
+                .any(|&(a, side)| domain.inside(x, a, side) < reach)
+        };
+        let (mut own, mut copies) = (0usize, 0usize);
+        for s in &gas {
+            if split.locate(&s.position) == rank {
+                own += 1;
+            } else if near_side(&s.position) {
+                copies += 1;
+            }
+        }
+        sim.reserve_rows(own + copies + estimate.boundary, estimate.stride)?;
+        sim.set_whole_gas(whole);
+        for s in gas {
+            let (x, v, m, rho, e) = (s.position, s.velocity, s.mass, s.density, s.internal_energy);
+            if split.locate(&x) == rank {
+                sim.add_gas(x, v, m, rho, e)?;
+            } else if near_side(&x) {
+                sim.add_gas_copy(x, v, m, rho, e)?;
+            } else {
+                sim.pass_over_gas(x, v, m, rho, e)?;
+            }
+        }
+        Ok(split)
     }
 
     /// The scene's potential in dimension D (None: no potential).

@@ -123,6 +123,10 @@ pub struct Sim<const D: usize> {
     /// The other parts of a distributed run, when this is one
     /// ([`crate::partition`]).
     partition: Option<Box<dyn crate::partition::Partition<D>>>,
+    /// What the boundary particles are made from of the whole gas, for a
+    /// part of a distributed run that holds only some of it
+    /// ([`crate::Scene::build_part`]).
+    whole_gas: Option<crate::boundary::WholeGas>,
 }
 
 impl<const D: usize> Sim<D> {

@@ -24,6 +24,24 @@ impl<const D: usize> Sim<D> {
         Ok(())
     }
 
+    /// [`Sim::add_gas`] for a particle another part of a distributed run
+    /// owns, which this part holds only to make its boundary particles as
+    /// the whole simulation makes them ([`crate::Scene::build_part`]): its
+    /// [`OWNED`] is 0, so the first exchange drops it.
+    pub(crate) fn add_gas_copy(
+        &mut self,
+        position: crate::Vector<D>,
+        velocity: crate::Vector<D>,
+        mass: f64,
+        density: f64,
+        internal_energy: f64,
+    ) -> Result<u64> {
+        let k = self.particles.try_add_column(owned_column())?;
+        let id = self.add_gas(position, velocity, mass, density, internal_energy)?;
+        self.particles.extra[k].values[self.gas - 1] = 0.0;
+        Ok(id)
+    }
+
     /// The reach of the pair lists in units of max(h_i, h_j) (the kernel's
     /// support, times the growth of h one set of lists allows): how far a
     /// part's sums reach into the others'.

@@ -73,6 +73,7 @@ impl<const D: usize> Sim<D> {
             reserved: (0, 0),
             kick: Default::default(),
             partition: None,
+            whole_gas: None,
         })
     }
 
@@ -84,6 +85,60 @@ impl<const D: usize> Sim<D> {
         &mut self,
         position: Vector<D>,
         velocity: Vector<D>,
+        mass: f64,
+        density: f64,
+        internal_energy: f64,
+    ) -> Result<u64> {
+        let id = self.next_gas_id(&position, &velocity, mass, density, internal_energy)?;
+        self.particles.try_push(
+            id,
+            NewParticle {
+                kind: Kind::Gas,
+                position,
+                velocity,
+                mass,
+                density,
+                internal_energy,
+                smoothing_length: self.scheme.smoothing_length(mass, density),
+            },
+        )?;
+        self.next_id += 1;
+        // Keep gas rows first: the new row goes where the boundary rows start.
+        let last = self.particles.len() - 1;
+        self.particles.swap(self.gas, last);
+        self.gas += 1;
+        self.prepared = false;
+        Ok(id)
+    }
+
+    /// What [`Sim::add_gas`] checks and the id it would give, without the
+    /// particle: a particle of the whole scene that another part of a
+    /// distributed run holds ([`crate::Scene::build_part`]) takes its id
+    /// here, so that every particle keeps the id of the whole simulation.
+    pub(crate) fn pass_over_gas(
+        &mut self,
+        position: Vector<D>,
+        velocity: Vector<D>,
+        mass: f64,
+        density: f64,
+        internal_energy: f64,
+    ) -> Result<u64> {
+        let id = self.next_gas_id(&position, &velocity, mass, density, internal_energy)?;
+        self.next_id += 1;
+        Ok(id)
+    }
+
+    /// The floors of what boundary creation reads of the gas (for a part
+    /// that holds only some of the whole gas).
+    pub(crate) fn set_whole_gas(&mut self, whole: crate::boundary::WholeGas) {
+        self.whole_gas = Some(whole);
+    }
+
+    /// The checks of [`Sim::add_gas`]; the id the particle gets.
+    fn next_gas_id(
+        &self,
+        position: &Vector<D>,
+        velocity: &Vector<D>,
         mass: f64,
         density: f64,
         internal_energy: f64,
@@ -111,24 +166,6 @@ impl<const D: usize> Sim<D> {
                 "2^40 ids given: the ids of particles the flow sides create start there",
             ));
         }
-        self.particles.try_push(
-            id,
-            NewParticle {
-                kind: Kind::Gas,
-                position,
-                velocity,
-                mass,
-                density,
-                internal_energy,
-                smoothing_length: self.scheme.smoothing_length(mass, density),
-            },
-        )?;
-        self.next_id += 1;
-        // Keep gas rows first: the new row goes where the boundary rows start.
-        let last = self.particles.len() - 1;
-        self.particles.swap(self.gas, last);
-        self.gas += 1;
-        self.prepared = false;
         Ok(id)
     }
 
@@ -205,8 +242,9 @@ impl<const D: usize> Sim<D> {
     /// every per-row buffer for the rows there are.
     fn create_rows(&mut self) -> Result<()> {
         if !self.boundary_ready {
+            let (p, whole) = (&mut self.particles, self.whole_gas.as_ref());
             self.boundaries
-                .create(&mut self.particles, self.scheme.as_ref(), &mut self.next_id)?;
+                .create(p, self.scheme.as_ref(), &mut self.next_id, whole)?;
         }
         for &spec in self.scheme.columns() {
             self.particles.try_add_column(spec)?;
