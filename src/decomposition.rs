@@ -190,28 +190,43 @@ impl<const D: usize> Decomposition<D> {
         } else {
             0.5 * (at(split - 1) + at(split))
         };
+        let pmid = particles.start + split;
+        self.split_node(n, axis, cut, [particles.start..pmid, pmid..particles.end]);
+    }
+
+    /// Cut node `n` across `axis` at `cut`: two children, the lower
+    /// ⌊k/2⌋ of its k ranks below the cut and the rest above it, holding
+    /// `particles` (ranges of the order; empty for regions without
+    /// particles). Returns the first child's index.
+    fn split_node(
+        &mut self,
+        n: usize,
+        axis: usize,
+        cut: f64,
+        particles: [Range<usize>; 2],
+    ) -> usize {
+        let Node { bounds, ranks, .. } = self.nodes[n].clone();
         let (mut lower, mut upper) = (bounds, bounds);
         lower.hi[axis] = cut;
         upper.lo[axis] = cut;
         let first = self.nodes.len();
-        let mid = ranks.start + lower_ranks;
-        let pmid = particles.start + split;
-        self.nodes.push(Node {
-            bounds: lower,
-            ranks: ranks.start..mid,
-            particles: particles.start..pmid,
-            children: None,
-            cut: (0, 0.0),
-        });
-        self.nodes.push(Node {
-            bounds: upper,
-            ranks: mid..ranks.end,
-            particles: pmid..particles.end,
-            children: None,
-            cut: (0, 0.0),
-        });
+        let mid = ranks.start + ranks.len() / 2;
+        let [below, above] = particles;
+        for (bounds, ranks, particles) in [
+            (lower, ranks.start..mid, below),
+            (upper, mid..ranks.end, above),
+        ] {
+            self.nodes.push(Node {
+                bounds,
+                ranks,
+                particles,
+                children: None,
+                cut: (0, 0.0),
+            });
+        }
         self.nodes[n].children = Some([first, first + 1]);
         self.nodes[n].cut = (axis, cut);
+        first
     }
 
     /// The same regions without the particles they were made from, as

@@ -197,24 +197,7 @@ impl<const D: usize> Decomposition<D> {
                 } else {
                     0.5 * (v1 + next[s])
                 };
-                let (mut lower, mut upper) = (node.bounds, node.bounds);
-                lower.hi[a] = cut;
-                upper.lo[a] = cut;
-                let first = d.nodes.len();
-                let mid = node.ranks.start + node.ranks.len() / 2;
-                for (bounds, ranks) in
-                    [(lower, node.ranks.start..mid), (upper, mid..node.ranks.end)]
-                {
-                    d.nodes.push(Node {
-                        bounds,
-                        ranks,
-                        particles: 0..0,
-                        children: None,
-                        cut: (0, 0.0),
-                    });
-                }
-                d.nodes[n].children = Some([first, first + 1]);
-                d.nodes[n].cut = (a, cut);
+                let first = d.split_node(n, a, cut, [0..0, 0..0]);
                 children.extend([first, first + 1]);
             }
             for (x, n) in position.iter().zip(at.iter_mut()) {

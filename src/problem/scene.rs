@@ -1381,25 +1381,21 @@ impl Scene {
                 .iter()
                 .any(|&(a, side)| domain.inside(x, a, side) < reach)
         };
-        let (mut own, mut copies) = (0usize, 0usize);
-        for s in &gas {
-            if split.locate(&s.position) == rank {
-                own += 1;
-            } else if near_side(&s.position) {
-                copies += 1;
-            }
-        }
-        sim.reserve_rows(own + copies + estimate.boundary, estimate.stride)?;
+        // The rows of this part: own (Some(true)), copies (Some(false)).
+        let row = |x: &Vector<D>| match split.locate(x) == rank {
+            true => Some(true),
+            false => near_side(x).then_some(false),
+        };
+        let rows = gas.iter().filter(|s| row(&s.position).is_some()).count();
+        sim.reserve_rows(rows + estimate.boundary, estimate.stride)?;
         sim.set_whole_gas(whole);
         for s in gas {
             let (x, v, m, rho, e) = (s.position, s.velocity, s.mass, s.density, s.internal_energy);
-            if split.locate(&x) == rank {
-                sim.add_gas(x, v, m, rho, e)?;
-            } else if near_side(&x) {
-                sim.add_gas_copy(x, v, m, rho, e)?;
-            } else {
-                sim.pass_over_gas(x, v, m, rho, e)?;
-            }
+            match row(&x) {
+                Some(true) => sim.add_gas(x, v, m, rho, e)?,
+                Some(false) => sim.add_gas_copy(x, v, m, rho, e)?,
+                None => sim.pass_over_gas(x, v, m, rho, e)?,
+            };
         }
         Ok(split)
     }
