@@ -1,21 +1,16 @@
 //! Gives the shared library (cdylib) its soname on Linux,
-//! `libsphgas.so.<ABI version>`, read from `SPHGAS_ABI_VERSION` in
-//! src/ffi/types.rs so that the number lives in one place.
+//! `libsphgas.so.<ABI version>` (build/abi.rs). Without the default feature
+//! `soname` it gives none: Cargo passes a dependency's cdylib link
+//! arguments on to the dependent's cdylib, so the crate `sphgas-mpi`, whose
+//! `libsphgas_mpi.so` links this crate in, turns the feature off and names
+//! its own library.
+#[path = "build/abi.rs"]
+mod abi;
+
 fn main() {
-    const SOURCE: &str = "src/ffi/types.rs";
-    println!("cargo:rerun-if-changed={SOURCE}");
     println!("cargo:rerun-if-changed=build.rs");
-    let text = std::fs::read_to_string(SOURCE).expect("src/ffi/types.rs is readable");
-    let abi: u32 = text
-        .lines()
-        .find_map(|l| {
-            l.trim()
-                .strip_prefix("pub const SPHGAS_ABI_VERSION: u32 = ")
-        })
-        .and_then(|rest| rest.strip_suffix(';'))
-        .and_then(|n| n.trim().parse().ok())
-        .expect("src/ffi/types.rs defines `pub const SPHGAS_ABI_VERSION: u32 = N;`");
-    if std::env::var("CARGO_CFG_TARGET_OS").as_deref() == Ok("linux") {
-        println!("cargo:rustc-cdylib-link-arg=-Wl,-soname,libsphgas.so.{abi}");
+    println!("cargo:rerun-if-changed=build/abi.rs");
+    if std::env::var_os("CARGO_FEATURE_SONAME").is_some() {
+        abi::soname("sphgas", "src/ffi/types.rs".as_ref());
     }
 }

@@ -30,11 +30,15 @@ typedef int SphgasMpiFint;
  *
  * Configure it with the ordinary sphgas_ calls, the same on every rank,
  * and add this rank's particles (any share of the gas: each rank its own,
- * or one rank all of them). The first step or sphgas_prepare() gathers
- * every rank's particles, gives them ids in rank order (rank 0's first, in
- * the order added, then rank 1's, ...), splits the gas across the ranks by
- * orthogonal recursive bisection, and from then on each rank holds the
- * particles in its region: particle counts, fields, ids, totals and
+ * or one rank all of them). The first step or sphgas_prepare() gives
+ * every rank's particles ids in rank order (rank 0's first, in the order
+ * added, then rank 1's, ...), splits the gas across the ranks by
+ * orthogonal recursive bisection (by count, with reductions), and sends
+ * each particle to the rank whose region holds it (one all-to-all; the
+ * particles beside wall and flow sides go to every rank, which makes
+ * their boundary particles from them and then drops those it does not
+ * own), so no rank holds more than its share. From then on each rank
+ * holds the particles in its region: particle counts, fields, ids, totals and
  * snapshots are this rank's own (sum them with MPI for the whole).
  * Particles cannot be added after that. sphgas_checkpoint_save() on it is
  * collective and writes this rank's part to this rank's path (put the rank

@@ -96,23 +96,33 @@ pub trait Partition<const D: usize>: Send {
     fn abandon(&mut self, error: &crate::Error);
 }
 
-/// Values a gas particle takes in [`Distribute::gather`]: its position and
-/// velocity (`D` each), mass, density and specific internal energy.
-pub const fn gas_record_len(dimension: usize) -> usize {
-    2 * dimension + 3
-}
-
 /// How a simulation configured through the C API becomes one part of a
-/// distributed run (the crate `sphgas-mpi`'s `sphgas_mpi_create`). The
-/// handle calls it when it builds the simulation (`sphgas_prepare` or the
-/// first step), on every part at once.
+/// distributed run (the crate `sphgas-mpi`'s `sphgas_mpi_create`): the
+/// collective operations [`crate::Sim::add_hosted_gas`] takes the hosts'
+/// gas to the parts with, and the partition it then steps with. The
+/// handle calls them when it builds the simulation (`sphgas_prepare` or
+/// the first step), on every part at once; every method is collective.
 pub trait Distribute<const D: usize>: Send {
-    /// Every part's gas as one, in part order: `mine` is this part's gas
-    /// ([`gas_record_len`] values a particle, in the order added), or the
-    /// message of the error this part's build met. If any part failed,
-    /// every part gets an error (the failed part's message).
-    fn gather(&mut self, mine: std::result::Result<&[f64], &str>) -> Result<Vec<f64>>;
-    /// The partition of `sim`, which holds the gathered gas (its boundary
-    /// particles not made yet).
-    fn partition(&mut self, sim: &crate::Sim<D>) -> Result<Box<dyn Partition<D>>>;
+    /// This part's number, from 0.
+    fn rank(&self) -> usize;
+    /// How many parts the run has.
+    fn ranks(&self) -> usize;
+    /// Whether any part failed: `Ok` on every part when none did; else
+    /// the lowest failed part gets its own error back and every other an
+    /// [`crate::Error::Part`] with its message.
+    fn agree(&mut self, mine: Option<&crate::Error>) -> Result<()>;
+    /// Sums and minima over the parts (those of the collective bisection).
+    fn reduce(&mut self) -> &mut dyn crate::decomposition::Reduce;
+    /// All to all: `send` holds, one after the other, `counts[k]` values
+    /// for each part k; returns what every part sent this one, in part
+    /// order, one after the other.
+    fn exchange(&mut self, send: &[f64], counts: &[usize]) -> Result<Vec<f64>>;
+    /// The partition of `sim`, this part's rows of the gas
+    /// ([`crate::Sim::add_hosted_gas`]; its boundary particles not made
+    /// yet), over the regions `decomposition`.
+    fn partition(
+        &mut self,
+        sim: &crate::Sim<D>,
+        decomposition: crate::decomposition::Decomposition<D>,
+    ) -> Result<Box<dyn Partition<D>>>;
 }

@@ -2,9 +2,16 @@
  * the ranks of MPI_COMM_WORLD, each rank adding its own share of the
  * particles, checked against one process on rank 0.
  *
- *   mpicc mpi_tube.c -Iinclude -Ltarget/release -lsphgas_mpi \
- *       -Wl,-rpath,$PWD/target/release -o mpi_tube
+ *   mpicc mpi_tube.c -Iinclude target/release/libsphgas_mpi.a \
+ *       -lgcc_s -lutil -lrt -lpthread -lm -ldl -o mpi_tube
  *   mpirun -np 2 ./mpi_tube
+ *
+ * or against the shared library (soname libsphgas_mpi.so.1), from a folder
+ * that has the soname's link to it:
+ *
+ *   ln -s libsphgas_mpi.so target/release/libsphgas_mpi.so.1
+ *   mpicc mpi_tube.c -Iinclude -Ltarget/release -lsphgas_mpi -lm \
+ *       -Wl,-rpath,$PWD/target/release -o mpi_tube
  *
  * Each rank adds a contiguous quarter, half, ... of the 400 particles, so
  * the ids (given in rank order) are one process's. After t = 0.1 the ranks'

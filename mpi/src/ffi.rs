@@ -11,6 +11,7 @@ use mpi::raw::FromRaw;
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 use mpi::Count;
+use sphgas::decomposition::{Decomposition, Reduce};
 use sphgas::ffi::guard::run;
 use sphgas::ffi::handle::{AnyDistribute, ResumedPart};
 use sphgas::ffi::status::Failure;
@@ -36,10 +37,14 @@ pub type SphgasMpiFint = c_int;
 ///
 /// Configure it with the ordinary sphgas_ calls, the same on every rank,
 /// and add this rank's particles (any share of the gas: each rank its own,
-/// or one rank all of them). The first step or sphgas_prepare() gathers
-/// every rank's particles, gives them ids in rank order (rank 0's first,
-/// in the order added, then rank 1's, ...), splits the gas across the
-/// ranks by orthogonal recursive bisection, and from then on each rank
+/// or one rank all of them). The first step or sphgas_prepare() gives
+/// every rank's particles ids in rank order (rank 0's first, in the order
+/// added, then rank 1's, ...), splits the gas across the ranks by
+/// orthogonal recursive bisection (by count, with reductions), and sends
+/// each particle to the rank whose region holds it (one all-to-all; the
+/// particles beside wall and flow sides go to every rank, which makes
+/// their boundary particles from them and then drops those it does not
+/// own), so no rank holds more than its share. From then on each rank
 /// holds the particles in its region: particle counts, fields, ids,
 /// totals and snapshots are this rank's own (sum them with MPI for the
 /// whole). Particles cannot be added after that. sphgas_checkpoint_save()
@@ -200,8 +205,8 @@ pub unsafe extern "C" fn sphgas_mpi_checkpoint_restore(
     })
 }
 
-/// A C handle's way into the run: every rank's particles gathered, then
-/// the partition of [`MpiPartition::for_sim`].
+/// A C handle's way into the run ([`Sim::add_hosted_gas`] over the
+/// handle's communicator), then the partition of [`MpiPartition::for_part`].
 struct MpiDistribute<const D: usize> {
     comm: Comm,
 }
@@ -221,29 +226,75 @@ impl<const D: usize> MpiDistribute<D> {
 }
 
 impl<const D: usize> Distribute<D> for MpiDistribute<D> {
-    fn gather(&mut self, mine: std::result::Result<&[f64], &str>) -> Result<Vec<f64>> {
-        let comm = &self.comm.0;
-        let failed = mine.err().map(|m| Error::NotReady(m.to_string()));
-        agree(comm, failed.as_ref())?;
-        let mine = mine.unwrap_or(&[]);
-        let count = mine.len() as Count;
-        let mut counts = vec![0 as Count; comm.size() as usize];
-        comm.all_gather_into(&count, &mut counts[..]);
-        let at = crate::offsets(&counts);
-        let total: usize = counts.iter().map(|&c| c as usize).sum();
-        let mut all = Vec::new();
-        all.try_reserve_exact(total).map_err(|_| {
-            Error::NotReady(format!(
-                "no memory for the {total} values of every rank's gas"
-            ))
-        })?;
-        all.resize(total, 0.0);
-        let mut into = mpi::datatype::PartitionMut::new(&mut all[..], &counts[..], &at[..]);
-        comm.all_gather_varcount_into(mine, &mut into);
-        Ok(all)
+    fn rank(&self) -> usize {
+        self.comm.0.rank() as usize
     }
 
-    fn partition(&mut self, sim: &Sim<D>) -> Result<Box<dyn Partition<D>>> {
-        Ok(Box::new(MpiPartition::for_sim(&self.comm.0, sim)?))
+    fn ranks(&self) -> usize {
+        self.comm.0.size() as usize
+    }
+
+    fn agree(&mut self, mine: Option<&Error>) -> Result<()> {
+        agree(&self.comm.0, mine)
+    }
+
+    fn reduce(&mut self) -> &mut dyn Reduce {
+        &mut self.comm
+    }
+
+    fn exchange(&mut self, send: &[f64], counts: &[usize]) -> Result<Vec<f64>> {
+        let comm = &self.comm.0;
+        // MPI counts and displacements are `int`s.
+        let fits = |values: usize, what: &str| match values <= Count::MAX as usize {
+            true => Ok(()),
+            false => Err(Error::NotReady(format!(
+                "{values} values {what}: more than an MPI count holds"
+            ))),
+        };
+        agree(comm, fits(send.len(), "to send").err().as_ref())?;
+        let counts: Vec<Count> = counts.iter().map(|&c| c as Count).collect();
+        let mut incoming = vec![0 as Count; counts.len()];
+        comm.all_to_all_into(&counts[..], &mut incoming[..]);
+        let total: usize = incoming.iter().map(|&c| c as usize).sum();
+        let mut held = Vec::new();
+        let reserved = fits(total, "to receive").and_then(|()| {
+            held.try_reserve_exact(total).map_err(|_| {
+                Error::NotReady(format!(
+                    "no memory for the {total} values of this rank's gas"
+                ))
+            })
+        });
+        agree(comm, reserved.as_ref().err())?;
+        held.resize(total, 0.0);
+        let from = crate::offsets(&counts);
+        let out = mpi::datatype::Partition::new(send, &counts[..], &from[..]);
+        let at = crate::offsets(&incoming);
+        let mut into = mpi::datatype::PartitionMut::new(&mut held[..], &incoming[..], &at[..]);
+        comm.all_to_all_varcount_into(&out, &mut into);
+        Ok(held)
+    }
+
+    fn partition(
+        &mut self,
+        sim: &Sim<D>,
+        decomposition: Decomposition<D>,
+    ) -> Result<Box<dyn Partition<D>>> {
+        Ok(Box::new(MpiPartition::for_part(
+            &self.comm.0,
+            sim,
+            decomposition,
+        )?))
+    }
+}
+
+/// The reductions of the collective bisection over the handle's
+/// communicator.
+impl Reduce for Comm {
+    fn sum(&mut self, values: &mut [f64]) -> Result<()> {
+        crate::partition::Reduction(&self.0).sum(values)
+    }
+
+    fn min(&mut self, values: &mut [f64]) -> Result<()> {
+        crate::partition::Reduction(&self.0).min(values)
     }
 }

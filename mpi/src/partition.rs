@@ -11,8 +11,8 @@
 //! ([`Decomposition::bisect_collective`], so every rank gets the same
 //! regions), and the migration of step 2 moves the particles to their new
 //! owners. A rank starts from its own part of the scene
-//! ([`sphgas::Scene::build_part`]) or, through the C API, from the whole
-//! gas; the first exchange keeps each rank's own particles and every
+//! ([`sphgas::Scene::build_part`]; through the C API,
+//! [`sphgas::Sim::add_hosted_gas`]); the first exchange keeps each rank's own particles and every
 //! boundary particle (walls are fixed and few: each rank keeps them all,
 //! and owns those in its region). At every exchange:
 //!
@@ -212,27 +212,8 @@ impl<const D: usize> MpiPartition<D> {
         })
     }
 
-    /// The partition of `sim`'s gas (which every rank holds whole, before
-    /// its first derivation) across `comm`'s ranks: orthogonal recursive
-    /// bisection of the gas by count, for the pair reach, kernel support
-    /// and halo depth of `sim`'s scheme.
-    pub fn for_sim(comm: &SimpleCommunicator, sim: &Sim<D>) -> Result<Self> {
-        let p = sim.particles();
-        let gas: Vec<Vector<D>> = (0..p.len())
-            .filter(|&i| p.kind[i].is_gas())
-            .map(|i| p.position[i])
-            .collect();
-        let domain = RankBox {
-            lo: sim.domain().lo,
-            hi: sim.domain().hi,
-        };
-        let split =
-            Decomposition::bisect(&gas, &vec![1.0; gas.len()], &domain, comm.size() as usize)?;
-        Self::for_part(comm, sim, split)
-    }
-
-    /// The partition of a part built by [`sphgas::Scene::build_part`]
-    /// (the rank's own gas of `decomposition`, before its first
+    /// The partition of a part built by [`sphgas::Scene::build_part`] or
+    /// [`Sim::add_hosted_gas`] (the rank's own gas of `decomposition`, before its first
     /// derivation), for the pair reach, kernel support and halo depth of
     /// `sim`'s scheme.
     pub fn for_part(
@@ -755,7 +736,7 @@ impl<const D: usize> MpiPartition<D> {
 }
 
 /// The reductions of a collective bisection over a communicator.
-struct Reduction<'a>(&'a SimpleCommunicator);
+pub(crate) struct Reduction<'a>(pub(crate) &'a SimpleCommunicator);
 
 impl sphgas::decomposition::Reduce for Reduction<'_> {
     fn sum(&mut self, values: &mut [f64]) -> Result<()> {

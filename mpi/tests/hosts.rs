@@ -24,6 +24,19 @@ fn root() -> PathBuf {
 /// only, so the static library is built here (`cargo build --lib`, in the
 /// binary's target directory and profile: nothing to do when it is fresh).
 fn link_args() -> Vec<String> {
+    let lib = built().join("libsphgas_mpi.a");
+    assert!(lib.exists(), "{} (built with the crate)", lib.display());
+    let mut args = vec![lib.display().to_string()];
+    args.extend(SYSTEM_LIBS.map(String::from));
+    args
+}
+
+/// What a Rust static library needs of the system.
+const SYSTEM_LIBS: [&str; 6] = ["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl"];
+
+/// The folder of the crate's libraries, built (`cargo build --lib` in the
+/// binary's target directory and profile) on the first call.
+fn built() -> &'static Path {
     static BUILT: std::sync::OnceLock<()> = std::sync::OnceLock::new();
     let dir = Path::new(env!("CARGO_BIN_EXE_sphgas-mpi"))
         .parent()
@@ -46,19 +59,27 @@ fn link_args() -> Vec<String> {
             text(&out.stderr)
         );
     });
-    let lib = dir.join("libsphgas_mpi.a");
-    assert!(lib.exists(), "{} (built with the crate)", lib.display());
-    let mut args = vec![lib.display().to_string()];
-    args.extend(["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl"].map(String::from));
-    args
+    dir
+}
+
+/// `compiler` on `sources`, linked with the static library.
+#[track_caller]
+fn compile(compiler: &str, sources: &[PathBuf], exe: &Path, extra: &[String]) {
+    compile_linked(compiler, sources, exe, extra, link_args())
 }
 
 #[track_caller]
-fn compile(compiler: &str, sources: &[PathBuf], exe: &Path, extra: &[String]) {
+fn compile_linked(
+    compiler: &str,
+    sources: &[PathBuf],
+    exe: &Path,
+    extra: &[String],
+    link: Vec<String>,
+) {
     let out = Command::new(compiler)
         .args(sources)
         .args(extra)
-        .args(link_args())
+        .args(link)
         .arg("-o")
         .arg(exe)
         .output()
@@ -132,6 +153,60 @@ fn the_fortran_host_on_ranks_is_one_process() {
         &[modules],
     );
     run_on_ranks(&exe, &[], &["density sum difference"]);
+}
+
+/// The shared library is named for itself, `libsphgas_mpi.so.<ABI
+/// version>` (not libsphgas's soname, which Cargo would pass on from the
+/// library crate's build script), and the C host linked against it runs on
+/// 2 ranks as with the static library.
+#[test]
+fn the_shared_library_has_its_own_soname_and_a_host_runs_on_it() {
+    let shared = built().join("libsphgas_mpi.so");
+    let soname = format!("libsphgas_mpi.so.{}", sphgas::ffi::SPHGAS_ABI_VERSION);
+    let out = Command::new("readelf")
+        .arg("-d")
+        .arg(&shared)
+        .output()
+        .expect("readelf (binutils)");
+    let dynamic = text(&out.stdout);
+    assert!(dynamic.contains(&format!("[{soname}]")), "{dynamic}");
+    // The soname's link, as an install makes it.
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("shared-host");
+    std::fs::create_dir_all(&dir).unwrap();
+    let link = dir.join(&soname);
+    let _ = std::fs::remove_file(&link);
+    std::os::unix::fs::symlink(&shared, &link).unwrap();
+    let exe = dir.join("mpi_tube");
+    let include = format!("-I{}", root().join("include").display());
+    let linked = vec![
+        link.display().to_string(),
+        format!("-Wl,-rpath,{}", dir.display()),
+        "-lm".into(),
+    ];
+    compile_linked(
+        "mpicc",
+        &[root().join("examples/c/mpi_tube.c")],
+        &exe,
+        &[include, "-Wall".into(), "-Werror".into()],
+        linked,
+    );
+    let needed = text(
+        &Command::new("readelf")
+            .arg("-d")
+            .arg(&exe)
+            .output()
+            .unwrap()
+            .stdout,
+    );
+    assert!(needed.contains(&format!("[{soname}]")), "{needed}");
+    let out = mpirun_program(2, &exe, &[], Duration::from_secs(120));
+    let stdout = text(&out.stdout);
+    assert!(
+        out.status.success() && stdout.contains("400 particles on 2 rank(s)"),
+        "{:?}\n{stdout}\n{}",
+        out.status,
+        text(&out.stderr)
+    );
 }
 
 /// sphgas_mpi_create with a NULL `out`, then a bad dimension, on one rank

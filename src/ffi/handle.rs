@@ -20,10 +20,11 @@ use crate::hydro::{
 };
 use crate::io::checkpoint::CheckpointFile;
 use crate::math::{Vector, AXIS_NAMES};
-use crate::partition::{gas_record_len, Distribute};
+use crate::partition::Distribute;
 use crate::potential::{
     CentralPull, ExternalAcceleration, Potential, PotentialComponent, QuasiIsothermalHalo,
 };
+use crate::sim::HostGas;
 use crate::sim::{Sim, StepInfo, TimestepLimiter};
 use crate::{Error, Scene};
 use std::ffi::c_void;
@@ -729,8 +730,9 @@ impl<const D: usize> Inner<D> {
 
     /// The engine simulation from the configuration: `Sim::new`, then
     /// `add_gas` per particle in the order added, then `prepare`. One part
-    /// of a distributed run adds every part's particles, in part order, and
-    /// is given its partition before `prepare`.
+    /// of a distributed run takes its rows of every part's particles
+    /// ([`Sim::add_hosted_gas`]: the ids of every part's particles in part
+    /// order) and is given its partition before `prepare`.
     fn build(&mut self) -> FfiResult<Sim<D>> {
         let local = self.configured();
         let Some(distribute) = self.distribute.as_mut() else {
@@ -748,34 +750,23 @@ impl<const D: usize> Inner<D> {
             }
             return self.finish(sim);
         };
-        let p = &self.pending;
-        let w = gas_record_len(D);
-        let mut mine = Vec::new();
-        mine.try_reserve_exact(p.mass.len() * w).map_err(|_| {
-            let n = p.mass.len() as u64;
-            Error::out_of_memory("the particles to gather", n * w as u64 * 8, n)
-        })?;
-        for i in 0..p.mass.len() {
-            mine.extend(p.position[i].iter().chain(p.velocity[i].iter()));
-            mine.extend([p.mass[i], p.density[i], p.internal_energy[i]]);
-        }
-        let all = distribute.gather(match &local {
-            Ok(_) => Ok(&mine[..]),
-            Err(f) => Err(&f.message),
-        });
+        let failed = local
+            .as_ref()
+            .err()
+            .map(|f| Error::NotReady(f.message.clone()));
+        let agreed = distribute.agree(failed.as_ref());
         let mut sim = local?;
-        let all = all?;
-        sim.reserve(all.len() / w)?;
-        for r in all.chunks_exact(w) {
-            sim.add_gas(
-                Vector::<D>::from_fn(|a, _| r[a]),
-                Vector::<D>::from_fn(|a, _| r[D + a]),
-                r[2 * D],
-                r[2 * D + 1],
-                r[2 * D + 2],
-            )?;
-        }
-        let part = distribute.partition(&sim)?;
+        agreed?;
+        let p = &self.pending;
+        let mine = HostGas {
+            position: &p.position,
+            velocity: &p.velocity,
+            mass: &p.mass,
+            density: &p.density,
+            internal_energy: &p.internal_energy,
+        };
+        let split = sim.add_hosted_gas(mine, distribute.as_mut())?;
+        let part = distribute.partition(&sim, split)?;
         sim.set_partition(part)?;
         self.finish(sim)
     }

@@ -141,7 +141,7 @@ use super::kelvin_helmholtz::KelvinHelmholtz;
 use super::riemann::RiemannReference;
 use super::square::Square;
 use super::vortex::GreshoReference;
-use crate::boundary::{monaghan, Boundaries, BoundaryKind, InflowState, Repulsion, WholeGas};
+use crate::boundary::{Boundaries, BoundaryKind, InflowState, Repulsion, WholeGas};
 use crate::decomposition::{Decomposition, RankBox};
 use crate::domain::{Domain, Side};
 use crate::eos::IdealGas;
@@ -1314,9 +1314,7 @@ impl Scene {
                 }
                 None
             }
-            Some((rank, ranks)) => {
-                Some(self.add_part(&mut sim, gas, &eos, rank, ranks, &estimate)?)
-            }
+            Some((rank, ranks)) => Some(self.add_part(&mut sim, gas, rank, ranks, &estimate)?),
         };
         if let Some(p) = potential {
             sim.set_external_acceleration(Some(Box::new(p)));
@@ -1325,18 +1323,15 @@ impl Scene {
     }
 
     /// Rank `rank`'s gas of `gas`, the whole initial gas, into `sim`: the
-    /// gas is bisected by count over the domain into `ranks` regions; the
-    /// rank's own become rows, and so does, as copies the first exchange
-    /// drops ([`Sim::add_gas_copy`]), the other gas within 3 supports of the
-    /// largest h of a side that makes boundary particles (the deepest
-    /// reach of their making: Morris layers 2.5 supports, flow buffers 1.25),
-    /// so that they come out as the whole simulation's. Every other
-    /// particle only takes its id. Returns the bisection.
+    /// gas is bisected by count over the domain into `ranks` regions, and
+    /// the rank makes the rows of `crate::sim::Share` (its own region's
+    /// gas, and as copies the gas beside the sides that make boundary
+    /// particles); every other particle only takes its id. Returns the
+    /// bisection.
     fn add_part<const D: usize>(
         &self,
         sim: &mut Sim<D>,
         gas: Vec<Seed<D>>,
-        eos: &IdealGas,
         rank: usize,
         ranks: usize,
         estimate: &MemoryEstimate,
@@ -1365,27 +1360,11 @@ impl Scene {
         drop((position, work));
         let mut whole = WholeGas::default();
         for s in &gas {
-            let h = sim.smoothing_length_for(s.mass, s.density);
-            let speed2 = monaghan::signal_speed2(eos, &s.velocity, s.internal_energy);
-            whole.smoothing_length = whole.smoothing_length.max(h);
-            whole.signal_speed2 = whole.signal_speed2.max(speed2);
+            let (m, rho) = (s.mass, s.density);
+            sim.fold_whole_gas(&mut whole, m, rho, &s.velocity, s.internal_energy);
         }
-        let reach = 3.0 * sim.support() * whole.smoothing_length;
-        let kinds = *sim.boundaries();
-        let sides: Vec<(usize, Side)> = (0..D)
-            .flat_map(|a| [(a, Side::Low), (a, Side::High)])
-            .filter(|&(a, side)| kinds.get(a, side).makes_particles())
-            .collect();
-        let near_side = |x: &Vector<D>| {
-            sides
-                .iter()
-                .any(|&(a, side)| domain.inside(x, a, side) < reach)
-        };
-        // The rows of this part: own (Some(true)), copies (Some(false)).
-        let row = |x: &Vector<D>| match split.locate(x) == rank {
-            true => Some(true),
-            false => near_side(x).then_some(false),
-        };
+        let share = crate::sim::Share::new(sim, &split, rank, &whole);
+        let row = |x: &Vector<D>| share.row(x);
         let rows = gas.iter().filter(|s| row(&s.position).is_some()).count();
         sim.reserve_rows(rows + estimate.boundary, estimate.stride)?;
         sim.set_whole_gas(whole);

@@ -20,11 +20,14 @@ mod memory;
 mod parts;
 mod relax;
 mod setup;
+mod share;
 pub mod timestep;
 mod timings;
 
 pub use checkpoint::Resumed;
 pub use relax::Relaxation;
+pub use share::HostGas;
+pub(crate) use share::Share;
 pub use timestep::TimestepLimiter;
 pub use timings::{Stage, Timings};
 

@@ -128,6 +128,20 @@ impl<const D: usize> Sim<D> {
         Ok(id)
     }
 
+    /// [`Sim::pass_over_gas`] for `count` particles checked elsewhere (by
+    /// the part that holds them).
+    pub(crate) fn pass_over_ids(&mut self, count: u64) -> Result<()> {
+        let next = self.next_id.saturating_add(count);
+        if next > crate::boundary::flow::ID_GENERATION {
+            return Err(Error::arg(
+                "particles",
+                "2^40 ids given: the ids of particles the flow sides create start there",
+            ));
+        }
+        self.next_id = next;
+        Ok(())
+    }
+
     /// The floors of what boundary creation reads of the gas (for a part
     /// that holds only some of the whole gas).
     pub(crate) fn set_whole_gas(&mut self, whole: crate::boundary::WholeGas) {
