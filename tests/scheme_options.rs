@@ -9,8 +9,8 @@
 //! Thresholds are the measured values with a small margin.
 
 use sphgas::{
-    Boundaries, BoundaryKind, Domain, EnergyEquation, Error, IdealGas, Scene, SchemeConfig, Sim, Snapshot, Vector,
-    Viscosity, ViscositySwitch,
+    Boundaries, BoundaryKind, Domain, EnergyEquation, Error, IdealGas, Scene, SchemeConfig, Sim,
+    Snapshot, Vector, Viscosity, ViscositySwitch,
 };
 
 const TORO_3: &str = r#"
@@ -385,7 +385,10 @@ fn bit_identical_for_one_and_two_threads(scheme: &str, last_columns: &str) {
         .find(|l| !l.starts_with('#'))
         .unwrap()
         .ends_with(last_columns));
-    assert!(one == csv(2), "{scheme}: CSV output differs between 1 and 2 threads");
+    assert!(
+        one == csv(2),
+        "{scheme}: CSV output differs between 1 and 2 threads"
+    );
 }
 
 /// Price's (2008) conductivity switch on the seed tube with the default
@@ -409,14 +412,15 @@ fn the_conductivity_switch_conducts_only_at_the_contact_and_the_shock() {
         .find(|(name, _)| name == "alpha_u")
         .expect("an alpha_u column");
     let (mut smooth, mut jumps) = (0.0f64, 0.0f64);
-    for k in 0..s.len() {
+    assert_eq!(alpha_u.len(), s.len());
+    for (k, &a) in alpha_u.iter().enumerate() {
         let x = s.x(k, 0);
         // measured: the contact at x ≈ 0.17, the shock at ≈ 0.25; the
         // rarefaction spans [−0.39, −0.01]
         if (-0.45..0.1).contains(&x) || x > 0.32 {
-            smooth = smooth.max(alpha_u[k]);
+            smooth = smooth.max(a);
         } else {
-            jumps = jumps.max(alpha_u[k]);
+            jumps = jumps.max(a);
         }
     }
     // measured: 1.3e-4 and 0.048

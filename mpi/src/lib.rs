@@ -291,7 +291,7 @@ pub fn sum_totals<C: Communicator>(comm: &C, t: &sphgas::Totals) -> sphgas::Tota
     local.extend(t.momentum.iter().copied());
     let mut sum = vec![0.0f64; local.len()];
     comm.all_reduce_into(&local[..], &mut sum[..], SystemOperation::sum());
-    let mut out = t.clone();
+    let mut out = *t;
     out.mass = sum[0];
     out.kinetic_energy = sum[1];
     out.internal_energy = sum[2];

@@ -78,6 +78,8 @@ fn largest_difference(a: &Table, b: &Table) -> (f64, String) {
             } else {
                 0.0
             };
+            // Not `d > worst.0`: a NaN difference is the worst.
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
             if !(d <= worst.0) {
                 worst = (d, format!("{c} of particle {id}"));
             }
@@ -97,7 +99,7 @@ fn out_dir(name: &str) -> PathBuf {
 #[track_caller]
 fn run(ranks: usize, scene: &Path, extra: &[&str], dir: &Path) -> String {
     let mut args: Vec<&OsStr> = vec!["run".as_ref(), scene.as_os_str()];
-    args.extend(extra.iter().map(|a| OsStr::new(a)));
+    args.extend(extra.iter().map(OsStr::new));
     args.extend(["--output".as_ref(), dir.as_os_str()]);
     let out = mpirun_within(ranks, &args, Duration::from_secs(300));
     let stdout = text(&out.stdout);

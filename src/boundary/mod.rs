@@ -221,7 +221,7 @@ impl<const D: usize> Boundaries<D> {
                 }
             }
             let r = &self.repulsion[a];
-            let positive = |v: Option<f64>| v.map_or(true, |v| v.is_finite() && v > 0.0);
+            let positive = |v: Option<f64>| v.is_none_or(|v| v.is_finite() && v > 0.0);
             if !(positive(r.strength) && positive(r.range) && r.p1 > r.p2 && r.p2 >= 1) {
                 return Err(Error::arg(
                     format!("{key}.repulsion"),

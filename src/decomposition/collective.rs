@@ -338,7 +338,7 @@ mod tests {
         };
         let got = collective(&x, domain, 4, 3);
         for (rank, r) in got.iter().enumerate() {
-            let e = r.as_ref().err().expect("refused on every rank").to_string();
+            let e = r.as_ref().expect_err("refused on every rank").to_string();
             let expect = if rank == 7 % 3 {
                 "particle 2 has"
             } else {

@@ -281,8 +281,8 @@ fn bad_checkpoints_are_refused_with_the_reason() {
 }
 
 /// SIGINT and SIGTERM sent to a running `run`: it finishes the step,
-/// writes a checkpoint and interrupted.csv, says where, and exits with 128
-/// + the signal; resumed from that checkpoint it ends with the final.csv
+/// writes a checkpoint and interrupted.csv, says where, and exits with the
+/// signal plus 128; resumed from that checkpoint it ends with the final.csv
 /// bytes of a run never stopped.
 #[test]
 fn a_signal_stops_the_run_with_a_checkpoint_that_resumes_it() {

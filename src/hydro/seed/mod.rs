@@ -430,7 +430,7 @@ impl<const D: usize> Scheme<D> for Seed<D> {
             "max_mu" => self.max_mu = values.to_vec(),
             "factors" => {
                 let width = 2 * D + 7;
-                if values.len() % width != 0 {
+                if !values.len().is_multiple_of(width) {
                     return Err(format!(
                         "`factors` has {} values, not rows of {width}",
                         values.len()

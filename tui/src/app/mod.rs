@@ -283,7 +283,7 @@ impl App {
             self.push_dts(&outbox.dts);
             return;
         };
-        let new_run = self.frame.as_ref().map_or(true, |f| f.run != frame.run);
+        let new_run = self.frame.as_ref().is_none_or(|f| f.run != frame.run);
         if new_run {
             self.start = Some(frame.totals);
             self.dt_history.clear();
@@ -302,7 +302,7 @@ impl App {
             steps: frame.stats.steps,
             particle_steps: frame.stats.particle_steps,
         };
-        if self.samples.back().map_or(true, |s| sample.wall > s.wall) {
+        if self.samples.back().is_none_or(|s| sample.wall > s.wall) {
             self.samples.push_back(sample);
         }
         while self.samples.len() > 2 && sample.wall - self.samples[1].wall >= RATE_WINDOW {

@@ -85,7 +85,7 @@ pub fn watch(args: &WatchArgs) -> Result<u8, Failure> {
     let sim = build_sim(&scene, options.threads)?;
     let record = new_record(&source, options, &Default::default(), &scene, sim.as_ref())?;
 
-    let color = std::env::var_os("NO_COLOR").map_or(true, |v| v.is_empty());
+    let color = std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty());
     let mut app = App::new(SceneInfo::of(&scene), exact, color);
     app.paused = args.paused;
     app.interval = HANDOVER;

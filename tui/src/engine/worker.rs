@@ -341,8 +341,7 @@ impl Engine {
     }
 
     fn frame_budget_left(&self) -> bool {
-        self.steps_per_frame
-            .map_or(true, |n| self.steps_in_frame < n)
+        self.steps_per_frame.is_none_or(|n| self.steps_in_frame < n)
     }
 
     fn run(mut self) -> Outcome {
