@@ -25,6 +25,12 @@ use crate::parallel::Exec;
 use crate::particles::{ColumnSpec, Particles};
 use crate::search::{CellList, Geometry, PairList};
 
+/// The names of every per-particle column a scheme may write into a
+/// snapshot besides the standard ones: the viscosity switch's α and the
+/// conductivity switch's α_u. A reader of snapshots takes them as a
+/// scheme's state, not as initial conditions (a run starts its own).
+pub const OUTPUT_COLUMNS: [&str; 2] = [seed::switch::ALPHA, seed::switch::ALPHA_U];
+
 /// The time derivatives of one particle that the engine integrates (RK2,
 /// eqs. 13–21).
 #[derive(Clone, Copy, Debug)]

@@ -184,6 +184,10 @@ enum Column {
 /// - optional: each velocity component (default 0); `id` and `h`, which
 ///   are ignored (the particles get new ids in row order, and the scheme
 ///   its own h);
+/// - a scheme's own columns ([`crate::hydro::OUTPUT_COLUMNS`]: `alpha`,
+///   `alpha_u`, which a run with a switch writes) are checked as numbers
+///   and ignored: the scheme starts them afresh, so a snapshot of any run
+///   reads back;
 /// - any other column is refused, and so is an axis beyond the dimension.
 ///
 /// Every value must be a finite number, `m`, `rho`, `e` and `p` positive.
@@ -216,6 +220,7 @@ pub fn read_particles<R: BufRead>(
         k.extend(AXIS_NAMES[..dimension].iter().map(|a| a.to_string()));
         k.extend(AXIS_NAMES[..dimension].iter().map(|a| format!("v{a}")));
         k.extend(["rho", "p", "e", "m", "h"].map(String::from));
+        k.extend(crate::hydro::OUTPUT_COLUMNS.map(String::from));
         k.join(", ")
     };
     let mut columns = Vec::with_capacity(names.len());
@@ -223,6 +228,7 @@ pub fn read_particles<R: BufRead>(
         let axis = |n: &str| AXIS_NAMES.iter().position(|a| *a == n);
         let column = match name.as_str() {
             "id" | "h" => Column::Ignored,
+            n if crate::hydro::OUTPUT_COLUMNS.contains(&n) => Column::Ignored,
             "rho" => Column::Density,
             "p" => Column::Pressure,
             "e" => Column::Energy,
@@ -246,8 +252,8 @@ pub fn read_particles<R: BufRead>(
         if column != Column::Ignored && columns.contains(&column) {
             return Err(bad(format!("header: column {name} given twice")));
         }
-        if name == "id" && names[..c].iter().any(|n| n == "id") {
-            return Err(bad("header: column id given twice".into()));
+        if column == Column::Ignored && names[..c].contains(name) {
+            return Err(bad(format!("header: column {name} given twice")));
         }
         columns.push(column);
     }
@@ -463,6 +469,12 @@ mod tests {
             internal_energy: vec![3.0, 0.1],
             mass: vec![0.5, 0.25],
             smoothing_length: vec![0.01, 0.02],
+            // A run with both switches writes their columns too: they are
+            // read as numbers and left out.
+            extra: vec![
+                ("alpha".to_string(), vec![0.75, 1.0]),
+                ("alpha_u".to_string(), vec![0.0, 0.02]),
+            ],
             ..Default::default()
         };
         let from = Provenance {
@@ -474,6 +486,7 @@ mod tests {
         write_csv(&mut out, &s, &from).unwrap();
         let text = std::str::from_utf8(&out).unwrap();
         assert!(text.starts_with("# sphgas snapshot: t = 0.5, scene = \"two, particles\""));
+        assert!(text.contains("\nid,x,y,vx,vy,rho,p,e,m,h,alpha,alpha_u\n"));
         let t = read(text, 2).unwrap();
         // Without the comment line, or with more comments and blank lines.
         let (_, bare) = text.split_once('\n').unwrap();
@@ -558,9 +571,19 @@ mod tests {
                 "header: missing column e (or p)",
             ),
             (
-                "x,y,m,rho,e,alpha\n".to_string(),
+                "x,y,m,rho,e,colour\n".to_string(),
                 2,
-                "header: unknown column \"alpha\" (known: id, x, y, vx, vy, rho, p, e, m, h)",
+                "header: unknown column \"colour\" (known: id, x, y, vx, vy, rho, p, e, m, h, alpha, alpha_u)",
+            ),
+            (
+                "x,y,m,rho,e,alpha,alpha\n".to_string(),
+                2,
+                "header: column alpha given twice",
+            ),
+            (
+                format!("x,y,m,rho,e,alpha_u\n0.1,0.2,0.01,1,2.5,abc\n"),
+                2,
+                "row 1 (line 2), column alpha_u: not a number: \"abc\"",
             ),
             (
                 "x,y,m,rho,e,x\n".to_string(),
