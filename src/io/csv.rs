@@ -581,7 +581,7 @@ mod tests {
                 "header: column alpha given twice",
             ),
             (
-                format!("x,y,m,rho,e,alpha_u\n0.1,0.2,0.01,1,2.5,abc\n"),
+                "x,y,m,rho,e,alpha_u\n0.1,0.2,0.01,1,2.5,abc\n".to_string(),
                 2,
                 "row 1 (line 2), column alpha_u: not a number: \"abc\"",
             ),

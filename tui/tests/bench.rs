@@ -441,3 +441,89 @@ fn a_peers_snapshot_is_measured_by_our_code() {
         "{e}"
     );
 }
+
+/// A case whose measures read the run's history (the free seed tube's mass
+/// in the box at its output times) is measured from the folder of states
+/// `run --output` writes, to the suite's own values for the same run made
+/// in this process; one file of it is refused with the folder's layout,
+/// and a folder missing a state is refused by the file's name.
+#[test]
+fn a_folder_of_states_is_measured_as_the_suite_measures_the_run() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/scenes/hard/seed_tube_free.toml");
+    let scene = path.as_os_str();
+    let dir = tempfile::tempdir().unwrap();
+    let states = dir.path().join("states");
+    assert_success(&sphgas(&[
+        "run".as_ref(),
+        scene,
+        "--particles".as_ref(),
+        "200".as_ref(),
+        "--threads".as_ref(),
+        "1".as_ref(),
+        "--quiet".as_ref(),
+        "--output".as_ref(),
+        states.as_os_str(),
+    ]));
+    let stdout = assert_success(&sphgas(&[
+        "measure".as_ref(),
+        scene,
+        states.as_os_str(),
+        "--particles".as_ref(),
+        "200".as_ref(),
+    ]));
+    // The free ends let the gas out of the box: final.csv holds what is left.
+    let left = std::fs::read_to_string(states.join("final.csv"))
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .count()
+        - 1;
+    assert!(left < 200, "{left}");
+    assert!(
+        stdout.contains(&format!(
+            "5 from t = 0 to 2.2, {left} gas particles at the end"
+        )),
+        "{stdout}"
+    );
+    let mut expected = sphgas::Scene::from_toml(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    expected.set_particle_count(200).unwrap();
+    let run = sphgas::problem::suite::run_scene(expected, Some(1)).unwrap();
+    let case = sphgas::problem::suite::case("seed_tube_free").unwrap();
+    let judged = case.judge(std::slice::from_ref(&run)).unwrap().measures;
+    assert_eq!(judged.len(), 4, "{judged:?}");
+    for m in &judged {
+        // "mass in box at t = 1" is a prefix of "… t = 1.6": match the name
+        // and the space after it.
+        let value: f64 = stdout
+            .lines()
+            .find_map(|l| l.strip_prefix(&format!("{} ", m.name)))
+            .unwrap_or_else(|| panic!("{:?} not in\n{stdout}", m.name))
+            .trim()
+            .parse()
+            .unwrap();
+        // The same run (one thread either way), its states read back at
+        // full precision: the same numbers.
+        assert_eq!(value, m.value, "{}", m.name);
+    }
+
+    let refused = |what: &Path| {
+        let out = sphgas(&["measure".as_ref(), scene, what.as_os_str()]);
+        assert_eq!(out.status.code(), Some(2), "{}", text(&out.stdout));
+        text(&out.stderr)
+    };
+    let e = refused(&states.join("final.csv"));
+    assert!(
+        e.contains(
+            "one snapshot cannot give them: give the folder of the run's states \
+             (snapshot_0000.csv, snapshot_0001.csv, snapshot_0002.csv, snapshot_0003.csv, final.csv)"
+        ),
+        "{e}"
+    );
+    std::fs::remove_file(states.join("snapshot_0002.csv")).unwrap();
+    let e = refused(&states);
+    assert!(
+        e.contains("no snapshot_0002.csv, the state at t = 1 "),
+        "{e}"
+    );
+}

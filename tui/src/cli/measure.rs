@@ -1,11 +1,14 @@
 //! `sphgas measure`: the scene's error measures of a snapshot file, ours or
 //! another code's, by the code `bench` measures every run with
 //! ([`crate::metrics::measures`]), so that a peer's output can be checked
-//! by hand.
+//! by hand; a folder of a run's states for the measures that read its
+//! history.
 
 use super::summary::write_l1;
 use crate::failure::Failure;
-use crate::metrics::measures::{foreign_run, read_snapshot, SceneReference};
+use crate::metrics::measures::{
+    foreign_history, foreign_run, history_files, read_snapshot, SceneReference,
+};
 use crate::scene::SceneSource;
 use clap::Args;
 use std::io::Write;
@@ -17,7 +20,10 @@ pub struct MeasureArgs {
     pub scene: PathBuf,
     /// The state to measure: a CSV file with our snapshots' columns
     /// (id,x[,y[,z]],vx[,vy[,vz]],rho,p,e,m,h; positions, m, rho and e or p
-    /// are enough).
+    /// are enough); or a folder of such files at t = 0, the scene's output
+    /// times and t_end, named as `run --output` names them
+    /// (snapshot_0000.csv, snapshot_0001.csv, …, final.csv), for a scene
+    /// whose measures read the run's history (Kelvin–Helmholtz's growth).
     pub snapshot: PathBuf,
     /// The particle count the run was rescaled to (as `run --particles`):
     /// the initial state that drifts are measured from.
@@ -32,19 +38,32 @@ pub fn measure(args: &MeasureArgs) -> Result<(), Failure> {
     let source = SceneSource::File(args.scene.clone());
     let scene = source.load(args.particles, args.t_end)?;
     let reference = SceneReference::of(&scene, &source.stem())?;
-    if reference.needs_history(&scene) {
+    let folder = args.snapshot.is_dir();
+    let run = if folder {
+        foreign_history(&scene, &args.snapshot)?
+    } else if reference.needs_history(&scene) {
         return Err(Failure {
             message: format!(
                 "the measures of {} read the states at the scene's output times; one snapshot \
-                 cannot give them",
-                source.stem()
+                 cannot give them: give the folder of the run's states ({})",
+                source.stem(),
+                history_files(&scene)
+                    .iter()
+                    .map(|(n, _)| n.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ),
             bad_input: true,
         });
-    }
-    let end = read_snapshot(&scene, &args.snapshot, scene.t_end)?;
-    let count = end.len();
-    let run = foreign_run(&scene, end, 0, 0)?;
+    } else {
+        foreign_run(
+            &scene,
+            read_snapshot(&scene, &args.snapshot, scene.t_end)?,
+            0,
+            0,
+        )?
+    };
+    let count = run.last_snapshot().len();
     let measures = reference.measure(&run)?;
     let out = &mut std::io::stdout().lock();
     (|| -> std::io::Result<()> {
@@ -53,12 +72,22 @@ pub fn measure(args: &MeasureArgs) -> Result<(), Failure> {
             "scene            {}",
             scene.name.as_deref().unwrap_or("(unnamed)")
         )?;
-        writeln!(
-            out,
-            "snapshot         {}: {count} gas particles at t = {}",
-            args.snapshot.display(),
-            scene.t_end
-        )?;
+        if folder {
+            writeln!(
+                out,
+                "states           {}: {} from t = 0 to {}, {count} gas particles at the end",
+                args.snapshot.display(),
+                run.snapshots.len(),
+                scene.t_end
+            )?;
+        } else {
+            writeln!(
+                out,
+                "snapshot         {}: {count} gas particles at t = {}",
+                args.snapshot.display(),
+                scene.t_end
+            )?;
+        }
         if let (Some(e), Some(exact)) = (&measures.l1, &reference.riemann) {
             write_l1(out, e, exact)?;
         }

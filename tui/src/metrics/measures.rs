@@ -180,6 +180,59 @@ pub fn foreign_run(
     })
 }
 
+/// The files a folder of a run's states holds, in the layout `sphgas run
+/// --output` writes: `snapshot_0000.csv` at t = 0, `snapshot_000k.csv` at
+/// the scene's k-th output time before t_end, `final.csv` at t_end; with
+/// each file's time.
+pub fn history_files(scene: &Scene) -> Vec<(String, f64)> {
+    let mut files = vec![("snapshot_0000.csv".to_string(), 0.0)];
+    let outputs = scene.output_times.iter().filter(|&&t| t < scene.t_end);
+    for (k, &t) in outputs.enumerate() {
+        files.push((format!("snapshot_{:04}.csv", k + 1), t));
+    }
+    files.push(("final.csv".to_string(), scene.t_end));
+    files
+}
+
+/// A run made elsewhere, as the measures read it, from the folder `dir` of
+/// its states at t = 0, at the scene's output times and at t_end
+/// ([`history_files`]; each read as [`read_snapshot`]): the measures that
+/// read a run's history (Kelvin–Helmholtz's growth, the free tube's
+/// masses) take them from its own states, its own initial state included,
+/// and its totals are its gas's ([`totals_of`]). A missing or bad file is
+/// refused by name.
+pub fn foreign_history(scene: &Scene, dir: &Path) -> Result<CaseRun, Failure> {
+    let mut snapshots = Vec::new();
+    for (name, time) in history_files(scene) {
+        let path = dir.join(&name);
+        if !path.is_file() {
+            return Err(Failure {
+                message: format!(
+                    "{}: no {name}, the state at t = {time} (a folder of states holds {})",
+                    dir.display(),
+                    history_files(scene)
+                        .iter()
+                        .map(|(n, _)| n.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+                bad_input: true,
+            });
+        }
+        snapshots.push(read_snapshot(scene, &path, time)?);
+    }
+    Ok(CaseRun {
+        scene: scene.clone(),
+        initial: totals_of(&snapshots[0]),
+        last: totals_of(snapshots.last().expect("final.csv")),
+        snapshots,
+        steps: 0,
+        dt: Vec::new(),
+        wall_seconds: f64::NAN,
+        error: None,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
