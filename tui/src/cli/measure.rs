@@ -7,7 +7,7 @@
 use super::summary::write_l1;
 use crate::failure::Failure;
 use crate::metrics::measures::{
-    foreign_history, foreign_run, history_files, read_snapshot, SceneReference,
+    foreign_history, foreign_run, history_layout, read_snapshot, SceneReference,
 };
 use crate::scene::SceneSource;
 use clap::Args;
@@ -47,11 +47,7 @@ pub fn measure(args: &MeasureArgs) -> Result<(), Failure> {
                 "the measures of {} read the states at the scene's output times; one snapshot \
                  cannot give them: give the folder of the run's states ({})",
                 source.stem(),
-                history_files(&scene)
-                    .iter()
-                    .map(|(n, _)| n.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                history_layout(&scene)
             ),
             bad_input: true,
         });

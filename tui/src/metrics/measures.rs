@@ -194,6 +194,12 @@ pub fn history_files(scene: &Scene) -> Vec<(String, f64)> {
     files
 }
 
+/// The names of [`history_files`], in order, for messages.
+pub fn history_layout(scene: &Scene) -> String {
+    let names: Vec<String> = history_files(scene).into_iter().map(|(n, _)| n).collect();
+    names.join(", ")
+}
+
 /// A run made elsewhere, as the measures read it, from the folder `dir` of
 /// its states at t = 0, at the scene's output times and at t_end
 /// ([`history_files`]; each read as [`read_snapshot`]): the measures that
@@ -210,11 +216,7 @@ pub fn foreign_history(scene: &Scene, dir: &Path) -> Result<CaseRun, Failure> {
                 message: format!(
                     "{}: no {name}, the state at t = {time} (a folder of states holds {})",
                     dir.display(),
-                    history_files(scene)
-                        .iter()
-                        .map(|(n, _)| n.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                    history_layout(scene)
                 ),
                 bad_input: true,
             });
