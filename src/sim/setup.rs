@@ -132,12 +132,7 @@ impl<const D: usize> Sim<D> {
     /// the part that holds them).
     pub(crate) fn pass_over_ids(&mut self, count: u64) -> Result<()> {
         let next = self.next_id.saturating_add(count);
-        if next > crate::boundary::flow::ID_GENERATION {
-            return Err(Error::arg(
-                "particles",
-                "2^40 ids given: the ids of particles the flow sides create start there",
-            ));
-        }
+        gas_ids_up_to(next)?;
         self.next_id = next;
         Ok(())
     }
@@ -174,12 +169,7 @@ impl<const D: usize> Sim<D> {
             }
         }
         let id = self.next_id;
-        if id >= crate::boundary::flow::ID_GENERATION {
-            return Err(Error::arg(
-                "particles",
-                "2^40 ids given: the ids of particles the flow sides create start there",
-            ));
-        }
+        gas_ids_up_to(id + 1)?;
         Ok(id)
     }
 
@@ -273,4 +263,16 @@ fn build_pool(threads: usize) -> Result<rayon::ThreadPool> {
         .thread_name(|i| format!("sphgas-{i}"))
         .build()
         .map_err(|e| Error::arg("threads", e.to_string()))
+}
+
+/// Whether gas ids below `end` (one past the last) are free of the ids the
+/// flow sides give the particles they create.
+fn gas_ids_up_to(end: u64) -> Result<()> {
+    if end > crate::boundary::flow::ID_GENERATION {
+        return Err(Error::arg(
+            "particles",
+            "2^40 ids given: the ids of particles the flow sides create start there",
+        ));
+    }
+    Ok(())
 }
